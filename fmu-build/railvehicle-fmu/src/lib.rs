@@ -1,0 +1,1 @@
+//! The RailVehicle co-simulation FMU.

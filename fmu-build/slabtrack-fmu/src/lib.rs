@@ -1,0 +1,1 @@
+//! The SlabTrack co-simulation FMU.
