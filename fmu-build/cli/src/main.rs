@@ -1,12 +1,36 @@
 //! `slabtrack`: the command-line front end of the slab track model.
 
-use clap::Parser;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod report;
+mod solve;
 
 /// Vehicle – CRTS I slab track – subgrade dynamics under uneven subgrade settlement.
 #[derive(Parser)]
 #[command(name = "slabtrack", version, about)]
-struct Cli {}
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let _cli = Cli::parse();
+#[derive(Subcommand)]
+enum Command {
+    /// Run one passage with the monolithic solver (vehicle and track in one system).
+    Solve(solve::SolveArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Solve(args) => solve::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("slabtrack: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -1,0 +1,306 @@
+//! The monolithic solver: vehicle and track in one Newmark-β system.
+//!
+//! The run starts from the coupled static equilibrium under gravity at t = 0 (the vehicle
+//! standing on the track, the zone under the pattern's contact rule) and ends when the trailing
+//! wheel is `run.run_out` past the settlement zone. Every step records one row of outputs named
+//! like the FMI variables.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::Scenario;
+use crate::sim::zone_outputs;
+use crate::system::System;
+use crate::track::TrackModel;
+use crate::vehicle::{DOF_PER_CAR, wheel_dof};
+use crate::{ModelError, SolveError, StepInfo};
+
+/// Figures of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Settlement pattern.
+    pub pattern: String,
+    /// Largest wheel–rail force of any wheel, N.
+    #[serde(rename = "wheel_force_max_N")]
+    pub wheel_force_max_n: f64,
+    /// Smallest wheel–rail force of any wheel, N.
+    #[serde(rename = "wheel_force_min_N")]
+    pub wheel_force_min_n: f64,
+    /// Static wheel load, N.
+    #[serde(rename = "static_wheel_load_N")]
+    pub static_wheel_load_n: f64,
+    /// Wheel force of the leading wheel in the static equilibrium, N.
+    #[serde(rename = "wheel_force_initial_N")]
+    pub wheel_force_initial_n: f64,
+    /// Largest carbody acceleration magnitude, m/s².
+    pub carbody_acc_max_ms2: f64,
+    /// Largest base velocity magnitude at the probe, m/s.
+    pub base_velocity_max_ms: f64,
+    /// Smallest zone contact ratio.
+    pub zone_contact_ratio_min: f64,
+    /// Largest zone contact ratio.
+    pub zone_contact_ratio_max: f64,
+    /// Share of the central half of the zone that was touched at some step.
+    pub zone_centre_touched: f64,
+    /// Most contact iterations in one step.
+    pub contact_iterations_max: u32,
+    /// Contact iterations of the static equilibrium.
+    pub static_iterations: u32,
+    /// Time steps.
+    pub steps: usize,
+    /// Simulated time, s.
+    pub simulated_s: f64,
+    /// Wall time of the time loop, s.
+    pub wall_s: f64,
+    /// Simulated over wall time.
+    pub realtime_factor: f64,
+}
+
+/// Results of a run: a table with one row per recorded time and a summary.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Row-major values.
+    pub data: Vec<f64>,
+    /// Figures of the run.
+    pub summary: Summary,
+}
+
+impl RunResult {
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.data.len() / self.columns.len()
+    }
+
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        let n = self.columns.len();
+        Some(self.data.iter().skip(j).step_by(n).copied().collect())
+    }
+}
+
+/// Vehicle and track solved together.
+pub struct Coupled {
+    scenario: Scenario,
+    system: System,
+    x: Vec<f64>,
+    zone_u: Vec<f64>,
+    central: Vec<usize>,
+}
+
+impl Coupled {
+    /// Assembles the system of `scenario`.
+    pub fn new(scenario: &Scenario) -> Result<Self, ModelError> {
+        scenario.validate()?;
+        let track = TrackModel::new(&scenario.track, &scenario.settlement, &scenario.numerics);
+        let nz = track.zone.x.len();
+        let (lo, hi) = (
+            scenario.settlement.start + 0.25 * scenario.settlement.wavelength,
+            scenario.settlement.start + 0.75 * scenario.settlement.wavelength,
+        );
+        let central = (0..nz)
+            .filter(|&j| track.zone.x[j] >= lo && track.zone.x[j] <= hi)
+            .collect();
+        let nw = scenario.vehicle.n_wheels();
+        let system = System::new(
+            track,
+            Some(scenario.vehicle.clone()),
+            scenario.track.contact_stiffness,
+            &scenario.numerics,
+            nw,
+        );
+        Ok(Self {
+            scenario: scenario.clone(),
+            system,
+            x: vec![0.0; nw],
+            zone_u: vec![0.0; nz],
+            central,
+        })
+    }
+
+    fn wheel_positions(&mut self, t: f64) {
+        let v = &self.scenario.vehicle;
+        for (k, x) in self.x.iter_mut().enumerate() {
+            *x = v.x0 + v.speed * t - v.wheel_offset(k);
+        }
+    }
+
+    /// The coupled static equilibrium at t = 0, in steady motion at the running speed
+    /// ([`System::start_moving`]).
+    pub fn equilibrate(&mut self) -> Result<StepInfo, SolveError> {
+        self.wheel_positions(0.0);
+        self.system.state.time = 0.0;
+        let speed = self.scenario.vehicle.speed;
+        self.system.start_moving(&self.x, None, None, speed)
+    }
+
+    /// One time step of Δt.
+    pub fn step(&mut self) -> Result<StepInfo, SolveError> {
+        let dt = self.scenario.numerics.dt;
+        let t = self.system.state.time + dt;
+        self.wheel_positions(t);
+        self.system.step(dt, &self.x, None)
+    }
+
+    /// Column names of [`Coupled::run`]'s table.
+    pub fn columns(&self) -> Vec<String> {
+        let nw = self.x.len();
+        let cars = self.scenario.vehicle.cars;
+        let mut c = vec!["time".to_string()];
+        for k in 1..=nw {
+            for q in ["x", "z", "vz", "F", "rail_z"] {
+                c.push(format!("wheel[{k}].{q}"));
+            }
+        }
+        for car in 1..=cars {
+            let prefix = if cars == 1 {
+                "carbody".to_string()
+            } else {
+                format!("carbody[{car}]")
+            };
+            for q in ["z", "a", "pitch"] {
+                c.push(format!("{prefix}.{q}"));
+            }
+        }
+        for b in 1..=2 * cars {
+            c.push(format!("bogie[{b}].z"));
+            c.push(format!("bogie[{b}].a"));
+        }
+        for part in ["rail", "slab", "base"] {
+            for q in ["z", "v", "a"] {
+                c.push(format!("probe.{part}.{q}"));
+            }
+        }
+        for q in [
+            "zone.contact_ratio",
+            "zone.support_force",
+            "zone.max_gap",
+            "solver.iterations",
+            "solver.residual",
+        ] {
+            c.push(q.to_string());
+        }
+        c
+    }
+
+    fn record(&mut self, info: &StepInfo, row: &mut Vec<f64>) {
+        let s = &self.system.state;
+        row.push(s.time);
+        for k in 0..self.x.len() {
+            let d = wheel_dof(k);
+            row.extend_from_slice(&[
+                self.x[k],
+                s.q[d],
+                s.v[d],
+                s.wheel_force[k],
+                self.system.rail_displacement(self.x[k]),
+            ]);
+        }
+        for car in 0..self.scenario.vehicle.cars {
+            let o = car * DOF_PER_CAR;
+            row.extend_from_slice(&[s.q[o], s.a[o], s.q[o + 1]]);
+        }
+        for car in 0..self.scenario.vehicle.cars {
+            let o = car * DOF_PER_CAR;
+            row.extend_from_slice(&[s.q[o + 2], s.a[o + 2], s.q[o + 4], s.a[o + 4]]);
+        }
+        let out = zone_outputs(&self.system, self.scenario.run.probe_x, &mut self.zone_u);
+        for p in [out.rail, out.slab, out.base] {
+            row.extend_from_slice(&[p.z, p.v, p.a]);
+        }
+        row.extend_from_slice(&[
+            out.contact_ratio,
+            out.support_force,
+            out.max_gap,
+            info.iterations as f64,
+            info.residual,
+        ]);
+    }
+
+    /// Runs the passage from the static equilibrium; `progress` is told the share done.
+    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<RunResult, SolveError> {
+        let columns = self.columns();
+        let dt = self.scenario.numerics.dt;
+        let stop = self.scenario.stop_time();
+        let steps = (stop / dt).round() as usize;
+        let mut data = Vec::with_capacity((steps + 1) * columns.len());
+        let static_info = self.equilibrate()?;
+        let nw = self.x.len();
+        let mut summary = Summary {
+            pattern: self.scenario.settlement.pattern.to_string(),
+            static_wheel_load_n: self.scenario.vehicle.static_wheel_load(),
+            wheel_force_initial_n: self.system.state.wheel_force[0],
+            wheel_force_max_n: f64::MIN,
+            wheel_force_min_n: f64::MAX,
+            zone_contact_ratio_min: f64::MAX,
+            zone_contact_ratio_max: f64::MIN,
+            static_iterations: static_info.iterations,
+            steps,
+            simulated_s: steps as f64 * dt,
+            ..Summary::default()
+        };
+        let mut touched = vec![false; self.central.len()];
+        let update =
+            |s: &mut Self, info: &StepInfo, summary: &mut Summary, touched: &mut [bool]| {
+                let st = &s.system.state;
+                for k in 0..nw {
+                    summary.wheel_force_max_n = summary.wheel_force_max_n.max(st.wheel_force[k]);
+                    summary.wheel_force_min_n = summary.wheel_force_min_n.min(st.wheel_force[k]);
+                }
+                for car in 0..s.scenario.vehicle.cars {
+                    summary.carbody_acc_max_ms2 = summary
+                        .carbody_acc_max_ms2
+                        .max(st.a[car * DOF_PER_CAR].abs());
+                }
+                for (t, &j) in touched.iter_mut().zip(&s.central) {
+                    *t |= st.zone_active[j];
+                }
+                summary.contact_iterations_max =
+                    summary.contact_iterations_max.max(info.iterations);
+            };
+        let start = Instant::now();
+        let mut row = Vec::with_capacity(columns.len());
+        self.record(&static_info, &mut row);
+        data.extend_from_slice(&row);
+        update(self, &StepInfo::default(), &mut summary, &mut touched);
+        let ratio_col = columns.len() - 5;
+        let base_v_col = columns
+            .iter()
+            .position(|c| c == "probe.base.v")
+            .expect("column");
+        for i in 0..steps {
+            let info = self.step()?;
+            row.clear();
+            self.record(&info, &mut row);
+            summary.zone_contact_ratio_min = summary.zone_contact_ratio_min.min(row[ratio_col]);
+            summary.zone_contact_ratio_max = summary.zone_contact_ratio_max.max(row[ratio_col]);
+            summary.base_velocity_max_ms = summary.base_velocity_max_ms.max(row[base_v_col].abs());
+            data.extend_from_slice(&row);
+            update(self, &info, &mut summary, &mut touched);
+            if i % 256 == 0 {
+                progress(i as f64 / steps as f64);
+            }
+        }
+        progress(1.0);
+        summary.wall_s = start.elapsed().as_secs_f64();
+        summary.realtime_factor = summary.simulated_s / summary.wall_s.max(1e-12);
+        summary.zone_centre_touched = if touched.is_empty() {
+            0.0
+        } else {
+            touched.iter().filter(|&&t| t).count() as f64 / touched.len() as f64
+        };
+        Ok(RunResult {
+            columns,
+            data,
+            summary,
+        })
+    }
+
+    /// The system (for inspection in tests).
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+}

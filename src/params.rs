@@ -1,0 +1,806 @@
+//! Scenario parameters: the vehicle, the track, the settlement, the numerics and the run.
+//!
+//! Every value is in SI units. [`Scenario::default`] is the preset of MODEL.md §4 (one rail, half
+//! of the track cross-section and half of a CRH3/Velaro-type car); each field's doc gives its meaning,
+//! unit, default, source and valid range. The same parameters are reachable by name through
+//! [`Scenario::specs`], [`Scenario::get`] and [`Scenario::set`], which is what the FMUs, the TOML
+//! loader and the command line use, so that a parameter has one name everywhere.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+/// Gravitational acceleration, m/s².
+pub const GRAVITY: f64 = 9.81;
+
+/// How the subgrade supports the concrete base inside the settlement zone (MODEL.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Pattern {
+    /// Bilateral Kelvin support measured from the settled surface: the track is glued to the
+    /// trough (the conventional model).
+    Contact,
+    /// No support inside the zone: the track spans the trough.
+    Gapped,
+    /// Unilateral support where the base reaches the settled surface, solved by the trial-iterate
+    /// contact algorithm in every time step.
+    #[default]
+    Partial,
+}
+
+impl Pattern {
+    /// The three patterns, in the order of the FMI enumeration (1, 2, 3).
+    pub const ALL: [Pattern; 3] = [Pattern::Contact, Pattern::Gapped, Pattern::Partial];
+
+    /// The lower-case name used in files, on the command line and in the FMUs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Pattern::Contact => "contact",
+            Pattern::Gapped => "gapped",
+            Pattern::Partial => "partial",
+        }
+    }
+}
+
+impl fmt::Display for Pattern {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Pattern {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Pattern::ALL
+            .into_iter()
+            .find(|p| p.as_str() == s)
+            .ok_or_else(|| {
+                format!("unknown settlement pattern '{s}': expected contact, gapped or partial")
+            })
+    }
+}
+
+/// The vehicle: per car a carbody (bounce, pitch), two bogies (bounce, pitch) and four wheelsets
+/// (bounce), for one rail (half of the car). Defaults: ICE3/Velaro E (AVE S103) coach after
+/// Goicolea 2014; CRH3 is a Velaro variant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Number of cars, 1 to 8. Default 1.
+    pub cars: usize,
+    /// Carbody mass (half car), kg. Default 23 900.
+    pub carbody_mass: f64,
+    /// Carbody pitch inertia (half car), kg·m². Default 978 944.
+    pub carbody_inertia: f64,
+    /// Bogie frame mass (half), kg. Default 1 750.
+    pub bogie_mass: f64,
+    /// Bogie pitch inertia (half), kg·m². Default 857.5.
+    pub bogie_inertia: f64,
+    /// Wheelset mass (half), kg. Default 900.
+    pub wheelset_mass: f64,
+    /// Primary suspension stiffness per wheel, N/m. Default 1.2e6.
+    pub primary_stiffness: f64,
+    /// Primary suspension damping per wheel, N·s/m. Default 1.0e4.
+    pub primary_damping: f64,
+    /// Secondary suspension stiffness per bogie (one side), N/m. Default 3.5e5.
+    pub secondary_stiffness: f64,
+    /// Secondary suspension damping per bogie (one side), N·s/m. Default 2.0e4.
+    pub secondary_damping: f64,
+    /// Half distance between the bogie centres l_c, m. Default 8.6875.
+    pub bogie_half_distance: f64,
+    /// Half wheelbase of a bogie l_t, m. Default 1.25.
+    pub half_wheelbase: f64,
+    /// Distance between the centres of successive cars, m. Default 24.775 (estimate, Velaro).
+    pub car_spacing: f64,
+    /// Constant running speed, m/s. Default 83.333 (300 km/h).
+    pub speed: f64,
+    /// Position of the leading wheel at t = 0, m. Default 22.
+    pub x0: f64,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self::crh3_half_car()
+    }
+}
+
+impl VehicleParams {
+    /// The MODEL.md §4 vehicle: one CRH3/Velaro-type car, half of it (one rail).
+    pub fn crh3_half_car() -> Self {
+        Self {
+            cars: 1,
+            carbody_mass: 23_900.0,
+            carbody_inertia: 978_944.0,
+            bogie_mass: 1_750.0,
+            bogie_inertia: 857.5,
+            wheelset_mass: 900.0,
+            primary_stiffness: 1.2e6,
+            primary_damping: 1.0e4,
+            secondary_stiffness: 3.5e5,
+            secondary_damping: 2.0e4,
+            bogie_half_distance: 8.6875,
+            half_wheelbase: 1.25,
+            car_spacing: 24.775,
+            speed: 300.0 / 3.6,
+            x0: 22.0,
+        }
+    }
+
+    /// Number of wheels (four per car).
+    pub fn n_wheels(&self) -> usize {
+        4 * self.cars
+    }
+
+    /// Offset of wheel `k` (0-based) behind the leading wheel, m.
+    pub fn wheel_offset(&self, k: usize) -> f64 {
+        let car = k / 4;
+        let lead = self.bogie_half_distance + self.half_wheelbase;
+        let local = match k % 4 {
+            0 => self.bogie_half_distance + self.half_wheelbase,
+            1 => self.bogie_half_distance - self.half_wheelbase,
+            2 => -self.bogie_half_distance + self.half_wheelbase,
+            _ => -self.bogie_half_distance - self.half_wheelbase,
+        };
+        car as f64 * self.car_spacing + lead - local
+    }
+
+    /// Static load of each wheel on the rail, N (the vehicle is statically determinate).
+    pub fn static_wheel_load(&self) -> f64 {
+        (self.carbody_mass / 4.0 + self.bogie_mass / 2.0 + self.wheelset_mass) * GRAVITY
+    }
+}
+
+/// The CRTS I slab track on its subgrade, one rail and half of the cross-section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackParams {
+    /// Rail bending stiffness E_r I_r (CHN60), N·m². Default 6.625e6 (Zhai et al. 2004).
+    pub rail_ei: f64,
+    /// Rail mass per metre m_r (CHN60), kg/m. Default 60.64.
+    pub rail_mass: f64,
+    /// Linear Hertz wheel–rail contact stiffness K_H, N/m. Default 1.2e9 (Zhai, R = 0.46 m).
+    pub contact_stiffness: f64,
+    /// Fastener (pad) stiffness K_rs, N/m. Default 4.0e7 (CRTS I line, Shock and Vibration 2020).
+    pub fastener_stiffness: f64,
+    /// Fastener damping C_rs, N·s/m. Default 5.2e4.
+    pub fastener_damping: f64,
+    /// Fastener spacing, m. Default 0.629.
+    pub fastener_spacing: f64,
+    /// Fasteners per slab. Default 8.
+    pub fasteners_per_slab: usize,
+    /// Number of slabs; the track length is slabs × (slab length + joint). Default 24.
+    pub slabs: usize,
+    /// Slab length (CRTS I P4962), m. Default 4.962.
+    pub slab_length: f64,
+    /// Slab width (half of the 2.4 m slab), m. Default 1.2.
+    pub slab_width: f64,
+    /// Slab thickness, m. Default 0.19.
+    pub slab_thickness: f64,
+    /// Slab Young's modulus, Pa. Default 3.6e10 (Shock and Vibration 2020).
+    pub slab_e: f64,
+    /// Slab density, kg/m³. Default 2 500.
+    pub slab_density: f64,
+    /// Joint between slabs, m. Default 0.07.
+    pub slab_joint: f64,
+    /// CA mortar stiffness per metre of track k_sh, N/m². Default 1.0e9 (estimate, ≈ 900 MN/m³ × 1.2 m).
+    pub mortar_stiffness: f64,
+    /// CA mortar damping per metre c_sh, N·s/m². Default 8.0e4 (estimate).
+    pub mortar_damping: f64,
+    /// Concrete base width (half), m. Default 1.5 (estimate, CRTS I base ≈ 3.0 m).
+    pub base_width: f64,
+    /// Concrete base thickness, m. Default 0.30 (estimate).
+    pub base_thickness: f64,
+    /// Concrete base Young's modulus, Pa. Default 3.25e10 (C40).
+    pub base_e: f64,
+    /// Concrete base density, kg/m³. Default 2 500.
+    pub base_density: f64,
+    /// Subgrade stiffness per metre k_g, N/m². Default 2.85e8 (estimate, K30 = 190 MPa/m × 1.5 m).
+    pub subgrade_stiffness: f64,
+    /// Subgrade damping per metre c_g, N·s/m². Default 1.0e5 (estimate).
+    pub subgrade_damping: f64,
+}
+
+impl Default for TrackParams {
+    fn default() -> Self {
+        Self::crts1_half_track()
+    }
+}
+
+impl TrackParams {
+    /// The MODEL.md §4 CRTS I track: 24 P4962 slabs on a C40 base and a K30 = 190 MPa/m subgrade.
+    pub fn crts1_half_track() -> Self {
+        Self {
+            rail_ei: 6.625e6,
+            rail_mass: 60.64,
+            contact_stiffness: 1.2e9,
+            fastener_stiffness: 4.0e7,
+            fastener_damping: 5.2e4,
+            fastener_spacing: 0.629,
+            fasteners_per_slab: 8,
+            slabs: 24,
+            slab_length: 4.962,
+            slab_width: 1.2,
+            slab_thickness: 0.19,
+            slab_e: 3.6e10,
+            slab_density: 2_500.0,
+            slab_joint: 0.07,
+            mortar_stiffness: 1.0e9,
+            mortar_damping: 8.0e4,
+            base_width: 1.5,
+            base_thickness: 0.30,
+            base_e: 3.25e10,
+            base_density: 2_500.0,
+            subgrade_stiffness: 2.85e8,
+            subgrade_damping: 1.0e5,
+        }
+    }
+
+    /// Track length: the rail and the base span the slabs and their joints, m.
+    pub fn length(&self) -> f64 {
+        self.slabs as f64 * self.slab_pitch()
+    }
+
+    /// Distance from one slab's start to the next one's, m.
+    pub fn slab_pitch(&self) -> f64 {
+        self.slab_length + self.slab_joint
+    }
+
+    /// Start of slab `i`, m.
+    pub fn slab_start(&self, i: usize) -> f64 {
+        i as f64 * self.slab_pitch()
+    }
+
+    /// Position of fastener `j` on slab `i`, m: evenly spaced and centred on the slab.
+    pub fn fastener_x(&self, i: usize, j: usize) -> f64 {
+        let span = (self.fasteners_per_slab - 1) as f64 * self.fastener_spacing;
+        self.slab_start(i) + 0.5 * (self.slab_length - span) + j as f64 * self.fastener_spacing
+    }
+
+    /// Slab mass per metre m_s, kg/m.
+    pub fn slab_mass(&self) -> f64 {
+        self.slab_density * self.slab_width * self.slab_thickness
+    }
+
+    /// Slab bending stiffness E_s I_s, N·m².
+    pub fn slab_ei(&self) -> f64 {
+        self.slab_e * self.slab_width * self.slab_thickness.powi(3) / 12.0
+    }
+
+    /// Base mass per metre m_h, kg/m.
+    pub fn base_mass(&self) -> f64 {
+        self.base_density * self.base_width * self.base_thickness
+    }
+
+    /// Base bending stiffness E_h I_h, N·m².
+    pub fn base_ei(&self) -> f64 {
+        self.base_e * self.base_width * self.base_thickness.powi(3) / 12.0
+    }
+}
+
+/// The cosine settlement trough s(x) = (H/2)(1 − cos(2π(x − x_0)/L)) on [x_0, x_0 + L].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Settlement {
+    /// How the subgrade supports the base inside the zone. Default partial.
+    pub pattern: Pattern,
+    /// Wavelength L (length of the trough), m. Default 5.
+    pub wavelength: f64,
+    /// Depth H (the trough's maximum, not its half-amplitude), m. Default 0.015.
+    pub depth: f64,
+    /// Start x_0 of the trough, m. Default 57.5 (zone centred at 60 m).
+    pub start: f64,
+}
+
+impl Default for Settlement {
+    fn default() -> Self {
+        Self {
+            pattern: Pattern::Partial,
+            wavelength: 5.0,
+            depth: 0.015,
+            start: 57.5,
+        }
+    }
+}
+
+impl Settlement {
+    /// Settled surface s(x), m (downward).
+    pub fn surface(&self, x: f64) -> f64 {
+        let xi = x - self.start;
+        if self.depth == 0.0 || xi <= 0.0 || xi >= self.wavelength {
+            0.0
+        } else {
+            0.5 * self.depth * (1.0 - (std::f64::consts::TAU * xi / self.wavelength).cos())
+        }
+    }
+
+    /// End of the trough, m.
+    pub fn end(&self) -> f64 {
+        self.start + self.wavelength
+    }
+
+    /// Centre of the trough, m.
+    pub fn centre(&self) -> f64 {
+        self.start + 0.5 * self.wavelength
+    }
+}
+
+/// Discretisation and solver settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Numerics {
+    /// Time step Δt, s. Default 1e-4.
+    pub dt: f64,
+    /// Newmark β. Default 1/4 (average acceleration).
+    pub beta: f64,
+    /// Newmark γ. Default 1/2.
+    pub gamma: f64,
+    /// Rail modes (simply supported). Default 240.
+    pub rail_modes: usize,
+    /// Base modes (simply supported). Default 120.
+    pub base_modes: usize,
+    /// Flexible modes per slab, besides its two rigid-body modes. Default 4.
+    pub slab_modes: usize,
+    /// Spacing of the contact points that sample the subgrade inside the zone, m. Default 0.05.
+    pub zone_spacing: f64,
+    /// Contact tolerance e: the iteration stops when no zone displacement changes by more, m.
+    /// Default 1e-9.
+    pub tolerance: f64,
+    /// Most contact iterations in one time step. Default 50.
+    pub max_iterations: usize,
+    /// Start each step's contact iteration from the previous step's contact set (1) or, as in
+    /// the paper, from a trial with no contact (0). Default 1.
+    pub warm_start: usize,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Self {
+            dt: 1e-4,
+            beta: 0.25,
+            gamma: 0.5,
+            rail_modes: 240,
+            base_modes: 120,
+            slab_modes: 4,
+            zone_spacing: 0.05,
+            tolerance: 1e-9,
+            max_iterations: 50,
+            warm_start: 1,
+        }
+    }
+}
+
+/// What a run records and how long it lasts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunParams {
+    /// Position of the response probe on rail, slab and base, m. Default 60 (zone centre).
+    pub probe_x: f64,
+    /// Distance the trailing wheel runs past the end of the zone before the run stops, m.
+    /// Default 10.
+    pub run_out: f64,
+}
+
+impl Default for RunParams {
+    fn default() -> Self {
+        Self {
+            probe_x: 60.0,
+            run_out: 10.0,
+        }
+    }
+}
+
+/// A complete case: vehicle, track, settlement, numerics and run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// The vehicle.
+    pub vehicle: VehicleParams,
+    /// The track.
+    pub track: TrackParams,
+    /// The settlement trough.
+    pub settlement: Settlement,
+    /// Discretisation and solver settings.
+    pub numerics: Numerics,
+    /// Probe and run length.
+    pub run: RunParams,
+}
+
+/// Whether a parameter is real or integer valued.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A real number.
+    Real,
+    /// A whole number (stored as f64 in [`Scenario::get`]/[`Scenario::set`]).
+    Integer,
+}
+
+/// The description of one named parameter.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamSpec {
+    /// Dotted name, as in the FMUs and on the command line.
+    pub name: &'static str,
+    /// Real or integer.
+    pub kind: ParamKind,
+    /// SI unit ("1" for dimensionless).
+    pub unit: &'static str,
+    /// Meaning, default and source.
+    pub description: &'static str,
+    /// Smallest valid value.
+    pub min: f64,
+    /// Largest valid value.
+    pub max: f64,
+    /// Used by the track model.
+    pub track: bool,
+    /// Used by the vehicle model.
+    pub vehicle: bool,
+}
+
+/// A parameter outside its valid range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name} = {value} {unit}: must be in [{min}, {max}]{extra}")]
+pub struct ParamError {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// Its unit.
+    pub unit: &'static str,
+    /// Smallest valid value.
+    pub min: f64,
+    /// Largest valid value.
+    pub max: f64,
+    /// A further condition that was broken, if any.
+    pub extra: String,
+}
+
+/// A scenario file that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The TOML was malformed or named an unknown field.
+    #[error("scenario: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A value was out of range.
+    #[error("scenario: {0}")]
+    Param(#[from] ParamError),
+    /// The file could not be read.
+    #[error("scenario {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+}
+
+macro_rules! registry {
+    ($( $name:literal, $kind:ident, $unit:literal, $min:expr, $max:expr, $track:literal, $vehicle:literal,
+        $desc:literal => $($field:ident).+ ;)*) => {
+        const SPECS: &[ParamSpec] = &[$(ParamSpec {
+            name: $name, kind: ParamKind::$kind, unit: $unit, description: $desc,
+            min: $min, max: $max, track: $track, vehicle: $vehicle,
+        }),*];
+
+        impl Scenario {
+            /// Every numeric parameter, in a fixed order.
+            pub fn specs() -> &'static [ParamSpec] {
+                SPECS
+            }
+
+            /// The value of parameter `index` of [`Scenario::specs`].
+            pub fn get(&self, index: usize) -> f64 {
+                let mut i = 0usize;
+                $(
+                    if i == index {
+                        return registry!(@get self.$($field).+, $kind);
+                    }
+                    i += 1;
+                )*
+                panic!("parameter index {index} out of range (there are {i})")
+            }
+
+            /// Sets parameter `index` of [`Scenario::specs`] (no validation: call
+            /// [`Scenario::validate`]). Integer parameters take the value rounded to the nearest
+            /// whole number, negative values as zero.
+            pub fn set(&mut self, index: usize, value: f64) {
+                let mut i = 0usize;
+                $(
+                    if i == index {
+                        registry!(@set self.$($field).+, $kind, value);
+                        return;
+                    }
+                    i += 1;
+                )*
+                panic!("parameter index {index} out of range (there are {i})")
+            }
+        }
+    };
+    (@get $e:expr, Real) => { $e };
+    (@get $e:expr, Integer) => { $e as f64 };
+    (@set $e:expr, Real, $v:expr) => { $e = $v };
+    (@set $e:expr, Integer, $v:expr) => { $e = $v.round().max(0.0) as usize };
+}
+
+registry! {
+    "vehicle.cars", Integer, "1", 1.0, 8.0, false, true,
+        "Number of cars (4 wheels each). Default 1." => vehicle.cars;
+    "vehicle.carbody.mass", Real, "kg", 1e3, 1e5, false, true,
+        "Carbody mass, half car. Default 23900 (ICE3/Velaro E, Goicolea 2014)." => vehicle.carbody_mass;
+    "vehicle.carbody.inertia", Real, "kg.m2", 1e4, 1e8, false, true,
+        "Carbody pitch inertia, half car. Default 978944 (ICE3/Velaro E, Goicolea 2014)." => vehicle.carbody_inertia;
+    "vehicle.bogie.mass", Real, "kg", 100.0, 1e4, false, true,
+        "Bogie frame mass, half. Default 1750 (ICE3/Velaro E, Goicolea 2014)." => vehicle.bogie_mass;
+    "vehicle.bogie.inertia", Real, "kg.m2", 10.0, 1e5, false, true,
+        "Bogie pitch inertia, half. Default 857.5 (ICE3/Velaro E, Goicolea 2014)." => vehicle.bogie_inertia;
+    "vehicle.wheelset.mass", Real, "kg", 100.0, 5e3, false, true,
+        "Wheelset mass, half. Default 900 (ICE3/Velaro E, Goicolea 2014)." => vehicle.wheelset_mass;
+    "vehicle.primary.stiffness", Real, "N/m", 1e4, 1e9, false, true,
+        "Primary suspension stiffness per wheel. Default 1.2e6 (Goicolea 2014)." => vehicle.primary_stiffness;
+    "vehicle.primary.damping", Real, "N.s/m", 0.0, 1e7, false, true,
+        "Primary suspension damping per wheel. Default 1.0e4 (Goicolea 2014)." => vehicle.primary_damping;
+    "vehicle.secondary.stiffness", Real, "N/m", 1e3, 1e9, false, true,
+        "Secondary suspension stiffness per bogie side. Default 3.5e5 (Goicolea 2014)." => vehicle.secondary_stiffness;
+    "vehicle.secondary.damping", Real, "N.s/m", 0.0, 1e7, false, true,
+        "Secondary suspension damping per bogie side. Default 2.0e4 (Goicolea 2014)." => vehicle.secondary_damping;
+    "vehicle.bogie_half_distance", Real, "m", 0.5, 20.0, false, true,
+        "Half distance between bogie centres l_c. Default 8.6875 (Goicolea 2014)." => vehicle.bogie_half_distance;
+    "vehicle.half_wheelbase", Real, "m", 0.3, 5.0, false, true,
+        "Half wheelbase of a bogie l_t. Default 1.25 (Goicolea 2014)." => vehicle.half_wheelbase;
+    "vehicle.car_spacing", Real, "m", 5.0, 50.0, false, true,
+        "Distance between the centres of successive cars. Default 24.775 (estimate, Velaro)." => vehicle.car_spacing;
+    "vehicle.speed", Real, "m/s", 0.0, 150.0, true, true,
+        "Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." => vehicle.speed;
+    "vehicle.x0", Real, "m", -1e4, 1e4, false, true,
+        "Position of the leading wheel at t = 0. Default 22." => vehicle.x0;
+    "rail.EI", Real, "N.m2", 1e5, 1e8, true, false,
+        "Rail bending stiffness, CHN60. Default 6.625e6 (Zhai et al. 2004)." => track.rail_ei;
+    "rail.mass", Real, "kg/m", 10.0, 200.0, true, false,
+        "Rail mass per metre, CHN60. Default 60.64 (Zhai et al. 2004)." => track.rail_mass;
+    "contact.stiffness", Real, "N/m", 1e7, 1e11, true, true,
+        "Linear Hertz wheel-rail stiffness K_H. Default 1.2e9 (Zhai, R = 0.46 m, P0 = 70-76 kN)." => track.contact_stiffness;
+    "fastener.stiffness", Real, "N/m", 1e5, 1e10, true, false,
+        "Fastener (pad) stiffness K_rs. Default 4.0e7 (CRTS I line, Shock and Vibration 2020)." => track.fastener_stiffness;
+    "fastener.damping", Real, "N.s/m", 0.0, 1e7, true, false,
+        "Fastener damping C_rs. Default 5.2e4 (CRTS I line, Shock and Vibration 2020)." => track.fastener_damping;
+    "fastener.spacing", Real, "m", 0.3, 1.0, true, false,
+        "Fastener spacing. Default 0.629." => track.fastener_spacing;
+    "fastener.per_slab", Integer, "1", 1.0, 16.0, true, false,
+        "Fasteners per slab. Default 8." => track.fasteners_per_slab;
+    "slab.count", Integer, "1", 3.0, 200.0, true, false,
+        "Number of slabs; the track (rail, base) is count x (length + joint) long. Default 24." => track.slabs;
+    "slab.length", Real, "m", 1.0, 10.0, true, false,
+        "Slab length, CRTS I P4962. Default 4.962." => track.slab_length;
+    "slab.width", Real, "m", 0.2, 3.0, true, false,
+        "Slab width, half of the 2.4 m slab. Default 1.2." => track.slab_width;
+    "slab.thickness", Real, "m", 0.05, 1.0, true, false,
+        "Slab thickness. Default 0.19 (CRTS I)." => track.slab_thickness;
+    "slab.E", Real, "Pa", 1e9, 1e11, true, false,
+        "Slab Young's modulus. Default 3.6e10 (Shock and Vibration 2020)." => track.slab_e;
+    "slab.density", Real, "kg/m3", 1e3, 5e3, true, false,
+        "Slab density. Default 2500." => track.slab_density;
+    "slab.joint", Real, "m", 0.0, 1.0, true, false,
+        "Joint between slabs. Default 0.07." => track.slab_joint;
+    "mortar.stiffness", Real, "N/m2", 1e6, 1e11, true, false,
+        "CA mortar stiffness per metre k_sh. Default 1.0e9 (estimate, 900 MN/m3 x 1.2 m)." => track.mortar_stiffness;
+    "mortar.damping", Real, "N.s/m2", 0.0, 1e7, true, false,
+        "CA mortar damping per metre c_sh. Default 8.0e4 (estimate)." => track.mortar_damping;
+    "base.width", Real, "m", 0.2, 5.0, true, false,
+        "Concrete base width, half. Default 1.5 (estimate, CRTS I base 3.0 m)." => track.base_width;
+    "base.thickness", Real, "m", 0.05, 2.0, true, false,
+        "Concrete base thickness. Default 0.30 (estimate)." => track.base_thickness;
+    "base.E", Real, "Pa", 1e9, 1e11, true, false,
+        "Concrete base Young's modulus. Default 3.25e10 (C40)." => track.base_e;
+    "base.density", Real, "kg/m3", 1e3, 5e3, true, false,
+        "Concrete base density. Default 2500." => track.base_density;
+    "subgrade.stiffness", Real, "N/m2", 1e6, 1e11, true, false,
+        "Subgrade stiffness per metre k_g. Default 2.85e8 (estimate, K30 = 190 MPa/m x 1.5 m)." => track.subgrade_stiffness;
+    "subgrade.damping", Real, "N.s/m2", 0.0, 1e8, true, false,
+        "Subgrade damping per metre c_g. Default 1.0e5 (estimate)." => track.subgrade_damping;
+    "settlement.wavelength", Real, "m", 0.5, 100.0, true, false,
+        "Wavelength L of the cosine trough. Default 5." => settlement.wavelength;
+    "settlement.depth", Real, "m", 0.0, 0.3, true, false,
+        "Depth H of the trough (its maximum, not the half-amplitude). Default 0.015." => settlement.depth;
+    "settlement.start", Real, "m", 0.0, 1e4, true, false,
+        "Start x0 of the trough. Default 57.5 (zone centred at 60 m)." => settlement.start;
+    "numerics.dt", Real, "s", 1e-6, 1e-2, true, true,
+        "Internal time step. Default 1e-4." => numerics.dt;
+    "numerics.beta", Real, "1", 0.0, 0.5, true, true,
+        "Newmark beta. Default 0.25 (average acceleration)." => numerics.beta;
+    "numerics.gamma", Real, "1", 0.5, 1.0, true, true,
+        "Newmark gamma. Default 0.5." => numerics.gamma;
+    "numerics.rail_modes", Integer, "1", 10.0, 2000.0, true, false,
+        "Rail modes (simply supported). Default 240." => numerics.rail_modes;
+    "numerics.base_modes", Integer, "1", 10.0, 2000.0, true, false,
+        "Base modes (simply supported). Default 120." => numerics.base_modes;
+    "numerics.slab_modes", Integer, "1", 0.0, 12.0, true, false,
+        "Flexible modes per slab besides its two rigid-body modes. Default 4." => numerics.slab_modes;
+    "numerics.zone_spacing", Real, "m", 0.005, 0.5, true, false,
+        "Spacing of the subgrade contact points in the zone. Default 0.05." => numerics.zone_spacing;
+    "numerics.tolerance", Real, "m", 1e-15, 1e-3, true, false,
+        "Contact tolerance e on the zone displacement change between iterations. Default 1e-9." => numerics.tolerance;
+    "numerics.max_iterations", Integer, "1", 1.0, 10000.0, true, false,
+        "Most contact iterations per time step. Default 50." => numerics.max_iterations;
+    "numerics.warm_start", Integer, "1", 0.0, 1.0, true, false,
+        "1: start each step from the previous contact set; 0: from a no-contact trial (paper). Default 1." => numerics.warm_start;
+    "probe.x", Real, "m", 0.0, 1e4, true, false,
+        "Position of the rail/slab/base probe. Default 60 (zone centre)." => run.probe_x;
+    "run.run_out", Real, "m", 0.0, 1e3, false, false,
+        "Distance the trailing wheel runs past the zone before the run stops. Default 10." => run.run_out;
+}
+
+impl Scenario {
+    /// Index of the parameter called `name` in [`Scenario::specs`].
+    pub fn index_of(name: &str) -> Option<usize> {
+        SPECS.iter().position(|s| s.name == name)
+    }
+
+    /// The settlement pattern.
+    pub fn pattern(&self) -> Pattern {
+        self.settlement.pattern
+    }
+
+    /// Sets the settlement pattern.
+    pub fn set_pattern(&mut self, pattern: Pattern) {
+        self.settlement.pattern = pattern;
+    }
+
+    /// Checks every parameter against its range and the conditions that tie them together.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (i, spec) in SPECS.iter().enumerate() {
+            let value = self.get(i);
+            if !value.is_finite() || value < spec.min || value > spec.max {
+                return Err(spec.error(value, String::new()));
+            }
+        }
+        let t = &self.track;
+        let spec = |name: &str| &SPECS[Scenario::index_of(name).expect("known parameter")];
+        let span = (t.fasteners_per_slab - 1) as f64 * t.fastener_spacing;
+        if span >= t.slab_length {
+            return Err(spec("fastener.spacing").error(
+                t.fastener_spacing,
+                format!(
+                    " and {} fasteners must fit on a {} m slab",
+                    t.fasteners_per_slab, t.slab_length
+                ),
+            ));
+        }
+        let s = &self.settlement;
+        if s.end() > t.length() {
+            return Err(spec("settlement.start").error(
+                s.start,
+                format!(
+                    " with the trough ending inside the {:.3} m track (it ends at {:.3} m)",
+                    t.length(),
+                    s.end()
+                ),
+            ));
+        }
+        if self.run.probe_x > t.length() {
+            return Err(spec("probe.x").error(
+                self.run.probe_x,
+                format!(" and on the {:.3} m track", t.length()),
+            ));
+        }
+        if self.numerics.gamma < 0.5
+            || self.numerics.beta < 0.25 * (0.5 + self.numerics.gamma).powi(2) - 1e-12
+        {
+            return Err(spec("numerics.beta").error(
+                self.numerics.beta,
+                format!(
+                    " and at least (1/2 + gamma)^2 / 4 = {} for unconditional stability",
+                    0.25 * (0.5 + self.numerics.gamma).powi(2)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads a scenario from TOML text; absent fields keep their defaults.
+    pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
+        let scenario: Scenario = toml::from_str(text)?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Reads a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// The scenario as TOML text.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// Time at which the trailing wheel has run `run.run_out` past the end of the zone, s.
+    pub fn stop_time(&self) -> f64 {
+        let v = &self.vehicle;
+        let trailing = v.wheel_offset(v.n_wheels() - 1);
+        let distance = self.settlement.end() + self.run.run_out - (v.x0 - trailing);
+        if v.speed > 0.0 {
+            (distance / v.speed).max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl ParamSpec {
+    fn error(&self, value: f64, extra: String) -> ParamError {
+        ParamError {
+            name: self.name,
+            value,
+            unit: self.unit,
+            min: self.min,
+            max: self.max,
+            extra,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_round_trip_through_the_registry() {
+        let mut s = Scenario::default();
+        s.validate().unwrap();
+        for i in 0..Scenario::specs().len() {
+            let v = s.get(i);
+            s.set(i, v);
+        }
+        assert_eq!(s, Scenario::default());
+    }
+
+    #[test]
+    fn static_wheel_load_is_about_76_kn() {
+        let p = VehicleParams::default().static_wheel_load();
+        assert!((p - 76_027.5).abs() < 1.0, "{p}");
+    }
+
+    #[test]
+    fn default_geometry_matches_model_md() {
+        let t = TrackParams::default();
+        assert!((t.length() - 120.768).abs() < 1e-9);
+        // Fasteners are evenly spaced across the joints too.
+        let gap = t.fastener_x(1, 0) - t.fastener_x(0, 7);
+        assert!((gap - t.fastener_spacing).abs() < 1e-9, "{gap}");
+        let s = Scenario::default();
+        // Trailing wheel (19.875 m behind the leader) 10 m past the zone end at 62.5 m.
+        let expected = (62.5 + 10.0 - (22.0 - 19.875)) / (300.0 / 3.6);
+        assert!((s.stop_time() - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn out_of_range_values_name_the_field() {
+        let mut s = Scenario::default();
+        s.settlement.depth = -0.003;
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.starts_with("settlement.depth = -0.003 m: must be in [0, 0.3]"),
+            "{e}"
+        );
+        let e = Scenario::from_toml_str("[track]\nsubgrade_stiffness = -1.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("subgrade.stiffness = -1"), "{e}");
+        let e = Scenario::from_toml_str("[track]\nsubgrade_stifness = 1.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field"), "{e}");
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let mut s = Scenario::default();
+        s.settlement.pattern = Pattern::Gapped;
+        s.vehicle.cars = 2;
+        let back = Scenario::from_toml_str(&s.to_toml_string()).unwrap();
+        assert_eq!(back, s);
+    }
+}

@@ -1,0 +1,274 @@
+//! The track alone, driven by prescribed wheel kinematics: the model inside the SlabTrack FMU.
+//!
+//! Each wheel presses on the rail through its Hertz spring, R_k = K_H (z_k − u_r(x_k)) while
+//! positive. Within an advance of h the wheels move linearly, x(τ) = x + v_x τ and
+//! z(τ) = z + v_z τ, and the track takes uniform substeps no longer than Δt, each with the same
+//! contact iteration as the monolithic solver. With the same wheel displacements at the end of
+//! each step, the rail sees exactly the equations of the coupled solve.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::Scenario;
+use crate::system::{Block, System, SystemState};
+use crate::track::TrackModel;
+use crate::{ModelError, SolveError, StepInfo, WheelInput};
+
+/// Displacement, velocity and acceleration at a point.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Probe {
+    /// Displacement, m.
+    pub z: f64,
+    /// Velocity, m/s.
+    pub v: f64,
+    /// Acceleration, m/s².
+    pub a: f64,
+}
+
+/// Zone and probe outputs of the track.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrackOutputs {
+    /// Share of the zone's contact points where the base bears on the subgrade.
+    pub contact_ratio: f64,
+    /// Subgrade reaction inside the zone, N.
+    pub support_force: f64,
+    /// Largest gap between the base and the settled surface, m.
+    pub max_gap: f64,
+    /// Rail at the probe.
+    pub rail: Probe,
+    /// Slab at the probe.
+    pub slab: Probe,
+    /// Base at the probe.
+    pub base: Probe,
+}
+
+/// Everything a restart of [`TrackSim`] needs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackState {
+    /// The system's state.
+    pub system: SystemState,
+    /// Whether the state is a static equilibrium (no step taken since).
+    pub is_static: bool,
+    /// What the last solve did.
+    pub last: StepInfo,
+}
+
+/// The track on its subgrade with `n` wheels whose kinematics are given.
+pub struct TrackSim {
+    system: System,
+    probe_x: f64,
+    dt: f64,
+    is_static: bool,
+    last: StepInfo,
+    x: Vec<f64>,
+    z: Vec<f64>,
+    zone_u: Vec<f64>,
+}
+
+impl TrackSim {
+    /// Assembles the track of `scenario` for `n_wheels` wheels (rest state: all zero).
+    pub fn new(scenario: &Scenario, n_wheels: usize) -> Result<Self, ModelError> {
+        scenario.validate()?;
+        let track = TrackModel::new(&scenario.track, &scenario.settlement, &scenario.numerics);
+        let nz = track.zone.x.len();
+        let system = System::new(
+            track,
+            None,
+            scenario.track.contact_stiffness,
+            &scenario.numerics,
+            n_wheels,
+        );
+        Ok(Self {
+            system,
+            probe_x: scenario.run.probe_x,
+            dt: scenario.numerics.dt,
+            is_static: true,
+            last: StepInfo::default(),
+            x: vec![0.0; n_wheels],
+            z: vec![0.0; n_wheels],
+            zone_u: vec![0.0; nz],
+        })
+    }
+
+    /// Number of wheels.
+    pub fn n_wheels(&self) -> usize {
+        self.system.n_wheels()
+    }
+
+    /// Time, s.
+    pub fn time(&self) -> f64 {
+        self.system.state.time
+    }
+
+    /// Sets the time (at the start of a simulation).
+    pub fn set_time(&mut self, time: f64) {
+        self.system.state.time = time;
+    }
+
+    /// What the last solve did.
+    pub fn last_step(&self) -> StepInfo {
+        self.last
+    }
+
+    fn check(wheels: &[WheelInput]) -> Result<(), SolveError> {
+        for w in wheels {
+            for (what, value) in [("wheel x", w.x), ("wheel z", w.z), ("wheel vz", w.vz)] {
+                if !value.is_finite() {
+                    return Err(SolveError::BadInput { what, value });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Static equilibrium under gravity with each wheel a Hertz spring pressed to its `z` at its
+    /// `x`; the time is unchanged.
+    pub fn equilibrate(&mut self, wheels: &[WheelInput]) -> Result<StepInfo, SolveError> {
+        assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
+        Self::check(wheels)?;
+        for (k, w) in wheels.iter().enumerate() {
+            self.x[k] = w.x;
+            self.z[k] = w.z;
+        }
+        let info = self.system.equilibrate(&self.x, Some(&self.z))?;
+        self.is_static = true;
+        self.last = info;
+        Ok(info)
+    }
+
+    /// Advances by `h` from the wheel kinematics at the start of the step, `vx` being each
+    /// wheel's longitudinal speed.
+    pub fn advance(
+        &mut self,
+        wheels: &[WheelInput],
+        vx: &[f64],
+        h: f64,
+    ) -> Result<StepInfo, SolveError> {
+        assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
+        assert_eq!(vx.len(), self.n_wheels(), "one speed per wheel");
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(SolveError::BadStep(h));
+        }
+        Self::check(wheels)?;
+        for &value in vx {
+            if !value.is_finite() {
+                return Err(SolveError::BadInput {
+                    what: "wheel vx",
+                    value,
+                });
+            }
+        }
+        let t0 = self.time();
+        let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
+        let dt = h / substeps as f64;
+        let mut info = StepInfo::default();
+        for i in 1..=substeps {
+            let tau = dt * i as f64;
+            for (k, w) in wheels.iter().enumerate() {
+                self.x[k] = w.x + vx[k] * tau;
+                self.z[k] = w.z + w.vz * tau;
+            }
+            let s = self.system.step(dt, &self.x, Some(&self.z))?;
+            info.merge(&s);
+        }
+        self.system.state.time = t0 + h;
+        self.is_static = false;
+        self.last = info;
+        Ok(info)
+    }
+
+    /// Contact force of a wheel at (x, z) on the current rail: max(0, K_H (z − u_r(x))), N.
+    pub fn contact_force(&self, x: f64, z: f64) -> f64 {
+        (self.system.contact_stiffness() * (z - self.rail_displacement(x))).max(0.0)
+    }
+
+    /// Rail displacement at `x`, m.
+    pub fn rail_displacement(&self, x: f64) -> f64 {
+        self.system.rail_displacement(x)
+    }
+
+    /// Zone and probe outputs.
+    pub fn outputs(&mut self) -> TrackOutputs {
+        zone_outputs(&self.system, self.probe_x, &mut self.zone_u)
+    }
+
+    /// ∂F_i/∂z_j and ∂u_r(x_i)/∂z_j (row-major n × n) for wheels at `wheels`: in a static
+    /// state through the track's static compliance, after a step for the current state (the
+    /// rail is then a state: ∂F/∂z = K_H where the wheel is in contact, ∂u_r/∂z = 0).
+    pub fn force_jacobian(
+        &self,
+        wheels: &[WheelInput],
+        dfdz: &mut [f64],
+        drail_dz: &mut [f64],
+    ) -> Result<(), SolveError> {
+        let n = self.n_wheels();
+        assert_eq!(wheels.len(), n, "one input per wheel");
+        let kh = self.system.contact_stiffness();
+        if self.is_static {
+            let x: Vec<f64> = wheels.iter().map(|w| w.x).collect();
+            self.system.static_rail_sensitivity(&x, drail_dz)?;
+        } else {
+            drail_dz.fill(0.0);
+        }
+        for i in 0..n {
+            let contact = self.contact_force(wheels[i].x, wheels[i].z) > 0.0;
+            for j in 0..n {
+                let direct = if i == j { 1.0 } else { 0.0 };
+                dfdz[i * n + j] = if contact {
+                    kh * (direct - drail_dz[i * n + j])
+                } else {
+                    0.0
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// A copy of the whole state.
+    pub fn state(&self) -> TrackState {
+        TrackState {
+            system: self.system.state.clone(),
+            is_static: self.is_static,
+            last: self.last,
+        }
+    }
+
+    /// Restores a state taken from a track of the same shape.
+    pub fn restore(&mut self, state: &TrackState) -> Result<(), ModelError> {
+        if !self.system.restore(&state.system) {
+            return Err(ModelError::StateShape {
+                expected: self.system.state.q.len(),
+                found: state.system.q.len(),
+            });
+        }
+        self.is_static = state.is_static;
+        self.last = state.last;
+        Ok(())
+    }
+}
+
+/// Zone contact ratio, support force and largest gap, and the probes, of a system's state.
+pub(crate) fn zone_outputs(system: &System, probe_x: f64, zone_u: &mut [f64]) -> TrackOutputs {
+    let s = &system.state;
+    let nz = zone_u.len();
+    system.zone_displacements(zone_u);
+    let surface = &system.track.zone.surface;
+    let max_gap = (0..nz).map(|j| surface[j] - zone_u[j]).fold(0.0, f64::max);
+    let active = s.zone_active.iter().filter(|&&a| a).count();
+    let probe = |b: Block| Probe {
+        z: system.beam_value(probe_x, b, &s.q),
+        v: system.beam_value(probe_x, b, &s.v),
+        a: system.beam_value(probe_x, b, &s.a),
+    };
+    TrackOutputs {
+        contact_ratio: if nz > 0 {
+            active as f64 / nz as f64
+        } else {
+            1.0
+        },
+        support_force: s.zone_force.iter().sum(),
+        max_gap,
+        rail: probe(Block::Rail),
+        slab: probe(Block::Slab),
+        base: probe(Block::Base),
+    }
+}

@@ -1,0 +1,810 @@
+//! The assembled system and its time step: Newmark-β with the contact iteration on the interface.
+//!
+//! Unknowns are ordered [vehicle | slabs | base | rail] ([`Layout`]). The linear part
+//! A = K + a0 M + a1 C holds every bilateral element: beams, fasteners, mortar, the subgrade
+//! outside the zone and the vehicle's suspension. It is factored once per step size
+//! (A = L Lᵀ, dense Cholesky). The wheel–rail springs (moving, unilateral) and the zone's
+//! subgrade points (fixed, switched by the pattern) stay outside A and are solved on the
+//! interface by [`ContactSolver`]. Because the rail block comes last and A does not couple the
+//! vehicle to the track, L⁻¹ of a load on the rail only fills the rail block: a wheel costs one
+//! triangular solve of the rail block's size per step. Static equilibrium is the same problem
+//! with A = K plus the wheel springs at their initial positions, and the zone under the same
+//! contact rule.
+
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+
+use crate::contact::{ContactSolver, Interface, ZoneRule};
+use crate::newmark::Newmark;
+use crate::params::{Numerics, Pattern, VehicleParams};
+use crate::track::{Layout, TrackModel};
+use crate::vehicle;
+use crate::{SolveError, StepInfo};
+
+/// Factorisations kept for different step sizes (the FMU's last, shorter substep).
+const FACTOR_CACHE: usize = 3;
+
+struct Factor {
+    nm: Newmark,
+    /// Lower Cholesky factor of the effective matrix.
+    l: Mat<f64>,
+    /// Rows base0.. of L⁻¹ b_z for every zone point ((n_h + n_r) × n_z).
+    yz: Mat<f64>,
+    /// Gram matrix of the zone points.
+    gzz: Mat<f64>,
+    /// L⁻¹ e_w restricted to the vehicle block (n_v × n_w).
+    vw: Mat<f64>,
+    id: u64,
+}
+
+/// Displacements, velocities, accelerations and the contact sets: everything a restart needs.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SystemState {
+    /// Time, s.
+    pub time: f64,
+    /// Generalised displacements.
+    pub q: Vec<f64>,
+    /// Generalised velocities.
+    pub v: Vec<f64>,
+    /// Generalised accelerations.
+    pub a: Vec<f64>,
+    /// Active zone points.
+    pub zone_active: Vec<bool>,
+    /// Wheels in contact.
+    pub wheel_active: Vec<bool>,
+    /// Zone forces of the last solve, N.
+    pub zone_force: Vec<f64>,
+    /// Wheel forces of the last solve, N.
+    pub wheel_force: Vec<f64>,
+}
+
+/// The track, with or without a vehicle, ready to step.
+pub struct System {
+    /// The track model.
+    pub track: TrackModel,
+    /// The vehicle, when it is part of the system.
+    pub vehicle: Option<VehicleParams>,
+    /// Where the unknowns sit.
+    pub lay: Layout,
+    numerics: Numerics,
+    contact_stiffness: f64,
+    rule: ZoneRule,
+    mass: Vec<f64>,
+    k: Mat<f64>,
+    c: Mat<f64>,
+    gravity: Vec<f64>,
+    factors: Vec<Factor>,
+    next_id: u64,
+    /// The state.
+    pub state: SystemState,
+    contact: ContactSolver,
+    nw: usize,
+    // Workspaces.
+    r: Mat<f64>,
+    wc: Mat<f64>,
+    q_old: Vec<f64>,
+    yw: Mat<f64>,
+    u0z: Mat<f64>,
+    u0w: Vec<f64>,
+    gzw: Mat<f64>,
+    gww: Mat<f64>,
+    dz: Mat<f64>,
+    dw: Vec<f64>,
+}
+
+impl System {
+    /// Assembles the track (and the vehicle, when given) with `nw` wheels.
+    pub fn new(
+        track: TrackModel,
+        vehicle: Option<VehicleParams>,
+        contact_stiffness: f64,
+        numerics: &Numerics,
+        nw: usize,
+    ) -> Self {
+        let nv = vehicle
+            .as_ref()
+            .map_or(0, |v| vehicle::DOF_PER_CAR * v.cars);
+        if let Some(v) = &vehicle {
+            assert_eq!(v.n_wheels(), nw, "a vehicle brings its own wheels");
+        }
+        let lay = track.layout(nv);
+        let n = lay.n();
+        let mut mass = vec![0.0; n];
+        let mut k = Mat::zeros(n, n);
+        let mut c = Mat::zeros(n, n);
+        let mut gravity = vec![0.0; n];
+        track.assemble(&lay, &mut mass, k.as_mut(), c.as_mut(), &mut gravity);
+        if let Some(v) = &vehicle {
+            vehicle::assemble(v, 0, &mut mass, k.as_mut(), c.as_mut(), &mut gravity);
+        }
+        let nz = track.zone.x.len();
+        let rule = match track.settlement.pattern {
+            Pattern::Contact => ZoneRule::Bilateral,
+            Pattern::Gapped => ZoneRule::Off,
+            Pattern::Partial => ZoneRule::Unilateral,
+        };
+        Self {
+            lay,
+            numerics: numerics.clone(),
+            contact_stiffness,
+            rule,
+            mass,
+            k,
+            c,
+            gravity,
+            factors: Vec::new(),
+            next_id: 0,
+            state: SystemState {
+                time: 0.0,
+                q: vec![0.0; n],
+                v: vec![0.0; n],
+                a: vec![0.0; n],
+                zone_active: vec![false; nz],
+                wheel_active: vec![true; nw],
+                zone_force: vec![0.0; nz],
+                wheel_force: vec![0.0; nw],
+            },
+            contact: ContactSolver::new(nz, nw),
+            nw,
+            r: Mat::zeros(n, 1),
+            wc: Mat::zeros(n, 1),
+            q_old: vec![0.0; n],
+            yw: Mat::zeros(lay.nr, nw),
+            u0z: Mat::zeros(nz, 1),
+            u0w: vec![0.0; nw],
+            gzw: Mat::zeros(nz, nw),
+            gww: Mat::zeros(nw, nw),
+            dz: Mat::zeros(nz, 1),
+            dw: vec![0.0; nw],
+            track,
+            vehicle,
+        }
+    }
+
+    /// Number of wheels.
+    pub fn n_wheels(&self) -> usize {
+        self.nw
+    }
+
+    /// The wheel–rail contact stiffness K_H, N/m.
+    pub fn contact_stiffness(&self) -> f64 {
+        self.contact_stiffness
+    }
+
+    /// The static equilibrium under gravity with the wheels at `x` — resting on the vehicle's
+    /// wheelsets when the system has a vehicle, or pressed by Hertz springs to the prescribed
+    /// wheel displacements `z` otherwise — and the zone under the pattern's contact rule (a cold
+    /// start from no contact for the partial pattern). Velocities and accelerations are zero.
+    pub fn equilibrate(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        let n = self.lay.n();
+        let (r0, h0, nr) = (self.lay.rail0(), self.lay.base0(), self.lay.nr);
+        let kh = self.contact_stiffness;
+        let mut a = self.k.clone();
+        let mut rhs = Mat::from_fn(n, 1, |i, _| self.gravity[i]);
+        let mut phi = vec![0.0; nr];
+        for (w, &xw) in x.iter().enumerate() {
+            self.track.rail.shapes(xw, &mut phi);
+            // b = e_w − φ_r (vehicle) or −φ_r (prescribed z, offset d = −K_H z).
+            let wd = self.vehicle.as_ref().map(|_| vehicle::wheel_dof(w));
+            for i in 0..nr {
+                for j in 0..nr {
+                    a[(r0 + i, r0 + j)] += kh * phi[i] * phi[j];
+                }
+            }
+            if let Some(d) = wd {
+                a[(d, d)] += kh;
+                for i in 0..nr {
+                    a[(d, r0 + i)] -= kh * phi[i];
+                    a[(r0 + i, d)] -= kh * phi[i];
+                }
+            }
+            if let Some(z) = z {
+                for i in 0..nr {
+                    rhs[(r0 + i, 0)] += kh * z[w] * phi[i];
+                }
+            }
+        }
+        let llt = a
+            .llt(Side::Lower)
+            .map_err(|_| SolveError::NotPositiveDefinite)?;
+        let l = llt.L();
+        let nz = self.track.zone.x.len();
+        let yz = zone_columns(l, &self.track, &self.lay);
+        let mut gzz = Mat::zeros(nz, nz);
+        matmul(
+            gzz.as_mut(),
+            Accum::Replace,
+            yz.transpose(),
+            yz.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        solve_lower_triangular_in_place(l, rhs.as_mut(), Par::Seq);
+        let mut u0z = Mat::zeros(nz, 1);
+        matmul(
+            u0z.as_mut(),
+            Accum::Replace,
+            yz.transpose(),
+            rhs.as_ref().subrows(h0, n - h0),
+            1.0,
+            Par::Seq,
+        );
+        let id = self.fresh_id();
+        let p = &self.track.params;
+        let w = self.track.zone.weight;
+        let dz: Vec<f64> = self
+            .track
+            .zone
+            .surface
+            .iter()
+            .map(|s| w * p.subgrade_stiffness * s)
+            .collect();
+        let none: [f64; 0] = [];
+        let empty = Mat::<f64>::zeros(nz, 0);
+        let empty_w = Mat::<f64>::zeros(0, 0);
+        let iface = Interface {
+            gzz: gzz.as_ref(),
+            gzw: empty.as_ref(),
+            gww: empty_w.as_ref(),
+            gzz_id: id,
+            u0z: u0z.col_as_slice(0),
+            u0w: &none,
+            kz: w * p.subgrade_stiffness,
+            dz: &dz,
+            surface: &self.track.zone.surface,
+            kw: kh,
+            dw: &none,
+            rule: self.rule,
+        };
+        let (iterations, residual) = self.contact.solve(
+            &iface,
+            self.numerics.tolerance,
+            self.numerics.max_iterations,
+            true,
+        )?;
+        let fz = Mat::from_fn(nz, 1, |i, _| self.contact.fz[i]);
+        let mut sub = rhs.as_mut().subrows_mut(h0, n - h0);
+        matmul(
+            sub.as_mut(),
+            Accum::Add,
+            yz.as_ref(),
+            fz.as_ref(),
+            -1.0,
+            Par::Seq,
+        );
+        solve_upper_triangular_in_place(l.transpose(), rhs.as_mut(), Par::Seq);
+        let s = &mut self.state;
+        for i in 0..n {
+            s.q[i] = rhs[(i, 0)];
+            s.v[i] = 0.0;
+            s.a[i] = 0.0;
+        }
+        s.zone_active.copy_from_slice(&self.contact.zone_active);
+        s.zone_force.copy_from_slice(&self.contact.fz);
+        // The wheels must all bear on the rail.
+        for (wheel, &xw) in x.iter().enumerate() {
+            let zw = match (z, &self.vehicle) {
+                (Some(z), _) => z[wheel],
+                (None, _) => self.state.q[vehicle::wheel_dof(wheel)],
+            };
+            let force = kh * (zw - self.rail_displacement(xw));
+            if force <= 0.0 {
+                return Err(SolveError::WheelLiftOff {
+                    wheel: wheel + 1,
+                    force,
+                });
+            }
+            self.state.wheel_force[wheel] = force;
+            self.state.wheel_active[wheel] = true;
+        }
+        self.contact.wheel_active.fill(true);
+        self.contact.invalidate();
+        Ok(StepInfo {
+            iterations,
+            residual,
+            contact_points: self.state.zone_active.iter().filter(|&&a| a).count(),
+            substeps: 0,
+        })
+    }
+
+    /// The static equilibrium of [`System::equilibrate`] set in motion: the wheels run at
+    /// `speed` along the track, and every unknown starts with the velocity with which the static
+    /// solution translates with the load, q̇ = speed · ∂q/∂x (central difference over ±1 mm, the
+    /// prescribed wheel displacements moving with their `vz`), and the acceleration that the
+    /// equations of motion give in that state. Starting a moving load from rest instead sets off
+    /// a transient of about 1 % of the wheel load at the default speed.
+    pub fn start_moving(
+        &mut self,
+        x: &[f64],
+        z: Option<&[f64]>,
+        vz: Option<&[f64]>,
+        speed: f64,
+    ) -> Result<StepInfo, SolveError> {
+        if speed == 0.0 {
+            return self.equilibrate(x, z);
+        }
+        const DELTA: f64 = 1e-3;
+        let shifted = |sign: f64| -> (Vec<f64>, Option<Vec<f64>>) {
+            let xs = x.iter().map(|&xi| xi + sign * DELTA).collect();
+            let zs = z.map(|z| {
+                z.iter()
+                    .enumerate()
+                    .map(|(k, &zk)| zk + sign * DELTA / speed * vz.map_or(0.0, |v| v[k]))
+                    .collect()
+            });
+            (xs, zs)
+        };
+        let (xp, zp) = shifted(1.0);
+        self.equilibrate(&xp, zp.as_deref())?;
+        let q_plus = self.state.q.clone();
+        let (xm, zm) = shifted(-1.0);
+        self.equilibrate(&xm, zm.as_deref())?;
+        let q_minus = self.state.q.clone();
+        let info = self.equilibrate(x, z)?;
+        let n = self.lay.n();
+        for i in 0..n {
+            self.state.v[i] = speed * (q_plus[i] - q_minus[i]) / (2.0 * DELTA);
+        }
+        if let Some(vz) = vz {
+            // A prescribed wheel keeps its own velocity; only the track's unknowns follow.
+            debug_assert_eq!(vz.len(), self.nw);
+        }
+        self.consistent_acceleration(x, z);
+        Ok(info)
+    }
+
+    /// a = M⁻¹ (F − K q − C q̇ − Σ f_i b_i) with the wheel and active zone forces of the state.
+    fn consistent_acceleration(&mut self, x: &[f64], z: Option<&[f64]>) {
+        let n = self.lay.n();
+        let (r0, h0, nr, nh) = (self.lay.rail0(), self.lay.base0(), self.lay.nr, self.lay.nh);
+        let q = MatRef::from_column_major_slice(&self.state.q, n, 1);
+        let v = MatRef::from_column_major_slice(&self.state.v, n, 1);
+        let mut r = Mat::from_fn(n, 1, |i, _| self.gravity[i]);
+        matmul(r.as_mut(), Accum::Add, self.k.as_ref(), q, -1.0, Par::Seq);
+        matmul(r.as_mut(), Accum::Add, self.c.as_ref(), v, -1.0, Par::Seq);
+        let kh = self.contact_stiffness;
+        let mut phi = vec![0.0; nr];
+        for (w, &xw) in x.iter().enumerate() {
+            let zw = match z {
+                Some(z) => z[w],
+                None => self.state.q[vehicle::wheel_dof(w)],
+            };
+            let f = (kh * (zw - self.rail_displacement(xw))).max(0.0);
+            self.track.rail.shapes(xw, &mut phi);
+            for i in 0..nr {
+                r[(r0 + i, 0)] += f * phi[i];
+            }
+            if z.is_none() {
+                r[(vehicle::wheel_dof(w), 0)] -= f;
+            }
+        }
+        let p = &self.track.params;
+        let wz = self.track.zone.weight;
+        for j in 0..self.track.zone.x.len() {
+            if !self.state.zone_active[j] {
+                continue;
+            }
+            let b = self.track.zone.phi.col_as_slice(j);
+            let (mut u, mut ud) = (0.0, 0.0);
+            for i in 0..nh {
+                u += b[i] * self.state.q[h0 + i];
+                ud += b[i] * self.state.v[h0 + i];
+            }
+            let f = wz
+                * (p.subgrade_stiffness * (u - self.track.zone.surface[j])
+                    + p.subgrade_damping * ud);
+            for i in 0..nh {
+                r[(h0 + i, 0)] -= f * b[i];
+            }
+        }
+        for i in 0..n {
+            self.state.a[i] = r[(i, 0)] / self.mass[i];
+        }
+    }
+
+    fn fresh_id(&mut self) -> u64 {
+        self.next_id += 1;
+        self.next_id
+    }
+
+    fn factor_index(&mut self, dt: f64) -> Result<usize, SolveError> {
+        if let Some(i) = self.factors.iter().position(|f| f.nm.dt == dt) {
+            return Ok(i);
+        }
+        let nm = Newmark::new(dt, self.numerics.beta, self.numerics.gamma);
+        let n = self.lay.n();
+        let a = Mat::from_fn(n, n, |i, j| {
+            self.k[(i, j)]
+                + nm.a1 * self.c[(i, j)]
+                + if i == j { nm.a0 * self.mass[i] } else { 0.0 }
+        });
+        let llt = a
+            .llt(Side::Lower)
+            .map_err(|_| SolveError::NotPositiveDefinite)?;
+        let l = llt.L().to_owned();
+        let yz = zone_columns(l.as_ref(), &self.track, &self.lay);
+        let nz = yz.ncols();
+        let mut gzz = Mat::zeros(nz, nz);
+        matmul(
+            gzz.as_mut(),
+            Accum::Replace,
+            yz.transpose(),
+            yz.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        let nv = self.lay.nv;
+        let mut vw = Mat::zeros(nv, self.nw);
+        if nv > 0 {
+            let mut e = Mat::zeros(nv, self.nw);
+            for w in 0..self.nw {
+                e[(vehicle::wheel_dof(w), w)] = 1.0;
+            }
+            solve_lower_triangular_in_place(
+                l.as_ref().submatrix(0, 0, nv, nv),
+                e.as_mut(),
+                Par::Seq,
+            );
+            vw = e;
+        }
+        let id = self.fresh_id();
+        if self.factors.len() == FACTOR_CACHE {
+            self.factors.remove(0);
+        }
+        self.factors.push(Factor {
+            nm,
+            l,
+            yz,
+            gzz,
+            vw,
+            id,
+        });
+        Ok(self.factors.len() - 1)
+    }
+
+    /// One Newmark step of `dt` to wheel positions `x` at the end of the step, with the wheel
+    /// displacements `z` prescribed at the end of the step when the system has no vehicle.
+    pub fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        let fi = self.factor_index(dt)?;
+        let f = &self.factors[fi];
+        let nm = f.nm;
+        let lay = self.lay;
+        let (n, h0, r0, nv, nh, nr) = (lay.n(), lay.base0(), lay.rail0(), lay.nv, lay.nh, lay.nr);
+        let nz = self.track.zone.x.len();
+        let nw = self.nw;
+        let s = &self.state;
+
+        // r = F + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)
+        for i in 0..n {
+            self.wc[(i, 0)] = nm.a1 * s.q[i] + nm.a4 * s.v[i] + nm.a5 * s.a[i];
+            self.r[(i, 0)] =
+                self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
+        }
+        matmul(
+            self.r.as_mut(),
+            Accum::Add,
+            self.c.as_ref(),
+            self.wc.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        solve_lower_triangular_in_place(f.l.as_ref(), self.r.as_mut(), Par::Seq);
+        let z0 = &self.r;
+
+        // Wheels: y_w = L_rr⁻¹ (−φ_r(x_w)) on the rail block, plus the vehicle block.
+        for (w, &xw) in x.iter().enumerate() {
+            let col = self.yw.col_as_slice_mut(w);
+            self.track.rail.shapes(xw, col);
+            col.iter_mut().for_each(|v| *v = -*v);
+        }
+        solve_lower_triangular_in_place(
+            f.l.as_ref().submatrix(r0, r0, nr, nr),
+            self.yw.as_mut(),
+            Par::Seq,
+        );
+        let z0_rail = z0.as_ref().subrows(r0, nr);
+        for w in 0..nw {
+            let mut u = 0.0;
+            let yw = self.yw.col_as_slice(w);
+            for i in 0..nr {
+                u += yw[i] * z0_rail[(i, 0)];
+            }
+            for i in 0..nv {
+                u += f.vw[(i, w)] * z0[(i, 0)];
+            }
+            self.u0w[w] = u;
+            self.dw[w] = match z {
+                Some(z) => -self.contact_stiffness * z[w],
+                None => 0.0,
+            };
+        }
+        matmul(
+            self.gww.as_mut(),
+            Accum::Replace,
+            self.yw.transpose(),
+            self.yw.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        if nv > 0 {
+            matmul(
+                self.gww.as_mut(),
+                Accum::Add,
+                f.vw.transpose(),
+                f.vw.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+        }
+
+        // Zone: free displacements, coupling to the wheels, offsets.
+        let p = &self.track.params;
+        let wz = self.track.zone.weight;
+        if nz > 0 {
+            matmul(
+                self.u0z.as_mut(),
+                Accum::Replace,
+                f.yz.transpose(),
+                z0.as_ref().subrows(h0, n - h0),
+                1.0,
+                Par::Seq,
+            );
+            matmul(
+                self.gzw.as_mut(),
+                Accum::Replace,
+                f.yz.as_ref().subrows(nh, nr).transpose(),
+                self.yw.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            // d_j = w [k_g s_j + c_g φ_h(x_j)·(a1 q + a4 v + a5 a)_h]
+            matmul(
+                self.dz.as_mut(),
+                Accum::Replace,
+                self.track.zone.phi.transpose(),
+                self.wc.as_ref().subrows(h0, nh),
+                1.0,
+                Par::Seq,
+            );
+            for j in 0..nz {
+                self.dz[(j, 0)] = wz
+                    * (p.subgrade_stiffness * self.track.zone.surface[j]
+                        + p.subgrade_damping * self.dz[(j, 0)]);
+            }
+        }
+        let iface = Interface {
+            gzz: f.gzz.as_ref(),
+            gzw: self.gzw.as_ref(),
+            gww: self.gww.as_ref(),
+            gzz_id: f.id,
+            u0z: self.u0z.col_as_slice(0),
+            u0w: &self.u0w,
+            kz: wz * (p.subgrade_stiffness + nm.a1 * p.subgrade_damping),
+            dz: self.dz.col_as_slice(0),
+            surface: &self.track.zone.surface,
+            kw: self.contact_stiffness,
+            dw: &self.dw,
+            rule: self.rule,
+        };
+        let cold = self.numerics.warm_start == 0;
+        let (iterations, residual) = self.contact.solve(
+            &iface,
+            self.numerics.tolerance,
+            self.numerics.max_iterations,
+            cold,
+        )?;
+
+        // z = z₀ − Σ f_i y_i, then q = L⁻ᵀ z.
+        let fz = MatRef::from_column_major_slice(&self.contact.fz, nz, 1);
+        let fw = MatRef::from_column_major_slice(&self.contact.fw, nw, 1);
+        if nz > 0 {
+            matmul(
+                self.r.as_mut().subrows_mut(h0, n - h0),
+                Accum::Add,
+                f.yz.as_ref(),
+                fz,
+                -1.0,
+                Par::Seq,
+            );
+        }
+        matmul(
+            self.r.as_mut().subrows_mut(r0, nr),
+            Accum::Add,
+            self.yw.as_ref(),
+            fw,
+            -1.0,
+            Par::Seq,
+        );
+        if nv > 0 {
+            matmul(
+                self.r.as_mut().subrows_mut(0, nv),
+                Accum::Add,
+                f.vw.as_ref(),
+                fw,
+                -1.0,
+                Par::Seq,
+            );
+        }
+        solve_upper_triangular_in_place(f.l.as_ref().transpose(), self.r.as_mut(), Par::Seq);
+
+        let s = &mut self.state;
+        self.q_old.copy_from_slice(&s.q);
+        s.q.copy_from_slice(self.r.col_as_slice(0));
+        nm.update(&self.q_old, &s.q, &mut s.v, &mut s.a);
+        s.time += dt;
+        s.zone_active.copy_from_slice(&self.contact.zone_active);
+        s.wheel_active.copy_from_slice(&self.contact.wheel_active);
+        s.zone_force.copy_from_slice(&self.contact.fz);
+        s.wheel_force.copy_from_slice(&self.contact.fw);
+        Ok(StepInfo {
+            iterations,
+            residual,
+            contact_points: s.zone_active.iter().filter(|&&a| a).count(),
+            substeps: 1,
+        })
+    }
+
+    /// Static compliance of the rail at the wheel positions `x` with the wheels as Hertz springs
+    /// and the current zone contact set: `out[i n + j]` = ∂u_r(x_i)/∂z_j (prescribed wheel
+    /// displacements, no vehicle). Factors a fresh matrix: meant for Initialization Mode.
+    pub fn static_rail_sensitivity(&self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
+        let nw = x.len();
+        assert_eq!(out.len(), nw * nw, "n × n sensitivity");
+        let (r0, h0, nr, nh) = (self.lay.rail0(), self.lay.base0(), self.lay.nr, self.lay.nh);
+        let kh = self.contact_stiffness;
+        let mut a = self.k.clone();
+        let mut phi = Mat::<f64>::zeros(self.lay.n(), nw);
+        for (w, &xw) in x.iter().enumerate() {
+            let mut col = vec![0.0; nr];
+            self.track.rail.shapes(xw, &mut col);
+            for i in 0..nr {
+                phi[(r0 + i, w)] = col[i];
+            }
+        }
+        matmul(
+            a.as_mut().submatrix_mut(r0, r0, nr, nr),
+            Accum::Add,
+            phi.as_ref().subrows(r0, nr),
+            phi.as_ref().subrows(r0, nr).transpose(),
+            kh,
+            Par::Seq,
+        );
+        let kz = self.track.zone.weight * self.track.params.subgrade_stiffness;
+        for (j, &active) in self.state.zone_active.iter().enumerate() {
+            if active {
+                let b = self.track.zone.phi.col_as_slice(j);
+                for p in 0..nh {
+                    for q in 0..nh {
+                        a[(h0 + p, h0 + q)] += kz * b[p] * b[q];
+                    }
+                }
+            }
+        }
+        let llt = a
+            .llt(Side::Lower)
+            .map_err(|_| SolveError::NotPositiveDefinite)?;
+        let rhs = phi.clone();
+        let sol = faer::linalg::solvers::Solve::solve(&llt, &rhs);
+        // u_r = Φᵀ A⁻¹ (F + K_H Φ z)  ⇒  ∂u_r/∂z = K_H Φᵀ A⁻¹ Φ.
+        for i in 0..nw {
+            for j in 0..nw {
+                let mut g = 0.0;
+                for p in 0..nr {
+                    g += phi[(r0 + p, i)] * sol[(r0 + p, j)];
+                }
+                out[i * nw + j] = kh * g;
+            }
+        }
+        Ok(())
+    }
+
+    /// Restores a state of the same shape; the contact sets seed the next iteration.
+    pub fn restore(&mut self, state: &SystemState) -> bool {
+        let s = &self.state;
+        if state.q.len() != s.q.len()
+            || state.v.len() != s.v.len()
+            || state.a.len() != s.a.len()
+            || state.zone_active.len() != s.zone_active.len()
+            || state.wheel_active.len() != s.wheel_active.len()
+            || state.zone_force.len() != s.zone_force.len()
+            || state.wheel_force.len() != s.wheel_force.len()
+        {
+            return false;
+        }
+        self.state.clone_from(state);
+        self.contact.zone_active.copy_from_slice(&state.zone_active);
+        self.contact
+            .wheel_active
+            .copy_from_slice(&state.wheel_active);
+        true
+    }
+
+    /// Rail displacement at `x`, m.
+    pub fn rail_displacement(&self, x: f64) -> f64 {
+        self.beam_value(x, Block::Rail, &self.state.q)
+    }
+
+    /// Value of a beam's field at `x` from the generalised vector `v` (displacement, velocity or
+    /// acceleration).
+    pub fn beam_value(&self, x: f64, block: Block, v: &[f64]) -> f64 {
+        let lay = &self.lay;
+        match block {
+            Block::Rail => sines(&self.track.rail, x, &v[lay.rail0()..lay.rail0() + lay.nr]),
+            Block::Base => sines(&self.track.base, x, &v[lay.base0()..lay.base0() + lay.nh]),
+            Block::Slab => {
+                let (i, xi) = self.track.slab_at(x);
+                let mut phi = [0.0; 16];
+                let per = lay.per_slab;
+                self.track.slab.shapes(xi, &mut phi[..per]);
+                let o = lay.slab(i);
+                (0..per).map(|j| phi[j] * v[o + j]).sum()
+            }
+        }
+    }
+
+    /// Base displacement at the zone points (into `out`), m.
+    pub fn zone_displacements(&self, out: &mut [f64]) {
+        let lay = &self.lay;
+        let qh = MatRef::from_column_major_slice(
+            &self.state.q[lay.base0()..lay.base0() + lay.nh],
+            lay.nh,
+            1,
+        );
+        let nz = out.len();
+        matmul(
+            MatMut::from_column_major_slice_mut(out, nz, 1),
+            Accum::Replace,
+            self.track.zone.phi.transpose(),
+            qh,
+            1.0,
+            Par::Seq,
+        );
+    }
+}
+
+/// Which beam a field belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// The rail.
+    Rail,
+    /// The slab under the point.
+    Slab,
+    /// The concrete base.
+    Base,
+}
+
+/// Σ φ_k(x) v_k for a simply supported beam, by the sine recurrence (no allocation).
+fn sines(beam: &crate::beam::SimplySupportedBeam, x: f64, v: &[f64]) -> f64 {
+    let theta = std::f64::consts::PI * x / beam.length;
+    let amp = (2.0 / (beam.mass * beam.length)).sqrt();
+    let (s1, c1) = theta.sin_cos();
+    let two_c = 2.0 * c1;
+    let (mut prev, mut cur) = (0.0, s1);
+    let mut sum = 0.0;
+    for vk in v {
+        sum += cur * vk;
+        let next = two_c * cur - prev;
+        prev = cur;
+        cur = next;
+    }
+    amp * sum
+}
+
+/// Rows base0.. of L⁻¹ b_z for every zone point: b_z is φ_h(x_z) on the base block, so the
+/// forward solve only touches the base and rail rows.
+fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> Mat<f64> {
+    let (h0, nh) = (lay.base0(), lay.nh);
+    let m = lay.n() - h0;
+    let nz = track.zone.x.len();
+    let mut y = Mat::zeros(m, nz);
+    for j in 0..nz {
+        for i in 0..nh {
+            y[(i, j)] = track.zone.phi[(i, j)];
+        }
+    }
+    solve_lower_triangular_in_place(l.submatrix(h0, h0, m, m), y.as_mut(), Par::Seq);
+    y
+}

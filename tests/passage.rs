@@ -1,0 +1,186 @@
+//! Whole passages of the monolithic solver: the start, convergence, and the paper's claims
+//! (MODEL.md §3) inside our model's own scopes.
+
+use std::sync::OnceLock;
+
+use slabtrack::{Coupled, Pattern, RunResult, Scenario, Summary};
+
+fn run(s: &Scenario) -> RunResult {
+    Coupled::new(s).unwrap().run(|_| {}).unwrap()
+}
+
+fn case(pattern: Pattern, wavelength: f64, depth: f64) -> Scenario {
+    let mut s = Scenario::default();
+    let centre = s.settlement.centre();
+    s.settlement.pattern = pattern;
+    s.settlement.wavelength = wavelength;
+    s.settlement.start = centre - 0.5 * wavelength;
+    s.settlement.depth = depth;
+    s
+}
+
+fn default_run() -> &'static RunResult {
+    static RUN: OnceLock<RunResult> = OnceLock::new();
+    RUN.get_or_init(|| run(&Scenario::default()))
+}
+
+fn peak(s: &Summary) -> f64 {
+    s.wheel_force_max_n
+}
+
+/// The run starts from the coupled static equilibrium: every wheel carries the statically
+/// determinate wheel load (to round-off, 1e-9), and one step later the force is still within
+/// 0.1 % of it (the state starts in steady motion with the load, see `System::start_moving`).
+#[test]
+fn starts_from_the_static_equilibrium() {
+    let r = default_run();
+    let p = r.summary.static_wheel_load_n;
+    for k in 1..=4 {
+        let f = r.column(&format!("wheel[{k}].F")).unwrap();
+        assert!(
+            (f[0] / p - 1.0).abs() < 1e-9,
+            "wheel {k} at t = 0: {}",
+            f[0]
+        );
+        assert!(
+            (f[1] / p - 1.0).abs() < 1e-3,
+            "wheel {k} after one step: {}",
+            f[1]
+        );
+    }
+}
+
+/// Halving Δt, raising each mode count by half, halving the zone's contact-point spacing and
+/// lengthening the track by six slabs each change the default case's peak wheel force by less
+/// than 1 % (the criterion; measured changes are printed with --nocapture).
+#[test]
+fn default_case_is_converged() {
+    let base = peak(&default_run().summary);
+    let d = Scenario::default();
+    let mut variants: Vec<(&str, Scenario)> = Vec::new();
+    let mut s = d.clone();
+    s.numerics.dt /= 2.0;
+    variants.push(("dt / 2", s));
+    let mut s = d.clone();
+    s.numerics.rail_modes = d.numerics.rail_modes * 3 / 2;
+    variants.push(("rail modes x 1.5", s));
+    let mut s = d.clone();
+    s.numerics.base_modes = d.numerics.base_modes * 3 / 2;
+    variants.push(("base modes x 1.5", s));
+    let mut s = d.clone();
+    s.numerics.slab_modes = d.numerics.slab_modes * 3 / 2;
+    variants.push(("slab modes x 1.5", s));
+    let mut s = d.clone();
+    s.numerics.zone_spacing /= 2.0;
+    variants.push(("zone spacing / 2", s));
+    // Three slabs more at each end: shift everything by three slab pitches.
+    let mut s = d.clone();
+    let shift = 3.0 * s.track.slab_pitch();
+    s.track.slabs += 6;
+    s.settlement.start += shift;
+    s.vehicle.x0 += shift;
+    s.run.probe_x += shift;
+    variants.push(("track + 6 slabs", s));
+    for (what, s) in variants {
+        let p = peak(&run(&s).summary);
+        let change = (p / base - 1.0).abs();
+        eprintln!("{what}: peak {p:.1} N, change {:.3} %", 100.0 * change);
+        assert!(
+            change < 0.01,
+            "{what}: peak wheel force changes by {:.3} %",
+            100.0 * change
+        );
+    }
+}
+
+/// P1: at a depth in our model's contact scope (0.2 mm at L = 5 m: the base bears on the whole
+/// zone at every step), the partial-contact algorithm finds the full contact set in every step
+/// and so reproduces the contact pattern: the wheel forces agree to within K_H e = 1.2 N (the
+/// contact tolerance e = 1e-9 m mapped to force; measured: round-off).
+#[test]
+fn p1_partial_equals_contact_in_the_contact_scope() {
+    let partial = run(&case(Pattern::Partial, 5.0, 0.2e-3));
+    let contact = run(&case(Pattern::Contact, 5.0, 0.2e-3));
+    assert_eq!(
+        partial.summary.zone_contact_ratio_min, 1.0,
+        "not in the contact scope"
+    );
+    let s = Scenario::default();
+    let tol = s.track.contact_stiffness * s.numerics.tolerance;
+    for k in 1..=4 {
+        let name = format!("wheel[{k}].F");
+        let (a, b) = (
+            partial.column(&name).unwrap(),
+            contact.column(&name).unwrap(),
+        );
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < tol, "{name}: {worst} N");
+    }
+}
+
+/// P2: at L = 5 m, H = 30 mm (our gapped scope: the central half of the zone is never touched)
+/// the partial and gapped patterns give peak wheel forces within 5 %.
+#[test]
+fn p2_partial_near_gapped_for_a_deep_trough() {
+    let partial = run(&case(Pattern::Partial, 5.0, 30e-3));
+    let gapped = run(&case(Pattern::Gapped, 5.0, 30e-3));
+    assert_eq!(
+        partial.summary.zone_centre_touched, 0.0,
+        "not in the gapped scope"
+    );
+    let (a, b) = (peak(&partial.summary), peak(&gapped.summary));
+    assert!((a / b - 1.0).abs() < 0.05, "partial {a} N vs gapped {b} N");
+}
+
+/// P4: at L = 5 m, H = 15 and 35 mm the conventional contact pattern overestimates: its dynamic
+/// increment of the peak wheel force (peak minus static load) and its peak carbody acceleration
+/// are more than twice those of the partial-contact pattern.
+#[test]
+fn p4_contact_pattern_overestimates() {
+    for depth in [15e-3, 35e-3] {
+        let partial = run(&case(Pattern::Partial, 5.0, depth)).summary;
+        let contact = run(&case(Pattern::Contact, 5.0, depth)).summary;
+        let p0 = partial.static_wheel_load_n;
+        let (dp, dc) = (peak(&partial) - p0, peak(&contact) - p0);
+        assert!(
+            dc > 2.0 * dp,
+            "H = {depth}: increments contact {dc} N, partial {dp} N"
+        );
+        let (ap, ac) = (partial.carbody_acc_max_ms2, contact.carbody_acc_max_ms2);
+        assert!(
+            ac > 2.0 * ap,
+            "H = {depth}: carbody contact {ac}, partial {ap}"
+        );
+    }
+}
+
+/// Impacts: for L = 10 m, H = 7 mm the sagging track closes its gap during the passage (the
+/// centre of the zone is touched) and the wheel force exceeds the contact pattern's. Every step
+/// converges (a step that does not is an error), and halving Δt changes the peak wheel force by
+/// less than 1 %.
+#[test]
+fn impacts_stay_converged() {
+    let s = case(Pattern::Partial, 10.0, 7e-3);
+    let a = run(&s).summary;
+    let mut half = s.clone();
+    half.numerics.dt /= 2.0;
+    let b = run(&half).summary;
+    assert!(a.zone_centre_touched > 0.0, "no closure");
+    let contact = run(&case(Pattern::Contact, 10.0, 7e-3)).summary;
+    assert!(
+        peak(&a) > peak(&contact),
+        "{} vs contact {}",
+        peak(&a),
+        peak(&contact)
+    );
+    let change = (peak(&b) / peak(&a) - 1.0).abs();
+    assert!(
+        change < 0.01,
+        "dt/2 changes the peak by {:.3} %",
+        100.0 * change
+    );
+}
