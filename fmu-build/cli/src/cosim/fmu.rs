@@ -230,6 +230,7 @@ struct Fmi2Api {
         c_int,
     ) -> H,
     free_instance: unsafe extern "C" fn(H),
+    set_debug_logging: unsafe extern "C" fn(H, c_int, usize, *const *const c_char) -> c_int,
     setup_experiment: unsafe extern "C" fn(H, c_int, f64, f64, c_int, f64) -> c_int,
     enter_initialization_mode: unsafe extern "C" fn(H) -> c_int,
     exit_initialization_mode: unsafe extern "C" fn(H) -> c_int,
@@ -267,6 +268,7 @@ struct Fmi3Api {
         *const c_void,
     ) -> H,
     free_instance: unsafe extern "C" fn(H),
+    set_debug_logging: unsafe extern "C" fn(H, bool, usize, *const *const c_char) -> c_int,
     enter_initialization_mode: unsafe extern "C" fn(H, bool, f64, f64, bool, f64) -> c_int,
     exit_initialization_mode: unsafe extern "C" fn(H) -> c_int,
     terminate: unsafe extern "C" fn(H) -> c_int,
@@ -526,7 +528,7 @@ impl Instance {
                 message,
             });
         }
-        Ok(Instance {
+        let mut instance = Instance {
             name: name.to_owned(),
             path: path.to_owned(),
             md,
@@ -539,7 +541,44 @@ impl Instance {
             _callbacks: callbacks,
             lib: ManuallyDrop::new(lib),
             _dir: dir,
-        })
+        };
+        if !options.logging_on {
+            instance.enable_problem_logging()?;
+        }
+        Ok(instance)
+    }
+
+    /// With `loggingOn = false` some FMUs stay silent even about their errors; enable just
+    /// the declared log categories that name problems (`…Error`, `…Warning`, `…Fatal`,
+    /// `…Discard`), so that a failing call comes with the FMU's own explanation.
+    fn enable_problem_logging(&mut self) -> Result<(), CosimError> {
+        let names: Vec<CString> = self
+            .md
+            .log_categories
+            .iter()
+            .filter(|c| {
+                let c = c.to_ascii_lowercase();
+                ["error", "warning", "fatal", "discard"]
+                    .iter()
+                    .any(|w| c.contains(w))
+            })
+            .filter_map(|c| CString::new(c.as_str()).ok())
+            .collect();
+        if names.is_empty() {
+            return Ok(());
+        }
+        let ptrs: Vec<*const c_char> = names.iter().map(|c| c.as_ptr()).collect();
+        let (function, s) = match self.api {
+            // SAFETY: `ptrs` holds `ptrs.len()` NUL-terminated strings alive during the call.
+            Api::V2(f) => ("fmi2SetDebugLogging", unsafe {
+                (f.set_debug_logging)(self.handle, 1, ptrs.len(), ptrs.as_ptr())
+            }),
+            // SAFETY: as above.
+            Api::V3(f) => ("fmi3SetDebugLogging", unsafe {
+                (f.set_debug_logging)(self.handle, true, ptrs.len(), ptrs.as_ptr())
+            }),
+        };
+        self.check(function, s)
     }
 
     /// The component name this instance was created under.
@@ -1064,6 +1103,7 @@ fn resolve_fmi2(
     let api = Fmi2Api {
         instantiate: symbol(lib, path, "fmi2Instantiate")?,
         free_instance: symbol(lib, path, "fmi2FreeInstance")?,
+        set_debug_logging: symbol(lib, path, "fmi2SetDebugLogging")?,
         setup_experiment: symbol(lib, path, "fmi2SetupExperiment")?,
         enter_initialization_mode: symbol(lib, path, "fmi2EnterInitializationMode")?,
         exit_initialization_mode: symbol(lib, path, "fmi2ExitInitializationMode")?,
@@ -1110,6 +1150,7 @@ fn resolve_fmi3(
     let api = Fmi3Api {
         instantiate: symbol(lib, path, "fmi3InstantiateCoSimulation")?,
         free_instance: symbol(lib, path, "fmi3FreeInstance")?,
+        set_debug_logging: symbol(lib, path, "fmi3SetDebugLogging")?,
         enter_initialization_mode: symbol(lib, path, "fmi3EnterInitializationMode")?,
         exit_initialization_mode: symbol(lib, path, "fmi3ExitInitializationMode")?,
         terminate: symbol(lib, path, "fmi3Terminate")?,

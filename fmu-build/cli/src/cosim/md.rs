@@ -164,6 +164,8 @@ pub struct ModelDescription {
     pub outputs: Vec<Output>,
     /// Enumeration types: (type name, [(item name, value)]).
     pub enumerations: Vec<(String, Vec<(String, i64)>)>,
+    /// `LogCategories/Category/@name`.
+    pub log_categories: Vec<String>,
 }
 
 impl ModelDescription {
@@ -220,6 +222,14 @@ impl ModelDescription {
             variables,
             outputs,
             enumerations: enumerations(&root),
+            log_categories: root
+                .child("LogCategories")
+                .map(|l| {
+                    l.children_named("Category")
+                        .filter_map(|c| c.attr("name").map(str::to_owned))
+                        .collect()
+                })
+                .unwrap_or_default(),
         })
     }
 

@@ -53,6 +53,14 @@
 //! `DIR/summary.json` and `DIR/plot.png` ([`report`]). On an FMU error the run stops, the
 //! error names the component, the function, the time and the FMU's logged message, and the rows
 //! computed so far are written with `"error"` in the summary.
+//!
+//! # Logging
+//!
+//! FMU messages go to stderr as `[component] status: [category] message`. Without `--log` the
+//! FMUs are instantiated with `loggingOn = false` and only their declared log categories that
+//! name problems (`…Error`, `…Warning`, `…Fatal`, `…Discard`) are enabled with
+//! `SetDebugLogging`, so that a failing call comes with the FMU's own explanation; `--log`
+//! instantiates with `loggingOn = true`.
 
 pub mod algorithm;
 pub mod coupling;
@@ -313,7 +321,7 @@ pub struct CosimArgs {
     /// Iteration cap for the coupled initialization and each iterative step
     #[arg(long, default_value_t = 50)]
     pub max_iterations: usize,
-    /// Instantiate the FMUs with loggingOn = true
+    /// Instantiate the FMUs with loggingOn = true (default: only their error and warning categories)
     #[arg(long)]
     pub log: bool,
 }
