@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cosim;
 mod report;
 mod solve;
 
@@ -15,16 +16,20 @@ struct Cli {
     command: Command,
 }
 
+/// The subcommands.
 #[derive(Subcommand)]
 enum Command {
     /// Run one passage with the monolithic solver (vehicle and track in one system).
     Solve(solve::SolveArgs),
+    /// Couple FMUs from an SSP system (.ssd) with a fixed-step co-simulation master.
+    Cosim(cosim::CosimArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(args) => solve::run(&args),
+        Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
