@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod cosim;
 mod report;
+mod scope;
 mod solve;
 
 /// Vehicle – CRTS I slab track – subgrade dynamics under uneven subgrade settlement.
@@ -23,12 +24,15 @@ enum Command {
     Solve(solve::SolveArgs),
     /// Couple FMUs from an SSP system (.ssd) with a fixed-step co-simulation master.
     Cosim(cosim::CosimArgs),
+    /// Map the settlement scopes (contact, partial, gapped) over wavelength, depth and speed.
+    Scope(scope::ScopeArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(args) => solve::run(&args),
+        Command::Scope(args) => scope::run(&args),
         Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };
     match result {

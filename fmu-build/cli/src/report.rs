@@ -332,7 +332,7 @@ fn csv_field(s: &str) -> String {
 
 /// Registers a system sans-serif font with plotters once; `false` if none was found (the plot
 /// is then drawn without text).
-fn font_available() -> bool {
+pub(crate) fn font_available() -> bool {
     static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FONT.get_or_init(|| {
         const CANDIDATES: [&str; 5] = [

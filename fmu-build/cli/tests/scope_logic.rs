@@ -1,0 +1,135 @@
+//! The scope classification, the grid brackets and the k-section search of `slabtrack scope`,
+//! on synthetic monotone classifiers (no solver runs, so these are fast).
+
+#[allow(dead_code, reason = "the test uses part of the module")]
+#[path = "../src/scope/bisect.rs"]
+mod bisect;
+
+use bisect::{Boundary, Bracket, Scope, Status, bracket, locate, rounds_needed, section_points};
+
+/// A synthetic track: contact below `a`, gapped above `b`, partial in between.
+fn synthetic(a: f64, b: f64) -> impl Fn(f64) -> Scope {
+    move |h| {
+        if h < a {
+            Scope::Contact
+        } else if h > b {
+            Scope::Gapped
+        } else {
+            Scope::Partial
+        }
+    }
+}
+
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+#[test]
+fn classification_follows_model_md() {
+    assert_eq!(Scope::classify(1.0, 1.0), Scope::Contact);
+    assert_eq!(Scope::classify(0.99, 0.5), Scope::Partial);
+    assert_eq!(Scope::classify(0.2, 0.0), Scope::Gapped);
+    // A zone in contact everywhere cannot be gapped, whatever the touched share says.
+    assert_eq!(Scope::classify(1.0, 0.0), Scope::Contact);
+    assert!(Boundary::ContactPartial.beyond(Scope::Gapped));
+    assert!(!Boundary::PartialGapped.beyond(Scope::Partial));
+}
+
+#[test]
+fn both_boundaries_are_found_to_the_resolution() {
+    let (a, b) = (0.239e-3, 1.98e-3);
+    let scope = synthetic(a, b);
+    let depths = log_grid(0.05e-3, 150e-3, 8);
+    let scopes: Vec<Option<Scope>> = depths.iter().map(|&h| Some(scope(h))).collect();
+    for (boundary, truth) in [(Boundary::ContactPartial, a), (Boundary::PartialGapped, b)] {
+        let (br, monotone) = bracket(&depths, &scopes, boundary);
+        assert!(monotone);
+        let Bracket::Between { lo, hi } = br else {
+            panic!("{boundary:?}: {br:?}")
+        };
+        assert!(lo < truth && truth <= hi, "{lo} {truth} {hi}");
+        for k in [1, 2, 5] {
+            let r = 0.02;
+            let mut calls = 0;
+            let found = locate(lo, hi, r, k, |pts| {
+                calls += pts.len();
+                assert_eq!(pts.len(), k);
+                pts.iter()
+                    .map(|&h| Some(boundary.beyond(scope(h))))
+                    .collect()
+            });
+            assert_eq!(found.status, Status::Found);
+            assert!(found.monotone);
+            assert!(found.lo < truth && truth <= found.hi, "{found:?}");
+            assert!(found.resolution() <= r, "{found:?}");
+            assert!((found.depth() / truth - 1.0).abs() <= r, "{found:?}");
+            assert_eq!(found.evaluations, calls);
+            assert_eq!(found.rounds, rounds_needed(lo, hi, r, k), "k = {k}");
+        }
+    }
+}
+
+#[test]
+fn bisection_is_at_the_geometric_mean() {
+    assert_eq!(section_points(1e-4, 1e-2, 1), vec![(1e-4f64 * 1e-2).sqrt()]);
+    let p = section_points(1.0, 8.0, 2);
+    assert!(
+        (p[0] - 2.0).abs() < 1e-12 && (p[1] - 4.0).abs() < 1e-12,
+        "{p:?}"
+    );
+}
+
+#[test]
+fn boundaries_outside_the_grid_and_failed_runs() {
+    let depths = [1e-3, 2e-3, 4e-3, 8e-3];
+    let all = |s| vec![Some(s); 4];
+    let (br, _) = bracket(&depths, &all(Scope::Gapped), Boundary::ContactPartial);
+    assert_eq!(br, Bracket::BelowGrid { lowest: 1e-3 });
+    let (br, _) = bracket(&depths, &all(Scope::Gapped), Boundary::PartialGapped);
+    assert_eq!(br, Bracket::BelowGrid { lowest: 1e-3 });
+    let (br, _) = bracket(&depths, &all(Scope::Contact), Boundary::PartialGapped);
+    assert_eq!(br, Bracket::AboveGrid { highest: 8e-3 });
+    let (br, _) = bracket(&depths, &[None; 4], Boundary::PartialGapped);
+    assert_eq!(br, Bracket::Unknown);
+    // A failed case is skipped: the bracket spans it.
+    let s = [
+        Some(Scope::Contact),
+        None,
+        Some(Scope::Partial),
+        Some(Scope::Gapped),
+    ];
+    let (br, _) = bracket(&depths, &s, Boundary::ContactPartial);
+    assert_eq!(br, Bracket::Between { lo: 1e-3, hi: 4e-3 });
+    // A run failing inside the search ends it with the last bracket known.
+    let found = locate(1e-3, 4e-3, 0.01, 1, |p| vec![None; p.len()]);
+    assert_eq!(found.status, Status::Failed);
+    assert_eq!((found.lo, found.hi, found.rounds), (1e-3, 4e-3, 1));
+}
+
+#[test]
+fn a_gapped_island_inside_the_partial_scope_is_flagged_not_taken() {
+    // Impacts can make one deeper case partial again: the partial|gapped boundary is put above
+    // the last partial case and the grid is flagged non-monotone.
+    let depths = [1e-3, 2e-3, 4e-3, 8e-3, 16e-3];
+    let s = [
+        Some(Scope::Contact),
+        Some(Scope::Partial),
+        Some(Scope::Gapped),
+        Some(Scope::Partial),
+        Some(Scope::Gapped),
+    ];
+    let (br, monotone) = bracket(&depths, &s, Boundary::PartialGapped);
+    assert_eq!(
+        br,
+        Bracket::Between {
+            lo: 8e-3,
+            hi: 16e-3
+        }
+    );
+    assert!(!monotone);
+    let (br, monotone) = bracket(&depths, &s, Boundary::ContactPartial);
+    assert_eq!(br, Bracket::Between { lo: 1e-3, hi: 2e-3 });
+    assert!(monotone);
+}
