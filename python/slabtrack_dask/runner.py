@@ -1,0 +1,67 @@
+"""One passage: the `slabtrack solve` command line program, run in a temporary folder."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import tempfile
+import time
+from typing import Optional, Sequence
+
+
+def run_pattern(
+    slabtrack: str,
+    pattern: str,
+    wavelength: float,
+    depth: float,
+    speed_kmh: Optional[float] = None,
+    sets: Sequence[str] = (),
+    scenario_text: Optional[str] = None,
+) -> dict:
+    """Runs one passage and returns its figures, or `{"error": message}` when `slabtrack`
+    refused the case or the run failed (the sweep reports it, never drops it).
+
+    `scenario_text` is the scenario file's content (sent with the task, so that workers need
+    no shared file system). Floats are passed in their shortest round-trip form (`repr`), so
+    the program sees the very numbers of the sweep."""
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="slabtrack-case-") as tmp:
+        cmd = [slabtrack, "solve"]
+        if scenario_text is not None:
+            path = os.path.join(tmp, "scenario.toml")
+            with open(path, "w") as f:
+                f.write(scenario_text)
+            cmd.append(path)
+        cmd += ["--pattern", pattern, "--wavelength", repr(float(wavelength))]
+        cmd += ["--depth", repr(float(depth))]
+        if speed_kmh is not None:
+            cmd += ["--speed", repr(float(speed_kmh))]
+        for item in sets:
+            cmd += ["--set", item]
+        out = os.path.join(tmp, "out")
+        cmd += ["--out", out]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+            message = lines[-1] if lines else f"exit status {proc.returncode}"
+            return {"error": message.removeprefix("slabtrack: ")}
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        # The summary's smallest contact ratio covers the time steps; row 0 is the static start.
+        with open(os.path.join(out, "timeseries.csv"), newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader)
+            first = next(reader)
+        ratio0 = float(first[header.index("zone.contact_ratio")])
+    return {
+        "wheel_force_max": summary["wheel_force_max_N"],
+        "carbody_acc_max": summary["carbody_acc_max_ms2"],
+        "contact_ratio_min": min(summary["zone_contact_ratio_min"], ratio0),
+        "centre_touched": summary["zone_centre_touched"],
+        "iterations_max": summary["contact_iterations_max"],
+        "static_iterations": summary["static_iterations"],
+        "steps": summary["steps"],
+        "wall_s": time.perf_counter() - start,
+    }
