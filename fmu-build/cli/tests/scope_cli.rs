@@ -109,7 +109,10 @@ fn small_sweep_writes_cases_boundaries_and_map_and_reports_failures() {
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("cases/min"), "{stdout}");
     // The 70 m trough centred at 60 m does not fit the 90.6 m track of 18 slabs.
-    assert!(stdout.contains("failed: base L = 70 m"), "{stdout}");
+    assert!(
+        stdout.contains("failed: base L = 70 m, v = 300 km/h, 2 depths"),
+        "{stdout}"
+    );
 
     let csv = std::fs::read_to_string(out.join("cases.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -168,5 +171,49 @@ fn small_sweep_writes_cases_boundaries_and_map_and_reports_failures() {
     let pg = b[0]["partial_gapped"]["depth_m"].as_f64().unwrap();
     assert!(cp < pg, "{cp} {pg}");
     let png = std::fs::read(out.join("scope_map.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn sensitivity_tabulates_both_boundaries_per_factor() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sens");
+    let mut args = vec![
+        "--sensitivity",
+        "--vary",
+        "subgrade.stiffness=0.25",
+        "--wavelength",
+        "5",
+        "--depth",
+        "0.1e-3,30e-3",
+        "--resolution",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(SHORT);
+    let (code, stdout, err) = scope(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("| subgrade.stiffness x0.2500 |"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!((rows[0][1], rows[0][2]), ("base", "1"));
+    assert_eq!((rows[1][1], rows[1][2]), ("subgrade.stiffness", "0.25"));
+    let depth = |r: &Vec<&str>, i: usize| r[i].parse::<f64>().unwrap();
+    for r in &rows {
+        assert_eq!((r[4], r[6]), ("found", "found"), "{csv}");
+        assert!(depth(r, 3) < depth(r, 5), "{csv}");
+    }
+    // A softer subgrade lets the track sag further into the trough before it bridges it.
+    assert!(depth(&rows[1], 3) > depth(&rows[0], 3), "{csv}");
+    let png = std::fs::read(out.join("sensitivity.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }

@@ -288,6 +288,7 @@ fn mm(b: Option<&BoundaryResult>) -> String {
             (Some(d), _) => format!("{:.3}", d * 1e3),
             (None, Bracket::BelowGrid { lowest }) => format!("< {:.3}", lowest * 1e3),
             (None, Bracket::AboveGrid { highest }) => format!("> {:.3}", highest * 1e3),
+            (None, Bracket::Unknown) => "failed (no grid case ran)".into(),
             _ => status(b).to_string(),
         },
         None => "-".into(),
@@ -323,17 +324,34 @@ pub fn print(sweep: &Sweep, dir: &Path, sensitivity: bool) {
                 || matches!(c.gapped, Some(Err(_)))
         })
         .collect();
+    // One line per series and message: a refused variant fails every depth the same way.
+    let mut groups: Vec<(usize, String, Vec<f64>)> = Vec::new();
     for c in &failed {
-        let s = &sweep.series[c.series];
         let e = [Some(&c.partial), c.contact.as_ref(), c.gapped.as_ref()]
             .into_iter()
             .flatten()
             .find_map(|r| r.as_ref().err())
             .cloned()
             .unwrap_or_default();
+        match groups.iter_mut().find(|g| g.0 == c.series && g.1 == e) {
+            Some(g) => g.2.push(c.depth),
+            None => groups.push((c.series, e, vec![c.depth])),
+        }
+    }
+    for (si, e, depths) in &groups {
+        let s = &sweep.series[*si];
+        let at = match depths.as_slice() {
+            [h] => format!("H = {h} m"),
+            hs => format!(
+                "{} depths, H = {} to {} m",
+                hs.len(),
+                hs.iter().copied().fold(f64::INFINITY, f64::min),
+                hs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            ),
+        };
         println!(
-            "failed: {} L = {} m, H = {} m, v = {} km/h: {e}",
-            s.variant, s.wavelength, c.depth, s.speed_run_kmh
+            "failed: {} L = {} m, v = {} km/h, {at}: {e}",
+            s.variant, s.wavelength, s.speed_run_kmh
         );
     }
     let passages = sweep.passages();

@@ -206,12 +206,25 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
             .map(|s| s.scaled.as_ref().map_or(1.0, |(_, f)| *f))
     };
     let (f0, f1) = log_bounds(factors());
-    let (y0, y1) = log_bounds(
+    // The paper's boundaries at L = 5 m (MODEL.md §3, P3), drawn when the study is at 5 m.
+    let wavelength = sweep.series.first().map_or(0.0, |s| s.wavelength);
+    let paper = |b: Boundary| {
+        (wavelength == 5.0).then_some(match b {
+            Boundary::ContactPartial => 7.0,
+            Boundary::PartialGapped => 30.0,
+        })
+    };
+    let (y0, mut y1) = log_bounds(
         sweep
             .boundaries
             .iter()
-            .filter_map(|b| depth(b).map(|d| d * 1e3)),
+            .filter_map(|b| depth(b).map(|d| d * 1e3))
+            .chain(Boundary::BOTH.into_iter().filter_map(paper)),
     );
+    if labels {
+        // Room for the legend above the curves.
+        y1 *= 10.0;
+    }
     for (area, b) in panels.iter().zip(Boundary::BOTH) {
         let mut builder = ChartBuilder::on(area);
         builder
@@ -220,11 +233,7 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
             .y_label_area_size(if labels { 70 } else { 4 });
         if labels {
             builder.caption(
-                format!(
-                    "{} boundary, L = {} m",
-                    b.as_str(),
-                    sweep.series.first().map_or(0.0, |s| s.wavelength)
-                ),
+                format!("{} boundary, L = {wavelength} m", b.as_str()),
                 ("sans-serif", 22),
             );
         }
@@ -239,6 +248,18 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
             mesh.x_labels(0).y_labels(0);
         }
         mesh.draw().map_err(err)?;
+        if let Some(h) = paper(b) {
+            let s = chart
+                .draw_series(LineSeries::new(
+                    [(f0, h), (f1, h)],
+                    LINE_LIMIT.stroke_width(2),
+                ))
+                .map_err(err)?;
+            if labels {
+                s.label("paper, L = 5 m")
+                    .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], LINE_LIMIT));
+            }
+        }
         let at = |i: usize| {
             sweep
                 .boundaries
@@ -275,7 +296,7 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperLeft)
+                .position(SeriesLabelPosition::UpperRight)
                 .label_font(("sans-serif", 14))
                 .draw()
                 .map_err(err)?;
