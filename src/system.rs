@@ -75,6 +75,7 @@ pub struct System {
     mass: Vec<f64>,
     k: Mat<f64>,
     c: Mat<f64>,
+    damping: Damping,
     gravity: Vec<f64>,
     factors: Vec<Factor>,
     next_id: u64,
@@ -126,8 +127,10 @@ impl System {
             Pattern::Gapped => ZoneRule::Off,
             Pattern::Partial => ZoneRule::Unilateral,
         };
+        let damping = Damping::new(&c, &track, &lay);
         Self {
             lay,
+            damping,
             numerics: numerics.clone(),
             contact_stiffness,
             rule,
@@ -483,14 +486,7 @@ impl System {
             self.r[(i, 0)] =
                 self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
         }
-        matmul(
-            self.r.as_mut(),
-            Accum::Add,
-            self.c.as_ref(),
-            self.wc.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        self.damping.apply_add(self.wc.col_as_slice(0), self.r.col_as_slice_mut(0));
         solve_lower_triangular_in_place(f.l.as_ref(), self.r.as_mut(), Par::Seq);
         let z0 = &self.r;
 
@@ -807,4 +803,137 @@ fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> Mat<f64
     }
     solve_lower_triangular_in_place(l.submatrix(h0, h0, m, m), y.as_mut(), Par::Seq);
     y
+}
+
+/// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base)
+/// plus the fasteners' rail terms of C_rs B Bᵀ w with B = [−Ψ (slab shapes) ; Φ (rail shapes)],
+/// n_f columns.
+/// The rail–rail and rail–slab blocks of C come from the fasteners alone, so this is exact; it
+/// touches about half the memory of the dense matrix, which is what bounds a step.
+struct Damping {
+    n0: usize,
+    c00: Mat<f64>,
+    c_rs: f64,
+    phi: Mat<f64>,
+    /// First unknown of the fastener's slab and its slab shapes.
+    psi: Vec<(usize, Vec<f64>)>,
+    t: Vec<f64>,
+}
+
+impl Damping {
+    fn new(c: &Mat<f64>, track: &TrackModel, lay: &Layout) -> Self {
+        let n0 = lay.rail0();
+        let p = &track.params;
+        let nf = p.slabs * p.fasteners_per_slab;
+        let mut phi = Mat::zeros(lay.nr, nf);
+        let mut psi = Vec::with_capacity(nf);
+        for s in 0..p.slabs {
+            for f in 0..p.fasteners_per_slab {
+                let col = s * p.fasteners_per_slab + f;
+                let xf = p.fastener_x(s, f);
+                track.rail.shapes(xf, phi.col_as_slice_mut(col));
+                let mut shape = vec![0.0; lay.per_slab];
+                track.slab.shapes(xf - p.slab_start(s), &mut shape);
+                psi.push((lay.slab(s), shape));
+            }
+        }
+        Self {
+            n0,
+            c00: c.as_ref().submatrix(0, 0, n0, n0).to_owned(),
+            c_rs: p.fastener_damping,
+            phi,
+            psi,
+            t: vec![0.0; nf],
+        }
+    }
+
+    /// out += C w.
+    fn apply_add(&mut self, w: &[f64], out: &mut [f64]) {
+        let n0 = self.n0;
+        let nr = self.phi.nrows();
+        let (w0, wr) = w.split_at(n0);
+        let (out0, outr) = out.split_at_mut(n0);
+        matmul(
+            MatMut::from_column_major_slice_mut(out0, n0, 1),
+            Accum::Add,
+            self.c00.as_ref(),
+            MatRef::from_column_major_slice(w0, n0, 1),
+            1.0,
+            Par::Seq,
+        );
+        let nf = self.t.len();
+        // t = Φᵀ w_r
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut self.t, nf, 1),
+            Accum::Replace,
+            self.phi.transpose(),
+            MatRef::from_column_major_slice(wr, nr, 1),
+            1.0,
+            Par::Seq,
+        );
+        // Slab rows: −C_rs Ψ Φᵀ w_r (the slab–slab part is in C₀₀).
+        for (t, (o, shape)) in self.t.iter().zip(&self.psi) {
+            for (x, a) in out0[*o..].iter_mut().zip(shape) {
+                *x -= self.c_rs * t * a;
+            }
+        }
+        for (t, (o, shape)) in self.t.iter_mut().zip(&self.psi) {
+            *t -= shape.iter().zip(&w0[*o..]).map(|(a, b)| a * b).sum::<f64>();
+        }
+        // Rail rows: C_rs Φ (Φᵀ w_r − Ψᵀ w_s).
+        matmul(
+            MatMut::from_column_major_slice_mut(outr, nr, 1),
+            Accum::Add,
+            self.phi.as_ref(),
+            MatRef::from_column_major_slice(&self.t, nf, 1),
+            self.c_rs,
+            Par::Seq,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Scenario;
+
+    /// The structured damping operator equals the dense damping matrix (to round-off, 1e-12 of
+    /// the largest entry of C w) on a seeded pseudo-random vector.
+    #[test]
+    fn damping_operator_matches_the_dense_matrix() {
+        let s = Scenario::default();
+        let track = TrackModel::new(&s.track, &s.settlement, &s.numerics);
+        let mut sys = System::new(
+            track,
+            Some(s.vehicle.clone()),
+            s.track.contact_stiffness,
+            &s.numerics,
+            4,
+        );
+        let n = sys.lay.n();
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let w: Vec<f64> = (0..n)
+            .map(|_| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect();
+        let mut dense = Mat::<f64>::zeros(n, 1);
+        matmul(
+            dense.as_mut(),
+            Accum::Replace,
+            sys.c.as_ref(),
+            MatRef::from_column_major_slice(&w, n, 1),
+            1.0,
+            Par::Seq,
+        );
+        let mut op = vec![0.0; n];
+        sys.damping.apply_add(&w, &mut op);
+        let scale = (0..n).map(|i| dense[(i, 0)].abs()).fold(0.0, f64::max);
+        for i in 0..n {
+            assert!((op[i] - dense[(i, 0)]).abs() < 1e-12 * scale, "row {i}");
+        }
+    }
 }
