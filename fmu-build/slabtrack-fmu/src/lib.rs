@@ -1,1 +1,848 @@
-//! The SlabTrack co-simulation FMU.
+//! The SlabTrack co-simulation FMU (FMI 2.0 and FMI 3.0 from one shared library).
+//!
+//! Displacements are positive downward, forces positive in compression, SI units, x along the
+//! track. Wheel k = 1…N exchanges `wheel[k].x`, `wheel[k].z`, `wheel[k].vz` (inputs) for
+//! `wheel[k].F` and `wheel[k].rail_z` (outputs); N is fixed when the FMU is packaged
+//! (`slabtrack fmu build --wheels N`) and read from `resources/config.toml` at instantiation.
+//!
+//! # Semantics of a communication step [t_n, t_n + h]
+//!
+//! Inside `doStep` the track integrates with its own Δt (`numerics.dt`): `TrackSim::advance`
+//! takes uniform substeps ≤ Δt, so communication steps that are not multiples of Δt are exact.
+//! The wheels move as
+//!
+//! ```text
+//! x_k(τ) = x_k,n + v_x,k τ        v_x,k = (x_k,n − x_k,n−1) / (t_n − t_n−1)   (secant of the inputs;
+//! z_k(τ) = z_k,n + vz_k,n τ                                                  before the first step:
+//!                                                                             vehicle.speed)
+//! ```
+//!
+//! After the step the *current wheel kinematics* are the extrapolated end values
+//! (x_k,n + v_x,k h, z_k,n + vz_k,n h) until the importer sets new inputs. The outputs are
+//! evaluated lazily from the current kinematics on the current track state:
+//! `wheel[k].F = K_H max(0, z_k − u_r(x_k))` and `wheel[k].rail_z = u_r(x_k)`, so `wheel[k].F`
+//! follows a newly set `wheel[k].z` immediately (direct feedthrough, declared in the model
+//! structure: `wheel[k].F` depends on `wheel[k].z` and `wheel[k].x`, `wheel[k].rail_z` on
+//! `wheel[k].x`). An importer that samples outputs *after* setting the inputs of the same
+//! communication point (fmpy's container, ecos) sees F consistent with the new z; one that
+//! samples *before* (libcosim) sees F at the extrapolated kinematics.
+//!
+//! In Initialization Mode, the first output request after inputs were set (or
+//! ExitInitializationMode) solves the static equilibrium under gravity with the current wheel
+//! inputs (`TrackSim::equilibrate`); it is re-solved only when inputs or parameters changed.
+//!
+//! The FMU state is the core's `TrackState` plus the boundary's own (time, current wheel
+//! kinematics, the previous communication point for the secant speed, parameters, mode), so a
+//! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
+
+mod standin;
+use standin as core;
+
+use crate::core::params::{ParamKind, Pattern, Scenario};
+use crate::core::track::{TrackOutputs, TrackSim, TrackState, WheelInput};
+use serde::{Deserialize, Serialize};
+use slabtrack_fmi::{
+    Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
+    Variable, VariableTable,
+};
+
+/// Value reference of `settlement.pattern`.
+pub const VR_PATTERN: u32 = 99;
+/// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
+pub const VR_PARAM0: u32 = 100;
+/// Value reference of `wheel[1].x`; wheel k, quantity j is `10_000 + 10 (k − 1) + j`.
+pub const VR_WHEEL0: u32 = 10_000;
+/// Value reference of `solver.iterations`.
+pub const VR_ITERATIONS: u32 = 13;
+
+/// Per-wheel quantities, in value-reference order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WheelVar {
+    /// `wheel[k].x` (input).
+    X = 0,
+    /// `wheel[k].z` (input).
+    Z = 1,
+    /// `wheel[k].vz` (input).
+    Vz = 2,
+    /// `wheel[k].F` (output).
+    F = 3,
+    /// `wheel[k].rail_z` (output).
+    RailZ = 4,
+}
+
+/// The value reference of quantity `q` of wheel `k` (0-based).
+pub fn wheel_vr(k: usize, q: WheelVar) -> u32 {
+    VR_WHEEL0 + 10 * k as u32 + q as u32
+}
+
+fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
+    let rel = vr.checked_sub(VR_WHEEL0)?;
+    let q = match rel % 10 {
+        0 => WheelVar::X,
+        1 => WheelVar::Z,
+        2 => WheelVar::Vz,
+        3 => WheelVar::F,
+        4 => WheelVar::RailZ,
+        _ => return None,
+    };
+    Some(((rel / 10) as usize, q))
+}
+
+/// Scalar outputs: value reference, name, unit, description.
+const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 12] = [
+    (
+        1,
+        "zone.contact_ratio",
+        "1",
+        "Share of the settlement length where the base bears on the subgrade",
+    ),
+    (
+        2,
+        "zone.support_force",
+        "N",
+        "Subgrade reaction inside the settlement zone",
+    ),
+    (
+        3,
+        "zone.max_gap",
+        "m",
+        "Largest gap between base and settled subgrade",
+    ),
+    (4, "probe.rail.z", "m", "Rail displacement at run.probe_x"),
+    (5, "probe.rail.v", "m/s", "Rail velocity at run.probe_x"),
+    (
+        6,
+        "probe.rail.a",
+        "m/s2",
+        "Rail acceleration at run.probe_x",
+    ),
+    (7, "probe.slab.z", "m", "Slab displacement at run.probe_x"),
+    (8, "probe.slab.v", "m/s", "Slab velocity at run.probe_x"),
+    (
+        9,
+        "probe.slab.a",
+        "m/s2",
+        "Slab acceleration at run.probe_x",
+    ),
+    (
+        10,
+        "probe.base.z",
+        "m",
+        "Concrete base displacement at run.probe_x",
+    ),
+    (
+        11,
+        "probe.base.v",
+        "m/s",
+        "Concrete base velocity at run.probe_x",
+    ),
+    (
+        12,
+        "probe.base.a",
+        "m/s2",
+        "Concrete base acceleration at run.probe_x",
+    ),
+];
+
+/// The structural configuration: how many wheels the interface has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Config {
+    /// Number of wheels N (4 per car).
+    pub wheels: usize,
+}
+
+/// Registry parameters the track uses (plus `vehicle.speed`, the fallback wheel speed).
+fn track_params() -> impl Iterator<Item = usize> {
+    Scenario::specs()
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.track || s.name == "vehicle.speed")
+        .map(|(i, _)| i)
+}
+
+fn spec_index(name: &str) -> Option<usize> {
+    Scenario::specs().iter().position(|s| s.name == name)
+}
+
+/// Start value of `wheel[k].x` (0-based k): the default train's layout behind `vehicle.x0`.
+fn default_wheel_x(k: usize) -> f64 {
+    let d = Scenario::default();
+    let get = |name: &str, fallback: f64| spec_index(name).map_or(fallback, |i| d.get(i));
+    let (x0, lc, lt) = (
+        get("vehicle.x0", 22.0),
+        get("vehicle.lc", 8.6875),
+        get("vehicle.lt", 1.25),
+    );
+    let car = (k / 4) as f64 * (2.0 * (lc + lt) + 5.0);
+    let offset = [0.0, 2.0 * lt, 2.0 * lc, 2.0 * (lc + lt)][k % 4];
+    x0 - car - offset
+}
+
+fn real_var(
+    name: String,
+    vr: u32,
+    unit: &str,
+    causality: Causality,
+    description: String,
+    start: Option<f64>,
+) -> Variable {
+    let (variability, initial) = match causality {
+        Causality::Input => (Variability::Continuous, None),
+        Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+        _ => (Variability::Fixed, Some(Initial::Exact)),
+    };
+    Variable {
+        name,
+        vr,
+        ty: VarType::Real {
+            unit: unit.to_string(),
+            start,
+            min: None,
+            max: None,
+        },
+        causality,
+        variability,
+        initial,
+        description,
+    }
+}
+
+/// The variable table for `config` (the one source of truth for both model descriptions).
+pub fn variables(config: &Config) -> VariableTable {
+    let mut t = VariableTable::default();
+    t.push(Variable {
+        name: "time".into(),
+        vr: 0,
+        ty: VarType::Real {
+            unit: "s".into(),
+            start: None,
+            min: None,
+            max: None,
+        },
+        causality: Causality::Independent,
+        variability: Variability::Continuous,
+        initial: None,
+        description: "Simulation time".into(),
+    });
+    for (vr, name, unit, description) in SCALAR_OUTPUTS {
+        t.push(real_var(
+            name.into(),
+            vr,
+            unit,
+            Causality::Output,
+            description.into(),
+            None,
+        ));
+    }
+    t.push(Variable {
+        name: "solver.iterations".into(),
+        vr: VR_ITERATIONS,
+        ty: VarType::Integer {
+            start: None,
+            min: None,
+            max: None,
+        },
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        description:
+            "Contact iterations used in the last communication step (most of any internal step)"
+                .into(),
+    });
+    let defaults = Scenario::default();
+    t.push(Variable {
+        name: "settlement.pattern".into(),
+        vr: VR_PATTERN,
+        ty: VarType::Enumeration {
+            type_name: "Pattern".into(),
+            items: vec![
+                (
+                    "contact".into(),
+                    "Bilateral support measured from the settled surface".into(),
+                ),
+                (
+                    "gapped".into(),
+                    "No support over the settlement zone".into(),
+                ),
+                (
+                    "partial".into(),
+                    "Unilateral support, the trial-iterate contact algorithm".into(),
+                ),
+            ],
+            start: pattern_number(defaults.pattern()),
+        },
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        description: format!(
+            "Support pattern in the settlement zone: contact / gapped / partial (default {})",
+            defaults.pattern().as_str()
+        ),
+    });
+    for i in track_params() {
+        let s = &Scenario::specs()[i];
+        let bound = |x: f64| x.is_finite().then_some(x);
+        let ty = match s.kind {
+            ParamKind::Real => VarType::Real {
+                unit: s.unit.to_string(),
+                start: Some(defaults.get(i)),
+                min: bound(s.min),
+                max: bound(s.max),
+            },
+            ParamKind::Integer => VarType::Integer {
+                start: Some(defaults.get(i) as i32),
+                min: bound(s.min).map(|m| m as i32),
+                max: bound(s.max).map(|m| m as i32),
+            },
+        };
+        t.push(Variable {
+            name: s.name.to_string(),
+            vr: VR_PARAM0 + i as u32,
+            ty,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: s.description.to_string(),
+        });
+    }
+    for k in 0..config.wheels {
+        let n = k + 1;
+        let inputs = [
+            (
+                WheelVar::X,
+                "x",
+                "m",
+                "Longitudinal position of wheel {n} on the track",
+                default_wheel_x(k),
+            ),
+            (
+                WheelVar::Z,
+                "z",
+                "m",
+                "Vertical displacement of wheel {n} (positive downward)",
+                0.0,
+            ),
+            (
+                WheelVar::Vz,
+                "vz",
+                "m/s",
+                "Vertical velocity of wheel {n} (extrapolates z inside a step)",
+                0.0,
+            ),
+        ];
+        for (q, suffix, unit, description, start) in inputs {
+            let description = description.replace("{n}", &n.to_string());
+            t.push(real_var(
+                format!("wheel[{n}].{suffix}"),
+                wheel_vr(k, q),
+                unit,
+                Causality::Input,
+                description,
+                Some(start),
+            ));
+        }
+        t.push(real_var(
+            format!("wheel[{n}].F"),
+            wheel_vr(k, WheelVar::F),
+            "N",
+            Causality::Output,
+            format!("Wheel-rail contact force of wheel {n} (positive in compression)"),
+            None,
+        ));
+        t.push(real_var(
+            format!("wheel[{n}].rail_z"),
+            wheel_vr(k, WheelVar::RailZ),
+            "m",
+            Causality::Output,
+            format!("Rail displacement under wheel {n} (positive downward)"),
+            None,
+        ));
+        t.depends(
+            wheel_vr(k, WheelVar::F),
+            vec![wheel_vr(k, WheelVar::X), wheel_vr(k, WheelVar::Z)],
+        );
+        t.depends(wheel_vr(k, WheelVar::RailZ), vec![wheel_vr(k, WheelVar::X)]);
+    }
+    for (vr, ..) in SCALAR_OUTPUTS {
+        t.depends(vr, Vec::new());
+    }
+    t.depends(VR_ITERATIONS, Vec::new());
+    t.finish()
+}
+
+fn pattern_number(p: Pattern) -> i32 {
+    Pattern::ALL.iter().position(|q| *q == p).expect("in ALL") as i32 + 1
+}
+
+/// Where the instance is in its life (mirrors the boundary's state, as the model sees it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+enum Phase {
+    Configuring,
+    Initializing,
+    Stepping,
+}
+
+/// The track, built for one set of parameters, and its state right after assembly.
+struct Built {
+    sim: TrackSim,
+    scenario: Scenario,
+    pristine: TrackState,
+}
+
+/// Everything a rollback needs (the FMU state).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlabTrackState {
+    params: Vec<f64>,
+    pattern: Pattern,
+    phase: Phase,
+    time: f64,
+    wheels: Vec<[f64; 3]>,
+    previous: Option<(f64, Vec<f64>)>,
+    equilibrium_for: Option<Vec<[f64; 3]>>,
+    iterations: u32,
+    track: Option<TrackState>,
+}
+
+/// The SlabTrack model behind the FMI boundary.
+pub struct SlabTrackModel {
+    n: usize,
+    scenario: Scenario,
+    built: Option<Built>,
+    phase: Phase,
+    time: f64,
+    wheels: Vec<WheelInput>,
+    /// Communication point and wheel x at the start of the previous step (for the secant speed).
+    previous: Option<(f64, Vec<f64>)>,
+    vx: Vec<f64>,
+    equilibrium_for: Option<Vec<WheelInput>>,
+    iterations: u32,
+    outputs: TrackOutputs,
+    jac_f: Vec<f64>,
+    jac_rail: Vec<f64>,
+}
+
+fn start_wheels(n: usize) -> Vec<WheelInput> {
+    (0..n)
+        .map(|k| WheelInput {
+            x: default_wheel_x(k),
+            z: 0.0,
+            vz: 0.0,
+        })
+        .collect()
+}
+
+fn wheel_array(w: &[WheelInput]) -> Vec<[f64; 3]> {
+    w.iter().map(|w| [w.x, w.z, w.vz]).collect()
+}
+
+fn wheel_inputs(a: &[[f64; 3]]) -> Vec<WheelInput> {
+    a.iter()
+        .map(|w| WheelInput {
+            x: w[0],
+            z: w[1],
+            vz: w[2],
+        })
+        .collect()
+}
+
+fn scenario_values(s: &Scenario) -> Vec<f64> {
+    (0..Scenario::specs().len()).map(|i| s.get(i)).collect()
+}
+
+impl SlabTrackModel {
+    fn sim(&self) -> FmiResult<&TrackSim> {
+        self.built
+            .as_ref()
+            .map(|b| &b.sim)
+            .ok_or_else(|| Failure::error("the track is not assembled yet"))
+    }
+
+    /// Assembles the track if there is none for the current parameters.
+    fn ensure_built(&mut self) -> FmiResult<()> {
+        if self
+            .built
+            .as_ref()
+            .is_some_and(|b| b.scenario == self.scenario)
+        {
+            return Ok(());
+        }
+        self.scenario.validate()?;
+        let sim = TrackSim::new(&self.scenario, self.n)?;
+        let pristine = sim.state();
+        self.built = Some(Built {
+            sim,
+            scenario: self.scenario.clone(),
+            pristine,
+        });
+        self.equilibrium_for = None;
+        Ok(())
+    }
+
+    /// Static equilibrium for the current wheel inputs (cached).
+    fn ensure_equilibrium(&mut self) -> FmiResult<()> {
+        self.ensure_built()?;
+        if self.equilibrium_for.as_ref() == Some(&self.wheels) {
+            return Ok(());
+        }
+        let b = self.built.as_mut().expect("just built");
+        b.sim.restore(&b.pristine)?;
+        let info = b
+            .sim
+            .equilibrate(&self.wheels)
+            .map_err(|e| Failure::error(format!("static equilibrium: {e}")))?;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        self.equilibrium_for = Some(self.wheels.clone());
+        Ok(())
+    }
+
+    fn param_index(vr: u32) -> usize {
+        (vr - VR_PARAM0) as usize
+    }
+
+    fn wheel_value(&self, k: usize, q: WheelVar) -> f64 {
+        let w = self.wheels[k];
+        match q {
+            WheelVar::X => w.x,
+            WheelVar::Z => w.z,
+            WheelVar::Vz => w.vz,
+            WheelVar::F => self.sim().map_or(f64::NAN, |s| s.contact_force(w.x, w.z)),
+            WheelVar::RailZ => self.sim().map_or(f64::NAN, |s| s.rail_displacement(w.x)),
+        }
+    }
+}
+
+impl Model for SlabTrackModel {
+    type Config = Config;
+    type State = SlabTrackState;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "SlabTrack",
+            model_identifier: "SlabTrack",
+            description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
+                          exchanging wheel kinematics for wheel-rail forces",
+            version: env!("CARGO_PKG_VERSION"),
+            default_experiment: Some((
+                0.0,
+                0.1,
+                Scenario::default().get(spec_index("numerics.dt").unwrap_or(0)),
+            )),
+        }
+    }
+
+    fn default_config() -> Config {
+        Config { wheels: 4 }
+    }
+
+    fn parse_config(text: &str) -> FmiResult<Config> {
+        let mut config = None;
+        for line in text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        {
+            match line.split_once('=').map(|(k, v)| (k.trim(), v.trim())) {
+                Some(("wheels", v)) => {
+                    let n: usize = v.parse().map_err(|_| {
+                        Failure::error(format!("wheels = {v}: expected a positive integer"))
+                    })?;
+                    if !(1..=400).contains(&n) {
+                        return Err(Failure::error(format!("wheels = {n}: must be in [1, 400]")));
+                    }
+                    config = Some(Config { wheels: n });
+                }
+                _ => {
+                    return Err(Failure::error(format!(
+                        "unexpected line `{line}`, expected `wheels = N`"
+                    )));
+                }
+            }
+        }
+        config.ok_or_else(|| Failure::error("no `wheels = N` line"))
+    }
+
+    fn config_text(config: &Config) -> String {
+        format!(
+            "# Structural configuration of this FMU (fixed when packaged).\nwheels = {}\n",
+            config.wheels
+        )
+    }
+
+    fn variables(config: &Config) -> VariableTable {
+        variables(config)
+    }
+
+    fn resource_files(_: &Config) -> Vec<(String, String)> {
+        vec![("scenario.toml".into(), Scenario::default().to_toml_string())]
+    }
+
+    fn documentation(config: &Config) -> String {
+        format!(
+            "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units, x along \
+             the track. This FMU has N = {} wheels (<code>slabtrack fmu build --wheels N</code>).</p>\n\
+             <p>Inside a communication step the track substeps uniformly with Δt ≤ <code>numerics.dt</code>; wheel k \
+             moves as x(τ) = x<sub>n</sub> + v<sub>x</sub> τ (v<sub>x</sub>: secant of the x inputs between the last two \
+             communication points, <code>vehicle.speed</code> before the first step) and z(τ) = z<sub>n</sub> + vz<sub>n</sub> τ. \
+             After the step the current kinematics are the extrapolated end values until new inputs are set.</p>\n\
+             <p><code>wheel[k].F</code> = K<sub>H</sub> max(0, z − u<sub>r</sub>(x)) and <code>wheel[k].rail_z</code> = \
+             u<sub>r</sub>(x) are evaluated from the current kinematics on the current track state: F depends directly on \
+             <code>wheel[k].z</code> and <code>wheel[k].x</code>. Sample outputs after setting the inputs of the same \
+             communication point to see F consistent with the new z.</p>\n\
+             <p>In Initialization Mode the static equilibrium under gravity is solved for the current wheel inputs when \
+             outputs are first requested or at ExitInitializationMode. FMU states (get/set/serialize) repeat a step bit for \
+             bit. <code>resources/scenario.toml</code> holds the default scenario (the parameters' start values).</p>\n",
+            config.wheels
+        )
+    }
+
+    fn new(config: Config) -> FmiResult<SlabTrackModel> {
+        let n = config.wheels;
+        Ok(SlabTrackModel {
+            n,
+            scenario: Scenario::default(),
+            built: None,
+            phase: Phase::Configuring,
+            time: 0.0,
+            wheels: start_wheels(n),
+            previous: None,
+            vx: vec![0.0; n],
+            equilibrium_for: None,
+            iterations: 0,
+            outputs: TrackOutputs::default(),
+            jac_f: vec![0.0; n * n],
+            jac_rail: vec![0.0; n * n],
+        })
+    }
+
+    fn reset(&mut self) -> FmiResult {
+        // The assembled track is kept: it is reused if the parameters come back the same.
+        self.scenario = Scenario::default();
+        self.phase = Phase::Configuring;
+        self.time = 0.0;
+        self.wheels = start_wheels(self.n);
+        self.previous = None;
+        self.equilibrium_for = None;
+        self.iterations = 0;
+        Ok(Outcome::Ok)
+    }
+
+    fn enter_initialization(&mut self, start_time: f64, _stop_time: Option<f64>) -> FmiResult {
+        self.time = start_time;
+        self.phase = Phase::Initializing;
+        Ok(Outcome::Ok)
+    }
+
+    fn exit_initialization(&mut self) -> FmiResult {
+        self.ensure_equilibrium()?;
+        self.phase = Phase::Stepping;
+        self.previous = None;
+        Ok(Outcome::Ok)
+    }
+
+    fn refresh(&mut self) -> FmiResult {
+        if self.phase == Phase::Initializing {
+            self.ensure_equilibrium()?;
+        }
+        Ok(Outcome::Ok)
+    }
+
+    fn get_real(&self, vr: u32) -> f64 {
+        let o = &self.outputs;
+        match vr {
+            0 => self.time,
+            1 => o.contact_ratio,
+            2 => o.support_force,
+            3 => o.max_gap,
+            4 => o.rail.z,
+            5 => o.rail.v,
+            6 => o.rail.a,
+            7 => o.slab.z,
+            8 => o.slab.v,
+            9 => o.slab.a,
+            10 => o.base.z,
+            11 => o.base.v,
+            12 => o.base.a,
+            VR_WHEEL0.. => {
+                let (k, q) = decode_wheel(vr).expect("checked by the boundary");
+                self.wheel_value(k, q)
+            }
+            _ => self.scenario.get(Self::param_index(vr)),
+        }
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> FmiResult {
+        if let Some((k, q)) = decode_wheel(vr) {
+            let w = &mut self.wheels[k];
+            match q {
+                WheelVar::X => w.x = value,
+                WheelVar::Z => w.z = value,
+                WheelVar::Vz => w.vz = value,
+                WheelVar::F | WheelVar::RailZ => {
+                    unreachable!("outputs are rejected by the boundary")
+                }
+            }
+        } else {
+            self.scenario.set(Self::param_index(vr), value);
+            self.equilibrium_for = None;
+        }
+        Ok(Outcome::Ok)
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        match vr {
+            VR_ITERATIONS => self.iterations as i32,
+            VR_PATTERN => pattern_number(self.scenario.pattern()),
+            _ => self.scenario.get(Self::param_index(vr)) as i32,
+        }
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        if vr == VR_PATTERN {
+            self.scenario
+                .set_pattern(Pattern::ALL[(value - 1) as usize]);
+        } else {
+            self.scenario.set(Self::param_index(vr), f64::from(value));
+        }
+        self.equilibrium_for = None;
+        Ok(Outcome::Ok)
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        let speed = self
+            .scenario
+            .get(spec_index("vehicle.speed").expect("registry has vehicle.speed"));
+        match &self.previous {
+            Some((tp, xp)) if t > *tp => {
+                for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
+                    *v = (w.x - x) / (t - tp);
+                }
+            }
+            _ => self.vx.iter_mut().for_each(|v| *v = speed),
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        let info = b
+            .sim
+            .advance(&self.wheels, &self.vx, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        let previous_x = self.previous.get_or_insert_with(|| (t, Vec::new()));
+        previous_x.0 = t;
+        previous_x.1.clear();
+        previous_x.1.extend(self.wheels.iter().map(|w| w.x));
+        for (w, v) in self.wheels.iter_mut().zip(&self.vx) {
+            w.x += v * h;
+            w.z += w.vz * h;
+        }
+        self.time = t + h;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        Ok(Outcome::Ok)
+    }
+
+    fn save(&self) -> FmiResult<SlabTrackState> {
+        Ok(SlabTrackState {
+            params: scenario_values(&self.scenario),
+            pattern: self.scenario.pattern(),
+            phase: self.phase,
+            time: self.time,
+            wheels: wheel_array(&self.wheels),
+            previous: self.previous.clone(),
+            equilibrium_for: self.equilibrium_for.as_deref().map(wheel_array),
+            iterations: self.iterations,
+            track: self.built.as_ref().map(|b| b.sim.state()),
+        })
+    }
+
+    fn restore(&mut self, s: &SlabTrackState) -> FmiResult {
+        if s.wheels.len() != self.n || s.params.len() != Scenario::specs().len() {
+            return Err(Failure::error(format!(
+                "the state is of an FMU with {} wheels and {} parameters, this one has {} and {}",
+                s.wheels.len(),
+                s.params.len(),
+                self.n,
+                Scenario::specs().len()
+            )));
+        }
+        let mut scenario = Scenario::default();
+        for (i, v) in s.params.iter().enumerate() {
+            scenario.set(i, *v);
+        }
+        scenario.set_pattern(s.pattern);
+        if let Some(track) = &s.track {
+            // Assemble first (the only step that can fail), then change nothing else on failure.
+            if !self.built.as_ref().is_some_and(|b| b.scenario == scenario) {
+                scenario.validate()?;
+                let sim = TrackSim::new(&scenario, self.n)?;
+                let pristine = sim.state();
+                self.built = Some(Built {
+                    sim,
+                    scenario: scenario.clone(),
+                    pristine,
+                });
+            }
+            let b = self.built.as_mut().expect("assembled");
+            b.sim.restore(track)?;
+            self.outputs = b.sim.outputs();
+        }
+        self.scenario = scenario;
+        self.phase = s.phase;
+        self.time = s.time;
+        self.wheels = wheel_inputs(&s.wheels);
+        self.previous = s.previous.clone();
+        self.equilibrium_for = s.equilibrium_for.as_deref().map(wheel_inputs);
+        self.iterations = s.iterations;
+        Ok(Outcome::Ok)
+    }
+
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> FmiResult {
+        let n = self.n;
+        let sim = self
+            .built
+            .as_ref()
+            .map(|b| &b.sim)
+            .ok_or_else(|| Failure::error("the track is not assembled yet"))?;
+        sim.force_jacobian(&self.wheels, &mut self.jac_f, &mut self.jac_rail);
+        for (o, u) in out.iter_mut().zip(unknowns) {
+            *o = 0.0;
+            let Some((k, uq)) = decode_wheel(*u) else {
+                continue;
+            };
+            for (kn, s) in knowns.iter().zip(seed) {
+                let (m, kq) = decode_wheel(*kn).expect("knowns are wheel inputs");
+                let d = match (uq, kq) {
+                    (WheelVar::F, WheelVar::Z) => self.jac_f[k * n + m],
+                    (WheelVar::RailZ, WheelVar::Z) => self.jac_rail[k * n + m],
+                    (WheelVar::F | WheelVar::RailZ, WheelVar::X) if k == m => {
+                        // ∂/∂x along the deflected rail, central difference over ±1 mm.
+                        let (w, dx) = (self.wheels[k], 1e-3);
+                        let f = |x: f64| match uq {
+                            WheelVar::F => sim.contact_force(x, w.z),
+                            _ => sim.rail_displacement(x),
+                        };
+                        (f(w.x + dx) - f(w.x - dx)) / (2.0 * dx)
+                    }
+                    _ => 0.0,
+                };
+                *o += d * s;
+            }
+        }
+        Ok(Outcome::Ok)
+    }
+}
+
+slabtrack_fmi::export_fmi2!(SlabTrackModel);
+slabtrack_fmi::export_fmi3!(SlabTrackModel);
+slabtrack_fmi::export_artifacts!(SlabTrackModel);

@@ -1,0 +1,376 @@
+//! The SlabTrack FMU through its C interface (the exported functions, called directly).
+#![allow(non_snake_case)]
+
+use slabtrack_fmi::types::*;
+use slabtrack_fmi::{FmiVersion, xml};
+use slabtrack_fmu::*;
+use std::ffi::{CString, c_char, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+struct Log(Mutex<Vec<String>>);
+
+impl Log {
+    fn last(&self) -> String {
+        self.0.lock().unwrap().last().cloned().unwrap_or_default()
+    }
+}
+
+// Stable Rust cannot define a C-variadic function; with the format fixed to "%s" the message is
+// the one variadic pointer argument, passed like a sixth fixed pointer argument on x86-64.
+unsafe extern "C" fn log2(
+    env: *mut c_void,
+    _: *const c_char,
+    _: i32,
+    _: *const c_char,
+    _: *const c_char,
+    msg: *const c_char,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    log.0.lock().unwrap().push(
+        unsafe { std::ffi::CStr::from_ptr(msg) }
+            .to_string_lossy()
+            .into_owned(),
+    );
+}
+
+type Fixed = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    i32,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
+
+fn callbacks(log: &Log) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        // SAFETY: see `log2`.
+        logger: Some(unsafe {
+            std::mem::transmute::<
+                Fixed,
+                unsafe extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    i32,
+                    *const c_char,
+                    *const c_char,
+                    ...
+                ),
+            >(log2 as Fixed)
+        }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: log as *const Log as *mut c_void,
+    }
+}
+
+struct Fmu {
+    c: fmi2Component,
+    log: Box<Log>,
+    _cb: Box<fmi2CallbackFunctions>,
+}
+
+impl Fmu {
+    fn new() -> Fmu {
+        let log = Box::new(Log(Mutex::new(Vec::new())));
+        let cb = Box::new(callbacks(&log));
+        let guid = CString::new(xml::token::<SlabTrackModel>(
+            FmiVersion::Fmi2,
+            &Config { wheels: 4 },
+        ))
+        .unwrap();
+        let c = unsafe { fmi2Instantiate(c"track".as_ptr(), 1, guid.as_ptr(), null(), &*cb, 0, 0) };
+        assert!(!c.is_null(), "{}", log.last());
+        Fmu { c, log, _cb: cb }
+    }
+    fn set(&self, vr: u32, x: f64) -> i32 {
+        unsafe { fmi2SetReal(self.c, &vr, 1, &x) }
+    }
+    fn get(&self, vr: u32) -> f64 {
+        let mut y = f64::NAN;
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, &vr, 1, &mut y) },
+            OK,
+            "{}",
+            self.log.last()
+        );
+        y
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), OK);
+            for k in 0..4 {
+                assert_eq!(self.set(wheel_vr(k, WheelVar::Z), 0.001), OK);
+            }
+            assert_eq!(
+                fmi2ExitInitializationMode(self.c),
+                OK,
+                "{}",
+                self.log.last()
+            );
+        }
+    }
+    /// Steps from step `from` with prescribed z inputs; returns the bits of every F.
+    fn run(&self, from: usize, steps: usize, h: f64) -> Vec<u64> {
+        let mut out = Vec::new();
+        for n in from..from + steps {
+            for k in 0..4 {
+                assert_eq!(
+                    self.set(
+                        wheel_vr(k, WheelVar::Z),
+                        0.001 + 1e-5 * ((n + k) as f64).sin()
+                    ),
+                    OK
+                );
+            }
+            assert_eq!(
+                unsafe { fmi2DoStep(self.c, n as f64 * h, h, 0) },
+                OK,
+                "{}",
+                self.log.last()
+            );
+            out.extend((0..4).map(|k| self.get(wheel_vr(k, WheelVar::F)).to_bits()));
+        }
+        out
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) }
+    }
+}
+
+#[test]
+fn null_instances_and_wrong_guids_are_refused() {
+    unsafe {
+        assert_eq!(fmi2DoStep(null_mut(), 0.0, 1e-3, 0), ERROR);
+        assert_eq!(fmi3ExitInitializationMode(null_mut()), ERROR);
+        fmi2FreeInstance(null_mut());
+    }
+    let log = Log(Mutex::new(Vec::new()));
+    let cb = callbacks(&log);
+    let c = unsafe { fmi2Instantiate(c"track".as_ptr(), 1, c"{0}".as_ptr(), null(), &cb, 0, 0) };
+    assert!(c.is_null());
+    assert!(
+        log.last().contains("guid = {0} does not match"),
+        "{}",
+        log.last()
+    );
+    // The FMI 3 token is not the FMI 2 guid.
+    let guid2 = CString::new(xml::token::<SlabTrackModel>(
+        FmiVersion::Fmi2,
+        &Config { wheels: 4 },
+    ))
+    .unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"t".as_ptr(),
+            guid2.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(c.is_null());
+}
+
+#[test]
+fn call_sequence_inputs_and_parameters_are_checked() {
+    let f = Fmu::new();
+    unsafe {
+        assert_eq!(fmi2DoStep(f.c, 0.0, 1e-3, 0), ERROR);
+        assert!(
+            f.log
+                .last()
+                .contains("illegal call sequence, allowed in states StepComplete"),
+            "{}",
+            f.log.last()
+        );
+        assert_eq!(
+            fmi2GetReal(f.c, &wheel_vr(0, WheelVar::F), 1, &mut 0.0),
+            ERROR
+        );
+    }
+    // Physically invalid parameters: the core's validate() text, at the first output request.
+    let depth = VR_PARAM0 + slabtrack_fmu_param("settlement.depth");
+    assert_eq!(f.set(depth, -0.003), ERROR);
+    assert!(
+        f.log
+            .last()
+            .contains("settlement.depth = -0.003 m: must be in [0, 0.2]"),
+        "{}",
+        f.log.last()
+    );
+    let start = VR_PARAM0 + slabtrack_fmu_param("settlement.start");
+    assert_eq!(f.set(start, 119.0), OK);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
+        assert!(
+            f.log
+                .last()
+                .contains("settlement.start + settlement.wavelength"),
+            "{}",
+            f.log.last()
+        );
+    }
+    assert_eq!(
+        f.set(start, 57.5),
+        OK,
+        "parameters may still be fixed in Initialization Mode"
+    );
+    unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), OK, "{}", f.log.last()) };
+    assert_eq!(f.set(start, 50.0), ERROR);
+    assert!(
+        f.log
+            .last()
+            .contains("settlement.start is a fixed parameter"),
+        "{}",
+        f.log.last()
+    );
+    assert_eq!(f.set(wheel_vr(0, WheelVar::Z), f64::NAN), ERROR);
+    assert_eq!(f.set(wheel_vr(0, WheelVar::Z), f64::INFINITY), ERROR);
+    assert_eq!(f.set(wheel_vr(9, WheelVar::Z), 0.0), ERROR);
+    assert!(
+        f.log.last().contains("unknown value reference"),
+        "{}",
+        f.log.last()
+    );
+    assert_eq!(f.set(wheel_vr(0, WheelVar::F), 0.0), ERROR);
+    unsafe {
+        assert_eq!(fmi2DoStep(f.c, 0.0, 0.0, 0), ERROR);
+        assert_eq!(fmi2DoStep(f.c, 0.1, 1e-3, 0), ERROR);
+        assert!(
+            f.log
+                .last()
+                .contains("currentCommunicationPoint = 0.1, expected 0"),
+            "{}",
+            f.log.last()
+        );
+    }
+    assert!(
+        !f.run(0, 3, 1e-3).is_empty(),
+        "still usable after the errors"
+    );
+}
+
+fn slabtrack_fmu_param(name: &str) -> u32 {
+    let t = variables(&Config { wheels: 4 });
+    t.by_name(name).unwrap_or_else(|| panic!("{name}")).vr - VR_PARAM0
+}
+
+#[test]
+fn force_follows_a_newly_set_z_immediately() {
+    let f = Fmu::new();
+    f.init();
+    let (z, fv) = (wheel_vr(0, WheelVar::Z), wheel_vr(0, WheelVar::F));
+    let f0 = f.get(fv);
+    assert!(f0 > 0.0, "wheel pressed 1 mm into the rail carries load");
+    assert_eq!(f.set(z, 0.001 + 1e-6), OK);
+    let f1 = f.get(fv);
+    let mut d = 0.0;
+    let seed = 1.0;
+    assert_eq!(
+        unsafe { fmi2GetDirectionalDerivative(f.c, &fv, 1, &z, 1, &seed, &mut d) },
+        OK
+    );
+    assert!(
+        ((f1 - f0) / 1e-6 - d).abs() < 1e-6 * d.abs(),
+        "ΔF/Δz = {} vs ∂F/∂z = {d}",
+        (f1 - f0) / 1e-6
+    );
+}
+
+#[test]
+fn rollback_repeats_steps_bit_for_bit_also_in_a_fresh_instance() {
+    let f = Fmu::new();
+    f.init();
+    f.run(0, 5, 1e-3);
+    unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK);
+        let first = f.run(5, 10, 1e-3);
+        assert_eq!(fmi2SetFMUstate(f.c, s), OK);
+        assert_eq!(f.run(5, 10, 1e-3), first);
+        let mut size = 0;
+        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut size), OK);
+        let mut bytes = vec![0 as c_char; size];
+        assert_eq!(fmi2SerializeFMUstate(f.c, s, bytes.as_mut_ptr(), size), OK);
+        let g = Fmu::new();
+        let mut s2: fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut s2),
+            OK,
+            "{}",
+            g.log.last()
+        );
+        assert_eq!(fmi2SetFMUstate(g.c, s2), OK, "{}", g.log.last());
+        assert_eq!(g.run(5, 10, 1e-3), first);
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), OK);
+        assert_eq!(fmi2FreeFMUstate(g.c, &mut s2), OK);
+    }
+}
+
+#[test]
+fn instances_on_several_threads_agree_with_one() {
+    let reference = {
+        let f = Fmu::new();
+        f.init();
+        f.run(0, 20, 7e-4)
+    };
+    let threads: Vec<_> = (0..3)
+        .map(|_| {
+            std::thread::spawn(|| {
+                let (a, b) = (Fmu::new(), Fmu::new());
+                a.init();
+                b.init();
+                let mut ra = Vec::new();
+                let mut rb = Vec::new();
+                for chunk in 0..4 {
+                    ra.extend(a.run(chunk * 5, 5, 7e-4));
+                    rb.extend(b.run(chunk * 5, 5, 7e-4));
+                }
+                (ra, rb)
+            })
+        })
+        .collect();
+    for t in threads {
+        let (a, b) = t.join().unwrap();
+        assert_eq!(a, reference);
+        assert_eq!(b, reference);
+    }
+}
+
+#[test]
+fn committed_model_descriptions_match_the_code() {
+    // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
+    let config = Config { wheels: 4 };
+    for (v, file) in [
+        (FmiVersion::Fmi2, "SlabTrack-fmi2.xml"),
+        (FmiVersion::Fmi3, "SlabTrack-fmi3.xml"),
+    ] {
+        let generated = xml::model_description::<SlabTrackModel>(v, &config);
+        let path = dir.join(file);
+        if std::env::var_os("SLABTRACK_BLESS").is_some() {
+            std::fs::write(&path, &generated).unwrap();
+        }
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            committed == generated,
+            "{} drifted from the code: run `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`",
+            path.display()
+        );
+    }
+}
