@@ -1,31 +1,40 @@
 //! `slabtrack`: the command-line front end of the slab track model.
 
-mod fmu;
+use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+mod fmu;
+mod report;
+mod solve;
 
 /// Vehicle – CRTS I slab track – subgrade dynamics under uneven subgrade settlement.
 #[derive(Parser)]
 #[command(name = "slabtrack", version, about)]
 struct Cli {
     #[command(subcommand)]
-    command: Option<Command>,
+    command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run one passage with the monolithic solver (vehicle and track in one system).
+    Solve(solve::SolveArgs),
     /// Package the FMUs (after `cargo build --release --workspace`).
     Fmu(fmu::FmuArgs),
 }
 
-fn main() {
+fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Fmu(args)) => fmu::run(args),
-        None => Ok(()),
+        Command::Solve(args) => solve::run(&args),
+        Command::Fmu(args) => fmu::run(args),
     };
-    if let Err(e) = result {
-        eprintln!("slabtrack: {e}");
-        std::process::exit(1);
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("slabtrack: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
