@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{cbc48c96-6fd4-1066-4f58-305954b7a473}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{9b671f15-9562-4487-e61b-b1f678c26066}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -8,17 +8,29 @@
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
+    <Unit name="N.m2">
+      <BaseUnit kg="1" m="3" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s/m2">
+      <BaseUnit kg="1" m="-1" s="-1"/>
+    </Unit>
     <Unit name="N/m">
       <BaseUnit kg="1" s="-2"/>
     </Unit>
-    <Unit name="N·m²">
-      <BaseUnit kg="1" m="3" s="-2"/>
+    <Unit name="N/m2">
+      <BaseUnit kg="1" m="-1" s="-2"/>
     </Unit>
-    <Unit name="N·s/m">
-      <BaseUnit kg="1" s="-1"/>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
     </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -64,35 +76,60 @@
     <Float64 name="probe.base.a" valueReference="12" description="Concrete base acceleration at run.probe_x" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Int32 name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated"/>
     <Enumeration name="settlement.pattern" valueReference="99" description="Support pattern in the settlement zone: contact / gapped / partial (default partial)" causality="parameter" variability="fixed" initial="exact" declaredType="Pattern" start="3"/>
-    <Float64 name="vehicle.speed" valueReference="100" description="Train speed (default 300 km/h; paper validates at 292 km/h)" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
-    <Float64 name="contact.kh" valueReference="103" description="Linear Hertz stiffness K_H (default 1.2e9 N/m; Zhai)" causality="parameter" variability="fixed" initial="exact" unit="N/m" start="1200000000.0" min="1000000.0" max="100000000000.0"/>
-    <Float64 name="rail.EI" valueReference="104" description="Rail bending stiffness, CHN60 (default 6.625e6 N·m²; Zhai et al. 2004)" causality="parameter" variability="fixed" initial="exact" unit="N·m²" start="6625000.0" min="100000.0" max="100000000.0"/>
-    <Float64 name="rail.m" valueReference="105" description="Rail mass per length, CHN60 (default 60.64 kg/m; Zhai et al. 2004)" causality="parameter" variability="fixed" initial="exact" unit="kg/m" start="60.64" min="1.0" max="1000.0"/>
-    <Float64 name="fastener.k" valueReference="106" description="Fastener stiffness K_rs (default 4.0e7 N/m; SV 2020)" causality="parameter" variability="fixed" initial="exact" unit="N/m" start="40000000.0" min="100000.0" max="10000000000.0"/>
-    <Float64 name="fastener.c" valueReference="107" description="Fastener damping C_rs (default 5.2e4 N·s/m; SV 2020)" causality="parameter" variability="fixed" initial="exact" unit="N·s/m" start="52000.0" min="0.0" max="10000000.0"/>
-    <Float64 name="fastener.spacing" valueReference="108" description="Fastener spacing (default 0.629 m)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.629" min="0.1" max="2.0"/>
-    <Float64 name="settlement.wavelength" valueReference="109" description="Settlement wavelength L (default 5 m)" causality="parameter" variability="fixed" initial="exact" unit="m" start="5.0" min="0.5" max="50.0"/>
-    <Float64 name="settlement.depth" valueReference="110" description="Settlement depth H, the maximum of the trough (default 15 mm)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.015" min="0.0" max="0.2"/>
-    <Float64 name="settlement.start" valueReference="111" description="Start x_0 of the trough (default 57.5 m: centred at 60 m)" causality="parameter" variability="fixed" initial="exact" unit="m" start="57.5" min="0.0" max="120.0"/>
-    <Float64 name="numerics.dt" valueReference="112" description="Newmark time step (default 1e-4 s)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0001" min="1e-6" max="0.01"/>
-    <Float64 name="run.probe_x" valueReference="113" description="Position of the probes (default 60 m)" causality="parameter" variability="fixed" initial="exact" unit="m" start="60.0" min="0.0" max="120.768"/>
+    <Float64 name="vehicle.speed" valueReference="113" description="Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
+    <Float64 name="rail.EI" valueReference="115" description="Rail bending stiffness, CHN60. Default 6.625e6 (Zhai et al. 2004)." causality="parameter" variability="fixed" initial="exact" unit="N.m2" start="6625000.0" min="100000.0" max="100000000.0"/>
+    <Float64 name="rail.mass" valueReference="116" description="Rail mass per metre, CHN60. Default 60.64 (Zhai et al. 2004)." causality="parameter" variability="fixed" initial="exact" unit="kg/m" start="60.64" min="10.0" max="200.0"/>
+    <Float64 name="contact.stiffness" valueReference="117" description="Linear Hertz wheel-rail stiffness K_H. Default 1.2e9 (Zhai, R = 0.46 m, P0 = 70-76 kN)." causality="parameter" variability="fixed" initial="exact" unit="N/m" start="1200000000.0" min="10000000.0" max="100000000000.0"/>
+    <Float64 name="fastener.stiffness" valueReference="118" description="Fastener (pad) stiffness K_rs. Default 4.0e7 (CRTS I line, Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact" unit="N/m" start="40000000.0" min="100000.0" max="10000000000.0"/>
+    <Float64 name="fastener.damping" valueReference="119" description="Fastener damping C_rs. Default 5.2e4 (CRTS I line, Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m" start="52000.0" min="0.0" max="10000000.0"/>
+    <Float64 name="fastener.spacing" valueReference="120" description="Fastener spacing. Default 0.629." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.629" min="0.3" max="1.0"/>
+    <Int32 name="fastener.per_slab" valueReference="121" description="Fasteners per slab. Default 8." causality="parameter" variability="fixed" initial="exact" start="8" min="1" max="16"/>
+    <Int32 name="slab.count" valueReference="122" description="Number of slabs; the track (rail, base) is count x (length + joint) long. Default 24." causality="parameter" variability="fixed" initial="exact" start="24" min="3" max="200"/>
+    <Float64 name="slab.length" valueReference="123" description="Slab length, CRTS I P4962. Default 4.962." causality="parameter" variability="fixed" initial="exact" unit="m" start="4.962" min="1.0" max="10.0"/>
+    <Float64 name="slab.width" valueReference="124" description="Slab width, half of the 2.4 m slab. Default 1.2." causality="parameter" variability="fixed" initial="exact" unit="m" start="1.2" min="0.2" max="3.0"/>
+    <Float64 name="slab.thickness" valueReference="125" description="Slab thickness. Default 0.19 (CRTS I)." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.19" min="0.05" max="1.0"/>
+    <Float64 name="slab.E" valueReference="126" description="Slab Young's modulus. Default 3.6e10 (Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact" unit="Pa" start="36000000000.0" min="1000000000.0" max="100000000000.0"/>
+    <Float64 name="slab.density" valueReference="127" description="Slab density. Default 2500." causality="parameter" variability="fixed" initial="exact" unit="kg/m3" start="2500.0" min="1000.0" max="5000.0"/>
+    <Float64 name="slab.joint" valueReference="128" description="Joint between slabs. Default 0.07." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.07" min="0.0" max="1.0"/>
+    <Float64 name="mortar.stiffness" valueReference="129" description="CA mortar stiffness per metre k_sh. Default 1.0e9 (estimate, 900 MN/m3 x 1.2 m)." causality="parameter" variability="fixed" initial="exact" unit="N/m2" start="1000000000.0" min="1000000.0" max="100000000000.0"/>
+    <Float64 name="mortar.damping" valueReference="130" description="CA mortar damping per metre c_sh. Default 8.0e4 (estimate)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m2" start="80000.0" min="0.0" max="10000000.0"/>
+    <Float64 name="base.width" valueReference="131" description="Concrete base width, half. Default 1.5 (estimate, CRTS I base 3.0 m)." causality="parameter" variability="fixed" initial="exact" unit="m" start="1.5" min="0.2" max="5.0"/>
+    <Float64 name="base.thickness" valueReference="132" description="Concrete base thickness. Default 0.30 (estimate)." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.3" min="0.05" max="2.0"/>
+    <Float64 name="base.E" valueReference="133" description="Concrete base Young's modulus. Default 3.25e10 (C40)." causality="parameter" variability="fixed" initial="exact" unit="Pa" start="32500000000.0" min="1000000000.0" max="100000000000.0"/>
+    <Float64 name="base.density" valueReference="134" description="Concrete base density. Default 2500." causality="parameter" variability="fixed" initial="exact" unit="kg/m3" start="2500.0" min="1000.0" max="5000.0"/>
+    <Float64 name="subgrade.stiffness" valueReference="135" description="Subgrade stiffness per metre k_g. Default 2.85e8 (estimate, K30 = 190 MPa/m x 1.5 m)." causality="parameter" variability="fixed" initial="exact" unit="N/m2" start="285000000.0" min="1000000.0" max="100000000000.0"/>
+    <Float64 name="subgrade.damping" valueReference="136" description="Subgrade damping per metre c_g. Default 1.0e5 (estimate)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m2" start="100000.0" min="0.0" max="100000000.0"/>
+    <Float64 name="settlement.wavelength" valueReference="137" description="Wavelength L of the cosine trough. Default 5." causality="parameter" variability="fixed" initial="exact" unit="m" start="5.0" min="0.5" max="100.0"/>
+    <Float64 name="settlement.depth" valueReference="138" description="Depth H of the trough (its maximum, not the half-amplitude). Default 0.015." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.015" min="0.0" max="0.3"/>
+    <Float64 name="settlement.start" valueReference="139" description="Start x0 of the trough. Default 57.5 (zone centred at 60 m)." causality="parameter" variability="fixed" initial="exact" unit="m" start="57.5" min="0.0" max="10000.0"/>
+    <Float64 name="numerics.dt" valueReference="140" description="Internal time step. Default 1e-4." causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0001" min="1e-6" max="0.01"/>
+    <Float64 name="numerics.beta" valueReference="141" description="Newmark beta. Default 0.25 (average acceleration)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.25" min="0.0" max="0.5"/>
+    <Float64 name="numerics.gamma" valueReference="142" description="Newmark gamma. Default 0.5." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.5" min="0.5" max="1.0"/>
+    <Int32 name="numerics.rail_modes" valueReference="143" description="Rail modes (simply supported). Default 240." causality="parameter" variability="fixed" initial="exact" start="240" min="10" max="2000"/>
+    <Int32 name="numerics.base_modes" valueReference="144" description="Base modes (simply supported). Default 120." causality="parameter" variability="fixed" initial="exact" start="120" min="10" max="2000"/>
+    <Int32 name="numerics.slab_modes" valueReference="145" description="Flexible modes per slab besides its two rigid-body modes. Default 4." causality="parameter" variability="fixed" initial="exact" start="4" min="0" max="12"/>
+    <Float64 name="numerics.zone_spacing" valueReference="146" description="Spacing of the subgrade contact points in the zone. Default 0.05." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.05" min="0.005" max="0.5"/>
+    <Float64 name="numerics.tolerance" valueReference="147" description="Contact tolerance e on the zone displacement change between iterations. Default 1e-9." causality="parameter" variability="fixed" initial="exact" unit="m" start="1e-9" min="1e-15" max="0.001"/>
+    <Int32 name="numerics.max_iterations" valueReference="148" description="Most contact iterations per time step. Default 50." causality="parameter" variability="fixed" initial="exact" start="50" min="1" max="10000"/>
+    <Int32 name="numerics.warm_start" valueReference="149" description="1: start each step from the previous contact set; 0: from a no-contact trial (paper). Default 1." causality="parameter" variability="fixed" initial="exact" start="1" min="0" max="1"/>
+    <Float64 name="probe.x" valueReference="150" description="Position of the rail/slab/base probe. Default 60 (zone centre)." causality="parameter" variability="fixed" initial="exact" unit="m" start="60.0" min="0.0" max="10000.0"/>
     <Float64 name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track" causality="input" variability="continuous" unit="m" start="22.0"/>
-    <Float64 name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward)" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
     <Float64 name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
     <Float64 name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
     <Float64 name="wheel[1].rail_z" valueReference="10004" description="Rail displacement under wheel 1 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track" causality="input" variability="continuous" unit="m" start="19.5"/>
-    <Float64 name="wheel[2].z" valueReference="10011" description="Vertical displacement of wheel 2 (positive downward)" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="wheel[2].z" valueReference="10011" description="Vertical displacement of wheel 2 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
     <Float64 name="wheel[2].vz" valueReference="10012" description="Vertical velocity of wheel 2 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
     <Float64 name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
     <Float64 name="wheel[2].rail_z" valueReference="10014" description="Rail displacement under wheel 2 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track" causality="input" variability="continuous" unit="m" start="4.625"/>
-    <Float64 name="wheel[3].z" valueReference="10021" description="Vertical displacement of wheel 3 (positive downward)" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="wheel[3].z" valueReference="10021" description="Vertical displacement of wheel 3 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
     <Float64 name="wheel[3].vz" valueReference="10022" description="Vertical velocity of wheel 3 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
     <Float64 name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
     <Float64 name="wheel[3].rail_z" valueReference="10024" description="Rail displacement under wheel 3 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track" causality="input" variability="continuous" unit="m" start="2.125"/>
-    <Float64 name="wheel[4].z" valueReference="10031" description="Vertical displacement of wheel 4 (positive downward)" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="wheel[4].z" valueReference="10031" description="Vertical displacement of wheel 4 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
     <Float64 name="wheel[4].vz" valueReference="10032" description="Vertical velocity of wheel 4 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
     <Float64 name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
     <Float64 name="wheel[4].rail_z" valueReference="10034" description="Rail displacement under wheel 4 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>

@@ -35,12 +35,8 @@
 //! kinematics, the previous communication point for the secant speed, parameters, mode), so a
 //! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
 
-mod standin;
-use standin as core;
-
-use crate::core::params::{ParamKind, Pattern, Scenario};
-use crate::core::track::{TrackOutputs, TrackSim, TrackState, WheelInput};
 use serde::{Deserialize, Serialize};
+use slabtrack::{ParamKind, Pattern, Scenario, TrackOutputs, TrackSim, TrackState, WheelInput};
 use slabtrack_fmi::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
@@ -160,22 +156,22 @@ fn track_params() -> impl Iterator<Item = usize> {
         .map(|(i, _)| i)
 }
 
-fn spec_index(name: &str) -> Option<usize> {
-    Scenario::specs().iter().position(|s| s.name == name)
-}
-
 /// Start value of `wheel[k].x` (0-based k): the default train's layout behind `vehicle.x0`.
 fn default_wheel_x(k: usize) -> f64 {
     let d = Scenario::default();
-    let get = |name: &str, fallback: f64| spec_index(name).map_or(fallback, |i| d.get(i));
-    let (x0, lc, lt) = (
-        get("vehicle.x0", 22.0),
-        get("vehicle.lc", 8.6875),
-        get("vehicle.lt", 1.25),
-    );
-    let car = (k / 4) as f64 * (2.0 * (lc + lt) + 5.0);
-    let offset = [0.0, 2.0 * lt, 2.0 * lc, 2.0 * (lc + lt)][k % 4];
-    x0 - car - offset
+    d.vehicle.x0 - d.vehicle.wheel_offset(k)
+}
+
+/// Start value of `wheel[k].z`: the static wheel load pressed into the Hertz spring and into
+/// the rail on its fasteners smeared as a Winkler bed (MODEL.md §5), P/K_H + Pβ/(2k). It
+/// underestimates the sag of the whole track a little, so a wheel at its start values bears on
+/// the rail with roughly its static load; a coupled initialization replaces it.
+fn default_wheel_z() -> f64 {
+    let d = Scenario::default();
+    let p = d.vehicle.static_wheel_load();
+    let k = d.track.fastener_stiffness / d.track.fastener_spacing;
+    let beta = (k / (4.0 * d.track.rail_ei)).powf(0.25);
+    p / d.track.contact_stiffness + p * beta / (2.0 * k)
 }
 
 fn real_var(
@@ -320,7 +316,7 @@ pub fn variables(config: &Config) -> VariableTable {
                 "z",
                 "m",
                 "Vertical displacement of wheel {n} (positive downward)",
-                0.0,
+                default_wheel_z(),
             ),
             (
                 WheelVar::Vz,
@@ -425,7 +421,7 @@ fn start_wheels(n: usize) -> Vec<WheelInput> {
     (0..n)
         .map(|k| WheelInput {
             x: default_wheel_x(k),
-            z: 0.0,
+            z: default_wheel_z(),
             vz: 0.0,
         })
         .collect()
@@ -523,11 +519,7 @@ impl Model for SlabTrackModel {
             description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
                           exchanging wheel kinematics for wheel-rail forces",
             version: env!("CARGO_PKG_VERSION"),
-            default_experiment: Some((
-                0.0,
-                0.1,
-                Scenario::default().get(spec_index("numerics.dt").unwrap_or(0)),
-            )),
+            default_experiment: Some((0.0, 0.1, Scenario::default().numerics.dt)),
         }
     }
 
@@ -713,9 +705,7 @@ impl Model for SlabTrackModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
-        let speed = self
-            .scenario
-            .get(spec_index("vehicle.speed").expect("registry has vehicle.speed"));
+        let speed = self.scenario.vehicle.speed;
         match &self.previous {
             Some((tp, xp)) if t > *tp => {
                 for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
@@ -814,7 +804,23 @@ impl Model for SlabTrackModel {
             .as_ref()
             .map(|b| &b.sim)
             .ok_or_else(|| Failure::error("the track is not assembled yet"))?;
-        sim.force_jacobian(&self.wheels, &mut self.jac_f, &mut self.jac_rail);
+        if self.phase == Phase::Initializing {
+            // The outputs are the static equilibrium for the inputs: F responds through the
+            // track's static compliance.
+            sim.force_jacobian(&self.wheels, &mut self.jac_f, &mut self.jac_rail)
+                .map_err(|e| Failure::error(format!("force Jacobian: {e}")))?;
+        } else {
+            // At a communication point the rail is a state: F = K_H max(0, z − u_r(x)) responds
+            // to z directly, u_r not at all (what the lazily evaluated outputs do).
+            let kh = self.scenario.track.contact_stiffness;
+            self.jac_f.fill(0.0);
+            self.jac_rail.fill(0.0);
+            for (k, w) in self.wheels.iter().enumerate() {
+                if sim.contact_force(w.x, w.z) > 0.0 {
+                    self.jac_f[k * n + k] = kh;
+                }
+            }
+        }
         for (o, u) in out.iter_mut().zip(unknowns) {
             *o = 0.0;
             let Some((k, uq)) = decode_wheel(*u) else {

@@ -208,7 +208,7 @@ fn call_sequence_inputs_and_parameters_are_checked() {
     assert!(
         f.log
             .last()
-            .contains("settlement.depth = -0.003 m: must be in [0, 0.2]"),
+            .contains("settlement.depth = -0.003 m: must be in [0, 0.3]"),
         "{}",
         f.log.last()
     );
@@ -220,7 +220,7 @@ fn call_sequence_inputs_and_parameters_are_checked() {
         assert!(
             f.log
                 .last()
-                .contains("settlement.start + settlement.wavelength"),
+                .contains("fmi2ExitInitializationMode: settlement.start = 119"),
             "{}",
             f.log.last()
         );
