@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RELEASE = ROOT / "target" / "release"
 FMU_DIR = ROOT / "target" / "fmu"
-LIBRARIES = ["libslabtrack_fmu.so"]
+LIBRARIES = ["libslabtrack_fmu.so", "librailvehicle_fmu.so"]
 
 
 def build_fmus() -> pathlib.Path:

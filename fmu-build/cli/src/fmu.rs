@@ -44,7 +44,10 @@ enum FmuCommand {
 }
 
 /// The FMU libraries of the workspace: (cdylib file name, cargo package).
-const LIBRARIES: [(&str, &str); 1] = [("libslabtrack_fmu.so", "slabtrack-fmu")];
+const LIBRARIES: [(&str, &str); 2] = [
+    ("libslabtrack_fmu.so", "slabtrack-fmu"),
+    ("librailvehicle_fmu.so", "railvehicle-fmu"),
+];
 
 type ArtifactFn = unsafe extern "C" fn(*const c_char, *const c_char, *mut u8, usize) -> isize;
 
@@ -118,7 +121,7 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
     let dir = release_dir()?;
     match args.command {
         FmuCommand::Build { wheels, out } => {
-            if wheels == 0 || wheels % 4 != 0 {
+            if wheels == 0 || !wheels.is_multiple_of(4) {
                 return Err(format!(
                     "--wheels {wheels}: must be a positive multiple of 4 (4 wheels per car)"
                 ));

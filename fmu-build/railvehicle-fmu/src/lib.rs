@@ -1,1 +1,553 @@
-//! The RailVehicle co-simulation FMU.
+//! The RailVehicle co-simulation FMU (FMI 2.0 and FMI 3.0 from one shared library): the
+//! 10-DOF-per-car vertical vehicle of the core at constant speed.
+//!
+//! Displacements positive downward, forces positive in compression, SI units. Inputs
+//! `wheel[k].F` (contact force, held constant over a communication step) and `wheel[k].rail_z`
+//! (used only in Initialization Mode: the wheels are seated on Hertz springs over the rail,
+//! `VehicleSim::equilibrate(rail_z)`, re-solved when rail_z changes); outputs the wheel
+//! kinematics `wheel[k].x/z/vz` (x from the constant speed: x0 + v t − offset of wheel k, with t
+//! the time since the start of the experiment), `carbody.z/a/pitch` and `bogie[i].z/a` (with
+//! more than one car: `carbody[c].…`). The number of cars is structural: it is fixed when the
+//! FMU is packaged (`slabtrack fmu build --wheels N`, N = 4 × cars) and is therefore not a
+//! parameter of the FMU. The outputs depend on the inputs only through the state (no direct
+//! feedthrough): a step responds to the forces held over it.
+
+use serde::{Deserialize, Serialize};
+use slabtrack::{ParamKind, Scenario, VehicleOutputs, VehicleSim, VehicleState};
+use slabtrack_fmi::{
+    Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
+    Variable, VariableTable,
+};
+
+/// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
+pub const VR_PARAM0: u32 = 100;
+/// Value reference of car c's first body output: `1000 + 10 c + j` (z, a, pitch).
+pub const VR_CARBODY0: u32 = 1000;
+/// Value reference of bogie i's first output: `2000 + 10 i + j` (z, a).
+pub const VR_BOGIE0: u32 = 2000;
+/// Value reference of `wheel[1].F`; wheel k, quantity j is `10_000 + 10 (k − 1) + j`.
+pub const VR_WHEEL0: u32 = 10_000;
+
+/// Per-wheel quantities, in value-reference order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WheelVar {
+    /// `wheel[k].F` (input).
+    F = 0,
+    /// `wheel[k].rail_z` (input).
+    RailZ = 1,
+    /// `wheel[k].x` (output).
+    X = 2,
+    /// `wheel[k].z` (output).
+    Z = 3,
+    /// `wheel[k].vz` (output).
+    Vz = 4,
+}
+
+/// The value reference of quantity `q` of wheel `k` (0-based).
+pub fn wheel_vr(k: usize, q: WheelVar) -> u32 {
+    VR_WHEEL0 + 10 * k as u32 + q as u32
+}
+
+fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
+    let rel = vr.checked_sub(VR_WHEEL0)?;
+    let q = [
+        WheelVar::F,
+        WheelVar::RailZ,
+        WheelVar::X,
+        WheelVar::Z,
+        WheelVar::Vz,
+    ]
+    .get((rel % 10) as usize)
+    .copied()?;
+    Some(((rel / 10) as usize, q))
+}
+
+/// The structural configuration: how many wheels (4 per car).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Config {
+    /// Number of wheels N = 4 × cars.
+    pub wheels: usize,
+}
+
+impl Config {
+    fn cars(&self) -> usize {
+        self.wheels / 4
+    }
+}
+
+fn vehicle_params() -> impl Iterator<Item = usize> {
+    Scenario::specs()
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.vehicle && s.name != "vehicle.cars")
+        .map(|(i, _)| i)
+}
+
+fn default_scenario(config: &Config) -> Scenario {
+    let mut s = Scenario::default();
+    s.vehicle.cars = config.cars();
+    s
+}
+
+fn output(name: String, vr: u32, unit: &str, description: String) -> Variable {
+    Variable {
+        name,
+        vr,
+        ty: VarType::Real {
+            unit: unit.into(),
+            start: None,
+            min: None,
+            max: None,
+        },
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        description,
+    }
+}
+
+/// The variable table for `config`.
+pub fn variables(config: &Config) -> VariableTable {
+    let mut t = VariableTable::default();
+    let d = default_scenario(config);
+    t.push(Variable {
+        name: "time".into(),
+        vr: 0,
+        ty: VarType::Real {
+            unit: "s".into(),
+            start: None,
+            min: None,
+            max: None,
+        },
+        causality: Causality::Independent,
+        variability: Variability::Continuous,
+        initial: None,
+        description: "Simulation time".into(),
+    });
+    let cars = config.cars();
+    for c in 0..cars {
+        let prefix = if cars == 1 {
+            "carbody".to_string()
+        } else {
+            format!("carbody[{}]", c + 1)
+        };
+        for (j, (q, unit, what)) in [
+            ("z", "m", "bounce"),
+            ("a", "m/s2", "vertical acceleration"),
+            ("pitch", "rad", "pitch"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let vr = VR_CARBODY0 + 10 * c as u32 + j as u32;
+            t.push(output(
+                format!("{prefix}.{q}"),
+                vr,
+                unit,
+                format!("Carbody {what} of car {}", c + 1),
+            ));
+            t.depends(vr, Vec::new());
+        }
+    }
+    for i in 0..2 * cars {
+        for (j, (q, unit, what)) in [("z", "m", "bounce"), ("a", "m/s2", "vertical acceleration")]
+            .into_iter()
+            .enumerate()
+        {
+            let vr = VR_BOGIE0 + 10 * i as u32 + j as u32;
+            t.push(output(
+                format!("bogie[{}].{q}", i + 1),
+                vr,
+                unit,
+                format!("Bogie {} {what} (front, rear per car)", i + 1),
+            ));
+            t.depends(vr, Vec::new());
+        }
+    }
+    for i in vehicle_params() {
+        let s = &Scenario::specs()[i];
+        let bound = |x: f64| x.is_finite().then_some(x);
+        let ty = match s.kind {
+            ParamKind::Real => VarType::Real {
+                unit: s.unit.into(),
+                start: Some(d.get(i)),
+                min: bound(s.min),
+                max: bound(s.max),
+            },
+            ParamKind::Integer => VarType::Integer {
+                start: Some(d.get(i) as i32),
+                min: bound(s.min).map(|m| m as i32),
+                max: bound(s.max).map(|m| m as i32),
+            },
+        };
+        t.push(Variable {
+            name: s.name.into(),
+            vr: VR_PARAM0 + i as u32,
+            ty,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: s.description.into(),
+        });
+    }
+    let p = d.vehicle.static_wheel_load();
+    for k in 0..config.wheels {
+        let n = k + 1;
+        let input = |q, suffix: &str, unit: &str, description: String, start: f64| Variable {
+            name: format!("wheel[{n}].{suffix}"),
+            vr: wheel_vr(k, q),
+            ty: VarType::Real {
+                unit: unit.into(),
+                start: Some(start),
+                min: None,
+                max: None,
+            },
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            description,
+        };
+        t.push(input(
+            WheelVar::F,
+            "F",
+            "N",
+            format!("Wheel-rail contact force on wheel {n} (positive in compression)"),
+            p,
+        ));
+        t.push(input(
+            WheelVar::RailZ,
+            "rail_z",
+            "m",
+            format!(
+                "Rail displacement under wheel {n}, used in Initialization Mode to seat the wheel"
+            ),
+            0.0,
+        ));
+        for (q, suffix, unit, what) in [
+            (WheelVar::X, "x", "m", "Longitudinal position"),
+            (
+                WheelVar::Z,
+                "z",
+                "m",
+                "Vertical displacement (positive downward)",
+            ),
+            (WheelVar::Vz, "vz", "m/s", "Vertical velocity"),
+        ] {
+            t.push(output(
+                format!("wheel[{n}].{suffix}"),
+                wheel_vr(k, q),
+                unit,
+                format!("{what} of wheel {n}"),
+            ));
+            t.depends(wheel_vr(k, q), Vec::new());
+        }
+    }
+    t.finish()
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+enum Phase {
+    Configuring,
+    Initializing,
+    Stepping,
+}
+
+/// Everything a rollback needs (the FMU state).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RailVehicleState {
+    params: Vec<f64>,
+    phase: Phase,
+    start_time: f64,
+    forces: Vec<f64>,
+    rail_z: Vec<f64>,
+    seated_on: Option<Vec<f64>>,
+    vehicle: Option<VehicleState>,
+}
+
+/// The RailVehicle model behind the FMI boundary.
+pub struct RailVehicleModel {
+    config: Config,
+    scenario: Scenario,
+    built: Option<(VehicleSim, Scenario)>,
+    phase: Phase,
+    start_time: f64,
+    forces: Vec<f64>,
+    rail_z: Vec<f64>,
+    seated_on: Option<Vec<f64>>,
+    outputs: VehicleOutputs,
+}
+
+fn scenario_values(s: &Scenario) -> Vec<f64> {
+    (0..Scenario::specs().len()).map(|i| s.get(i)).collect()
+}
+
+impl RailVehicleModel {
+    fn ensure_built(&mut self) -> FmiResult<()> {
+        if self.built.as_ref().is_some_and(|b| b.1 == self.scenario) {
+            return Ok(());
+        }
+        let sim = VehicleSim::new(&self.scenario)?;
+        self.built = Some((sim, self.scenario.clone()));
+        self.seated_on = None;
+        Ok(())
+    }
+
+    fn ensure_seated(&mut self) -> FmiResult<()> {
+        self.ensure_built()?;
+        if self.seated_on.as_ref() == Some(&self.rail_z) {
+            return Ok(());
+        }
+        let sim = &mut self.built.as_mut().expect("built").0;
+        sim.equilibrate(&self.rail_z);
+        self.outputs = sim.outputs();
+        self.seated_on = Some(self.rail_z.clone());
+        Ok(())
+    }
+
+    fn sim(&self) -> Option<&VehicleSim> {
+        self.built.as_ref().map(|b| &b.0)
+    }
+}
+
+impl Model for RailVehicleModel {
+    type Config = Config;
+    type State = RailVehicleState;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "RailVehicle",
+            model_identifier: "RailVehicle",
+            description: "Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, \
+                          exchanging wheel-rail forces for wheel kinematics",
+            version: env!("CARGO_PKG_VERSION"),
+            default_experiment: Some((0.0, 0.1, Scenario::default().numerics.dt)),
+        }
+    }
+
+    fn default_config() -> Config {
+        Config { wheels: 4 }
+    }
+
+    fn parse_config(text: &str) -> FmiResult<Config> {
+        for line in text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        {
+            if let Some(("wheels", v)) = line.split_once('=').map(|(k, v)| (k.trim(), v.trim())) {
+                let n: usize = v
+                    .parse()
+                    .map_err(|_| Failure::error(format!("wheels = {v}: expected an integer")))?;
+                if n == 0 || !n.is_multiple_of(4) || n > 32 {
+                    return Err(Failure::error(format!(
+                        "wheels = {n}: must be 4 × cars with 1 to 8 cars"
+                    )));
+                }
+                return Ok(Config { wheels: n });
+            }
+        }
+        Err(Failure::error("no `wheels = N` line"))
+    }
+
+    fn config_text(config: &Config) -> String {
+        format!(
+            "# Structural configuration of this FMU (fixed when packaged).\nwheels = {}\n",
+            config.wheels
+        )
+    }
+
+    fn variables(config: &Config) -> VariableTable {
+        variables(config)
+    }
+
+    fn resource_files(config: &Config) -> Vec<(String, String)> {
+        vec![(
+            "scenario.toml".into(),
+            default_scenario(config).to_toml_string(),
+        )]
+    }
+
+    fn documentation(config: &Config) -> String {
+        format!(
+            "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units. {} car(s), \
+             N = {} wheels (fixed when packaged). The forces <code>wheel[k].F</code> are held constant over a communication \
+             step; <code>wheel[k].rail_z</code> is used only in Initialization Mode to seat the wheels on their Hertz springs \
+             (static equilibrium under gravity). Wheel positions follow the constant speed: x = vehicle.x0 + vehicle.speed · \
+             (t − t<sub>start</sub>) − offset<sub>k</sub>. No output depends directly on an input.</p>\n",
+            config.cars(),
+            config.wheels
+        )
+    }
+
+    fn new(config: Config) -> FmiResult<RailVehicleModel> {
+        let n = config.wheels;
+        let scenario = default_scenario(&config);
+        let p = scenario.vehicle.static_wheel_load();
+        Ok(RailVehicleModel {
+            config,
+            scenario,
+            built: None,
+            phase: Phase::Configuring,
+            start_time: 0.0,
+            forces: vec![p; n],
+            rail_z: vec![0.0; n],
+            seated_on: None,
+            outputs: VehicleOutputs::default(),
+        })
+    }
+
+    fn reset(&mut self) -> FmiResult {
+        let built = self.built.take();
+        *self = RailVehicleModel::new(self.config)?;
+        self.built = built;
+        Ok(Outcome::Ok)
+    }
+
+    fn enter_initialization(&mut self, start_time: f64, _: Option<f64>) -> FmiResult {
+        self.start_time = start_time;
+        self.phase = Phase::Initializing;
+        Ok(Outcome::Ok)
+    }
+
+    fn exit_initialization(&mut self) -> FmiResult {
+        self.ensure_seated()?;
+        self.phase = Phase::Stepping;
+        Ok(Outcome::Ok)
+    }
+
+    fn refresh(&mut self) -> FmiResult {
+        if self.phase == Phase::Initializing {
+            self.ensure_seated()?;
+        }
+        Ok(Outcome::Ok)
+    }
+
+    fn get_real(&self, vr: u32) -> f64 {
+        let o = &self.outputs;
+        let pick = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+        match vr {
+            0 => self.start_time + self.sim().map_or(0.0, |s| s.time()),
+            VR_CARBODY0..VR_BOGIE0 => {
+                let (c, j) = (((vr - VR_CARBODY0) / 10) as usize, (vr - VR_CARBODY0) % 10);
+                pick(
+                    [&o.carbody_z, &o.carbody_a, &o.carbody_pitch][j as usize],
+                    c,
+                )
+            }
+            VR_BOGIE0..VR_WHEEL0 => {
+                let (i, j) = (((vr - VR_BOGIE0) / 10) as usize, (vr - VR_BOGIE0) % 10);
+                pick([&o.bogie_z, &o.bogie_a][j as usize], i)
+            }
+            VR_WHEEL0.. => {
+                let (k, q) = decode_wheel(vr).expect("checked by the boundary");
+                let w = self.sim().map(|s| s.wheel(k));
+                match q {
+                    WheelVar::F => self.forces[k],
+                    WheelVar::RailZ => self.rail_z[k],
+                    WheelVar::X => w.map_or(f64::NAN, |w| w.x),
+                    WheelVar::Z => w.map_or(f64::NAN, |w| w.z),
+                    WheelVar::Vz => w.map_or(f64::NAN, |w| w.vz),
+                }
+            }
+            _ => self.scenario.get((vr - VR_PARAM0) as usize),
+        }
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> FmiResult {
+        match decode_wheel(vr) {
+            Some((k, WheelVar::F)) => self.forces[k] = value,
+            Some((k, WheelVar::RailZ)) => self.rail_z[k] = value,
+            Some(_) => unreachable!("outputs are rejected by the boundary"),
+            None => {
+                self.scenario.set((vr - VR_PARAM0) as usize, value);
+                self.seated_on = None;
+            }
+        }
+        Ok(Outcome::Ok)
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        self.scenario.get((vr - VR_PARAM0) as usize) as i32
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        self.scenario
+            .set((vr - VR_PARAM0) as usize, f64::from(value));
+        self.seated_on = None;
+        Ok(Outcome::Ok)
+    }
+
+    fn time(&self) -> f64 {
+        self.start_time + self.sim().map_or(0.0, |s| s.time())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        let sim = &mut self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the vehicle is not assembled"))?
+            .0;
+        sim.advance(&self.forces, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        self.outputs = sim.outputs();
+        Ok(Outcome::Ok)
+    }
+
+    fn save(&self) -> FmiResult<RailVehicleState> {
+        Ok(RailVehicleState {
+            params: scenario_values(&self.scenario),
+            phase: self.phase,
+            start_time: self.start_time,
+            forces: self.forces.clone(),
+            rail_z: self.rail_z.clone(),
+            seated_on: self.seated_on.clone(),
+            vehicle: self.sim().map(VehicleSim::state),
+        })
+    }
+
+    fn restore(&mut self, s: &RailVehicleState) -> FmiResult {
+        if s.forces.len() != self.config.wheels || s.params.len() != Scenario::specs().len() {
+            return Err(Failure::error(format!(
+                "the state is of an FMU with {} wheels, this one has {}",
+                s.forces.len(),
+                self.config.wheels
+            )));
+        }
+        let mut scenario = default_scenario(&self.config);
+        for (i, v) in s.params.iter().enumerate() {
+            scenario.set(i, *v);
+        }
+        if let Some(vehicle) = &s.vehicle {
+            if !self.built.as_ref().is_some_and(|b| b.1 == scenario) {
+                self.built = Some((VehicleSim::new(&scenario)?, scenario.clone()));
+            }
+            let sim = &mut self.built.as_mut().expect("built").0;
+            sim.restore(vehicle)?;
+            self.outputs = sim.outputs();
+        }
+        self.scenario = scenario;
+        self.phase = s.phase;
+        self.start_time = s.start_time;
+        self.forces = s.forces.clone();
+        self.rail_z = s.rail_z.clone();
+        self.seated_on = s.seated_on.clone();
+        Ok(Outcome::Ok)
+    }
+
+    fn directional_derivative(
+        &mut self,
+        _: &[u32],
+        _: &[u32],
+        _: &[f64],
+        out: &mut [f64],
+    ) -> FmiResult {
+        // No output depends directly on an input at a communication point (see the model
+        // structure): the partial derivatives are zero.
+        out.fill(0.0);
+        Ok(Outcome::Ok)
+    }
+}
+
+slabtrack_fmi::export_fmi2!(RailVehicleModel);
+slabtrack_fmi::export_fmi3!(RailVehicleModel);
+slabtrack_fmi::export_artifacts!(RailVehicleModel);

@@ -1,0 +1,132 @@
+//! The RailVehicle FMU through its C interface (the exported functions, called directly).
+#![allow(non_snake_case)]
+
+use railvehicle_fmu::*;
+use slabtrack_fmi::types::*;
+use slabtrack_fmi::{FmiVersion, xml};
+use std::ffi::{CString, c_char};
+use std::ptr::{null, null_mut};
+
+fn instantiate() -> fmi3Instance {
+    let token = CString::new(xml::token::<RailVehicleModel>(
+        FmiVersion::Fmi3,
+        &Config { wheels: 4 },
+    ))
+    .unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"car".as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    c
+}
+
+fn step(c: fmi3Instance, t: f64, h: f64) -> i32 {
+    let (mut a, mut b, mut e, mut last) = (0u8, 0u8, 0u8, 0.0);
+    unsafe { fmi3DoStep(c, t, h, 0, &mut a, &mut b, &mut e, &mut last) }
+}
+
+fn z(c: fmi3Instance) -> Vec<u64> {
+    let vrs: Vec<u32> = (0..4).map(|k| wheel_vr(k, WheelVar::Z)).collect();
+    let mut out = [0.0; 4];
+    assert_eq!(
+        unsafe { fmi3GetFloat64(c, vrs.as_ptr(), 4, out.as_mut_ptr(), 4) },
+        OK
+    );
+    out.iter().map(|x| x.to_bits()).collect()
+}
+
+fn run(c: fmi3Instance, from: usize, n: usize) -> Vec<u64> {
+    let mut out = Vec::new();
+    for i in from..from + n {
+        let f: Vec<f64> = (0..4)
+            .map(|k| 76e3 + 1e3 * ((i + k) as f64).sin())
+            .collect();
+        let vrs: Vec<u32> = (0..4).map(|k| wheel_vr(k, WheelVar::F)).collect();
+        assert_eq!(
+            unsafe { fmi3SetFloat64(c, vrs.as_ptr(), 4, f.as_ptr(), 4) },
+            OK
+        );
+        assert_eq!(step(c, i as f64 * 1e-3, 1e-3), OK);
+        out.extend(z(c));
+    }
+    out
+}
+
+#[test]
+fn seats_steps_rolls_back_and_refuses_bad_calls() {
+    let c = instantiate();
+    unsafe {
+        assert_eq!(step(c, 0.0, 1e-3), ERROR);
+        assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(
+            fmi3SetFloat64(c, &wheel_vr(0, WheelVar::F), 1, &f64::NAN, 1),
+            ERROR
+        );
+        assert_eq!(
+            fmi3SetFloat64(c, &wheel_vr(0, WheelVar::Z), 1, &0.0, 1),
+            ERROR
+        );
+        assert_eq!(fmi3ExitInitializationMode(c), OK);
+        run(c, 0, 3);
+        let mut s: fmi3FMUState = null_mut();
+        assert_eq!(fmi3GetFMUState(c, &mut s), OK);
+        let first = run(c, 3, 10);
+        assert_eq!(fmi3SetFMUState(c, s), OK);
+        assert_eq!(run(c, 3, 10), first);
+        let mut size = 0;
+        assert_eq!(fmi3SerializedFMUStateSize(c, s, &mut size), OK);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(fmi3SerializeFMUState(c, s, bytes.as_mut_ptr(), size), OK);
+        let g = instantiate();
+        let mut s2: fmi3FMUState = null_mut();
+        assert_eq!(
+            fmi3DeserializeFMUState(g, bytes.as_ptr(), size, &mut s2),
+            OK
+        );
+        assert_eq!(fmi3SetFMUState(g, s2), OK);
+        assert_eq!(run(g, 3, 10), first);
+        assert_eq!(fmi3FreeFMUState(c, &mut s), OK);
+        assert_eq!(fmi3FreeFMUState(g, &mut s2), OK);
+        assert_eq!(step(c, 99.0, 1e-3), ERROR);
+        assert_eq!(step(null_mut(), 0.0, 1e-3), ERROR);
+        fmi3FreeInstance(g);
+        fmi3FreeInstance(c);
+        let _: *const c_char = fmi3GetVersion();
+    }
+}
+
+#[test]
+fn committed_model_descriptions_match_the_code() {
+    // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
+    let config = Config { wheels: 4 };
+    for (v, file) in [
+        (FmiVersion::Fmi2, "RailVehicle-fmi2.xml"),
+        (FmiVersion::Fmi3, "RailVehicle-fmi3.xml"),
+    ] {
+        let generated = xml::model_description::<RailVehicleModel>(v, &config);
+        let path = dir.join(file);
+        if std::env::var_os("SLABTRACK_BLESS").is_some() {
+            std::fs::write(&path, &generated).unwrap();
+        }
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            committed == generated,
+            "{} drifted from the code: run `SLABTRACK_BLESS=1 cargo test`",
+            path.display()
+        );
+    }
+}

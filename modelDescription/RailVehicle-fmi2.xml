@@ -1,0 +1,231 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="RailVehicle" guid="{dcc3bb9f-4750-829e-23d3-864b8f5eb27b}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, exchanging wheel-rail forces for wheel kinematics" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="RailVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes and informational messages"/>
+    <Category name="logStatusWarning" description="Calls that returned Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned Discard"/>
+    <Category name="logStatusError" description="Calls that returned Error"/>
+    <Category name="logStatusFatal" description="Calls that returned Fatal"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="0.0001"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.carbody.mass" valueReference="101" description="Carbody mass, half car. Default 23900 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="23900.0" min="1000.0" max="100000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.carbody.inertia" valueReference="102" description="Carbody pitch inertia, half car. Default 978944 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="978944.0" min="10000.0" max="100000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.bogie.mass" valueReference="103" description="Bogie frame mass, half. Default 1750 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="1750.0" min="100.0" max="10000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.bogie.inertia" valueReference="104" description="Bogie pitch inertia, half. Default 857.5 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="857.5" min="10.0" max="100000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.wheelset.mass" valueReference="105" description="Wheelset mass, half. Default 900 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="900.0" min="100.0" max="5000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.primary.stiffness" valueReference="106" description="Primary suspension stiffness per wheel. Default 1.2e6 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" start="1200000.0" min="10000.0" max="1000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.primary.damping" valueReference="107" description="Primary suspension damping per wheel. Default 1.0e4 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" start="10000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.secondary.stiffness" valueReference="108" description="Secondary suspension stiffness per bogie side. Default 3.5e5 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" start="350000.0" min="1000.0" max="1000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.secondary.damping" valueReference="109" description="Secondary suspension damping per bogie side. Default 2.0e4 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" start="20000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.bogie_half_distance" valueReference="110" description="Half distance between bogie centres l_c. Default 8.6875 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="8.6875" min="0.5" max="20.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.half_wheelbase" valueReference="111" description="Half wheelbase of a bogie l_t. Default 1.25 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1.25" min="0.3" max="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.car_spacing" valueReference="112" description="Distance between the centres of successive cars. Default 24.775 (estimate, Velaro)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="24.775" min="5.0" max="50.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.speed" valueReference="113" description="Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.x0" valueReference="114" description="Position of the leading wheel at t = 0. Default 22." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="22.0" min="-10000.0" max="10000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact.stiffness" valueReference="117" description="Linear Hertz wheel-rail stiffness K_H. Default 1.2e9 (Zhai, R = 0.46 m, P0 = 70-76 kN)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" start="1200000000.0" min="10000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.dt" valueReference="140" description="Internal time step. Default 1e-4." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0001" min="1e-6" max="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.beta" valueReference="141" description="Newmark beta. Default 0.25 (average acceleration)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.25" min="0.0" max="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.gamma" valueReference="142" description="Newmark gamma. Default 0.5." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.5" min="0.5" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="carbody.z" valueReference="1000" description="Carbody bounce of car 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="carbody.a" valueReference="1001" description="Carbody vertical acceleration of car 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="carbody.pitch" valueReference="1002" description="Carbody pitch of car 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="bogie[1].z" valueReference="2000" description="Bogie 1 bounce (front, rear per car)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="bogie[1].a" valueReference="2001" description="Bogie 1 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="bogie[2].z" valueReference="2010" description="Bogie 2 bounce (front, rear per car)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="bogie[2].a" valueReference="2011" description="Bogie 2 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].F" valueReference="10000" description="Wheel-rail contact force on wheel 1 (positive in compression)" causality="input" variability="continuous">
+      <Real unit="N" start="76027.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].rail_z" valueReference="10001" description="Rail displacement under wheel 1, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].x" valueReference="10002" description="Longitudinal position of wheel 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].z" valueReference="10003" description="Vertical displacement (positive downward) of wheel 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].vz" valueReference="10004" description="Vertical velocity of wheel 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].F" valueReference="10010" description="Wheel-rail contact force on wheel 2 (positive in compression)" causality="input" variability="continuous">
+      <Real unit="N" start="76027.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].rail_z" valueReference="10011" description="Rail displacement under wheel 2, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].x" valueReference="10012" description="Longitudinal position of wheel 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].z" valueReference="10013" description="Vertical displacement (positive downward) of wheel 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].vz" valueReference="10014" description="Vertical velocity of wheel 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].F" valueReference="10020" description="Wheel-rail contact force on wheel 3 (positive in compression)" causality="input" variability="continuous">
+      <Real unit="N" start="76027.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].rail_z" valueReference="10021" description="Rail displacement under wheel 3, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].x" valueReference="10022" description="Longitudinal position of wheel 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].z" valueReference="10023" description="Vertical displacement (positive downward) of wheel 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].vz" valueReference="10024" description="Vertical velocity of wheel 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].F" valueReference="10030" description="Wheel-rail contact force on wheel 4 (positive in compression)" causality="input" variability="continuous">
+      <Real unit="N" start="76027.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].rail_z" valueReference="10031" description="Rail displacement under wheel 4, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].x" valueReference="10032" description="Longitudinal position of wheel 4" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].z" valueReference="10033" description="Vertical displacement (positive downward) of wheel 4" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].vz" valueReference="10034" description="Vertical velocity of wheel 4" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
