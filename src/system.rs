@@ -182,6 +182,53 @@ impl System {
     /// wheel displacements `z` otherwise — and the zone under the pattern's contact rule (a cold
     /// start from no contact for the partial pattern). Velocities and accelerations are zero.
     pub fn equilibrate(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        let nw = x.len();
+        let mut bearing = vec![true; nw];
+        let Some(z) = z else {
+            // The vehicle stands on its wheels: all of them must bear.
+            let info = self.equilibrate_bearing(x, None, &bearing)?;
+            for (wheel, &force) in self.state.wheel_force.iter().enumerate() {
+                if force <= 0.0 {
+                    return Err(SolveError::WheelLiftOff {
+                        wheel: wheel + 1,
+                        force,
+                    });
+                }
+            }
+            return Ok(info);
+        };
+        // Prescribed wheels may stand clear of the rail: an active set on the wheels, at most
+        // one pass per wheel besides the first.
+        let kh = self.contact_stiffness;
+        let mut total = StepInfo::default();
+        for _ in 0..=nw {
+            let info = self.equilibrate_bearing(x, Some(z), &bearing)?;
+            total.iterations += info.iterations;
+            total.residual = info.residual;
+            total.contact_points = info.contact_points;
+            let mut changed = false;
+            for w in 0..nw {
+                let bears = kh * (z[w] - self.rail_displacement(x[w])) > 0.0;
+                changed |= bears != bearing[w];
+                bearing[w] = bears;
+            }
+            if !changed {
+                return Ok(total);
+            }
+        }
+        Err(SolveError::ContactNotConverged {
+            iterations: total.iterations,
+            residual: total.residual,
+        })
+    }
+
+    /// The static equilibrium with the wheels in `bearing` as bilateral Hertz springs.
+    fn equilibrate_bearing(
+        &mut self,
+        x: &[f64],
+        z: Option<&[f64]>,
+        bearing: &[bool],
+    ) -> Result<StepInfo, SolveError> {
         let n = self.lay.n();
         let (r0, h0, nr) = (self.lay.rail0(), self.lay.base0(), self.lay.nr);
         let kh = self.contact_stiffness;
@@ -189,6 +236,9 @@ impl System {
         let mut rhs = Mat::from_fn(n, 1, |i, _| self.gravity[i]);
         let mut phi = vec![0.0; nr];
         for (w, &xw) in x.iter().enumerate() {
+            if !bearing[w] {
+                continue;
+            }
             self.track.rail.shapes(xw, &mut phi);
             // b = e_w − φ_r (vehicle) or −φ_r (prescribed z, offset d = −K_H z).
             let wd = self.vehicle.as_ref().map(|_| vehicle::wheel_dof(w));
@@ -287,23 +337,16 @@ impl System {
         }
         s.zone_active.copy_from_slice(&self.contact.zone_active);
         s.zone_force.copy_from_slice(&self.contact.fz);
-        // The wheels must all bear on the rail.
         for (wheel, &xw) in x.iter().enumerate() {
-            let zw = match (z, &self.vehicle) {
-                (Some(z), _) => z[wheel],
-                (None, _) => self.state.q[vehicle::wheel_dof(wheel)],
+            let zw = match z {
+                Some(z) => z[wheel],
+                None => self.state.q[vehicle::wheel_dof(wheel)],
             };
             let force = kh * (zw - self.rail_displacement(xw));
-            if force <= 0.0 {
-                return Err(SolveError::WheelLiftOff {
-                    wheel: wheel + 1,
-                    force,
-                });
-            }
-            self.state.wheel_force[wheel] = force;
-            self.state.wheel_active[wheel] = true;
+            self.state.wheel_force[wheel] = if bearing[wheel] { force } else { 0.0 };
+            self.state.wheel_active[wheel] = bearing[wheel];
         }
-        self.contact.wheel_active.fill(true);
+        self.contact.wheel_active.copy_from_slice(bearing);
         self.contact.invalidate();
         Ok(StepInfo {
             iterations,
@@ -486,7 +529,8 @@ impl System {
             self.r[(i, 0)] =
                 self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
         }
-        self.damping.apply_add(self.wc.col_as_slice(0), self.r.col_as_slice_mut(0));
+        self.damping
+            .apply_add(self.wc.col_as_slice(0), self.r.col_as_slice_mut(0));
         solve_lower_triangular_in_place(f.l.as_ref(), self.r.as_mut(), Par::Seq);
         let z0 = &self.r;
 
@@ -643,8 +687,8 @@ impl System {
         })
     }
 
-    /// Static compliance of the rail at the wheel positions `x` with the wheels as Hertz springs
-    /// and the current zone contact set: `out[i n + j]` = ∂u_r(x_i)/∂z_j (prescribed wheel
+    /// Static compliance of the rail at the wheel positions `x` with the bearing wheels as Hertz
+    /// springs and the current zone contact set: `out[i n + j]` = ∂u_r(x_i)/∂z_j (prescribed wheel
     /// displacements, no vehicle). Factors a fresh matrix: meant for Initialization Mode.
     pub fn static_rail_sensitivity(&self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
         let nw = x.len();
@@ -653,21 +697,21 @@ impl System {
         let kh = self.contact_stiffness;
         let mut a = self.k.clone();
         let mut phi = Mat::<f64>::zeros(self.lay.n(), nw);
+        let mut col = vec![0.0; nr];
         for (w, &xw) in x.iter().enumerate() {
-            let mut col = vec![0.0; nr];
             self.track.rail.shapes(xw, &mut col);
             for i in 0..nr {
                 phi[(r0 + i, w)] = col[i];
             }
+            // Only the wheels that bear on the rail are springs; a lifted wheel moves nothing.
+            if self.state.wheel_active[w] {
+                for i in 0..nr {
+                    for j in 0..nr {
+                        a[(r0 + i, r0 + j)] += kh * col[i] * col[j];
+                    }
+                }
+            }
         }
-        matmul(
-            a.as_mut().submatrix_mut(r0, r0, nr, nr),
-            Accum::Add,
-            phi.as_ref().subrows(r0, nr),
-            phi.as_ref().subrows(r0, nr).transpose(),
-            kh,
-            Par::Seq,
-        );
         let kz = self.track.zone.weight * self.track.params.subgrade_stiffness;
         for (j, &active) in self.state.zone_active.iter().enumerate() {
             if active {
@@ -691,7 +735,11 @@ impl System {
                 for p in 0..nr {
                     g += phi[(r0 + p, i)] * sol[(r0 + p, j)];
                 }
-                out[i * nw + j] = kh * g;
+                out[i * nw + j] = if self.state.wheel_active[j] {
+                    kh * g
+                } else {
+                    0.0
+                };
             }
         }
         Ok(())

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cosim;
+mod fmu;
 mod report;
 mod solve;
 
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Run one passage with the monolithic solver (vehicle and track in one system).
     Solve(solve::SolveArgs),
+    /// Package the FMUs (after `cargo build --release --workspace`).
+    Fmu(fmu::FmuArgs),
     /// Couple FMUs from an SSP system (.ssd) with a fixed-step co-simulation master.
     Cosim(cosim::CosimArgs),
 }
@@ -29,6 +32,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(args) => solve::run(&args),
+        Command::Fmu(args) => fmu::run(args),
         Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };
     match result {

@@ -504,10 +504,13 @@ impl Master {
                         tolerance,
                     });
                 }
-                if k == 1 && self.nodes.iter().any(|n| n.sens.is_some()) {
-                    // Newton on the loop: J = ∂G/∂u from the FMUs' directional derivatives.
+                if self.nodes.iter().any(|n| n.sens.is_some()) {
+                    // Newton on the loop: J = ∂G/∂u from the FMUs' directional derivatives at
+                    // the current iterate (contact makes G piecewise linear, so J is refreshed
+                    // every iteration rather than kept from the first).
                     self.assemble_jacobian(false)?;
-                    self.solver.set_jacobian(&self.jac);
+                    self.solver.reset();
+                    self.solver.set_jacobian(&self.jac, &self.u);
                 }
                 self.solver.update(&mut self.u, &self.g);
             }
@@ -609,7 +612,7 @@ impl Master {
         self.solver.clear_jacobian();
         if self.nodes.iter().any(|n| n.sens.is_some() && n.feedthrough) {
             self.assemble_jacobian(true)?;
-            self.solver.set_jacobian(&self.jac);
+            self.solver.set_jacobian(&self.jac, &self.u);
         }
         // Linear extrapolation of the interface as the first guess.
         for l in 0..self.u.len() {

@@ -1,0 +1,331 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{ca90ab7f-69b2-22e7-bbc3-82faf855774c}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m2">
+      <BaseUnit kg="1" m="3" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s/m2">
+      <BaseUnit kg="1" m="-1" s="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N/m2">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Pattern">
+      <Enumeration>
+        <Item name="contact" value="1" description="Bilateral support measured from the settled surface"/>
+        <Item name="gapped" value="2" description="No support over the settlement zone"/>
+        <Item name="partial" value="3" description="Unilateral support, the trial-iterate contact algorithm"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes and informational messages"/>
+    <Category name="logStatusWarning" description="Calls that returned Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned Discard"/>
+    <Category name="logStatusError" description="Calls that returned Error"/>
+    <Category name="logStatusFatal" description="Calls that returned Fatal"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="0.0001"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zone.contact_ratio" valueReference="1" description="Share of the settlement length where the base bears on the subgrade" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="zone.support_force" valueReference="2" description="Subgrade reaction inside the settlement zone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="zone.max_gap" valueReference="3" description="Largest gap between base and settled subgrade" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.rail.z" valueReference="4" description="Rail displacement at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.rail.v" valueReference="5" description="Rail velocity at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.rail.a" valueReference="6" description="Rail acceleration at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.slab.z" valueReference="7" description="Slab displacement at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.slab.v" valueReference="8" description="Slab velocity at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.slab.a" valueReference="9" description="Slab acceleration at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.base.z" valueReference="10" description="Concrete base displacement at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.base.v" valueReference="11" description="Concrete base velocity at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.base.a" valueReference="12" description="Concrete base acceleration at run.probe_x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="settlement.pattern" valueReference="99" description="Support pattern in the settlement zone: contact / gapped / partial (default partial)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Pattern" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.speed" valueReference="113" description="Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.EI" valueReference="115" description="Rail bending stiffness, CHN60. Default 6.625e6 (Zhai et al. 2004)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m2" start="6625000.0" min="100000.0" max="100000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.mass" valueReference="116" description="Rail mass per metre, CHN60. Default 60.64 (Zhai et al. 2004)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" start="60.64" min="10.0" max="200.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact.stiffness" valueReference="117" description="Linear Hertz wheel-rail stiffness K_H. Default 1.2e9 (Zhai, R = 0.46 m, P0 = 70-76 kN)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" start="1200000000.0" min="10000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fastener.stiffness" valueReference="118" description="Fastener (pad) stiffness K_rs. Default 4.0e7 (CRTS I line, Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" start="40000000.0" min="100000.0" max="10000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fastener.damping" valueReference="119" description="Fastener damping C_rs. Default 5.2e4 (CRTS I line, Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" start="52000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fastener.spacing" valueReference="120" description="Fastener spacing. Default 0.629." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.629" min="0.3" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fastener.per_slab" valueReference="121" description="Fasteners per slab. Default 8." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="8" min="1" max="16"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.count" valueReference="122" description="Number of slabs; the track (rail, base) is count x (length + joint) long. Default 24." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="24" min="3" max="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.length" valueReference="123" description="Slab length, CRTS I P4962. Default 4.962." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="4.962" min="1.0" max="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.width" valueReference="124" description="Slab width, half of the 2.4 m slab. Default 1.2." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1.2" min="0.2" max="3.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.thickness" valueReference="125" description="Slab thickness. Default 0.19 (CRTS I)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.19" min="0.05" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.E" valueReference="126" description="Slab Young's modulus. Default 3.6e10 (Shock and Vibration 2020)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" start="36000000000.0" min="1000000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.density" valueReference="127" description="Slab density. Default 2500." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" start="2500.0" min="1000.0" max="5000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slab.joint" valueReference="128" description="Joint between slabs. Default 0.07." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.07" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mortar.stiffness" valueReference="129" description="CA mortar stiffness per metre k_sh. Default 1.0e9 (estimate, 900 MN/m3 x 1.2 m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m2" start="1000000000.0" min="1000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mortar.damping" valueReference="130" description="CA mortar damping per metre c_sh. Default 8.0e4 (estimate)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m2" start="80000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.width" valueReference="131" description="Concrete base width, half. Default 1.5 (estimate, CRTS I base 3.0 m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1.5" min="0.2" max="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.thickness" valueReference="132" description="Concrete base thickness. Default 0.30 (estimate)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.3" min="0.05" max="2.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.E" valueReference="133" description="Concrete base Young's modulus. Default 3.25e10 (C40)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" start="32500000000.0" min="1000000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.density" valueReference="134" description="Concrete base density. Default 2500." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" start="2500.0" min="1000.0" max="5000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="subgrade.stiffness" valueReference="135" description="Subgrade stiffness per metre k_g. Default 2.85e8 (estimate, K30 = 190 MPa/m x 1.5 m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m2" start="285000000.0" min="1000000.0" max="100000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="subgrade.damping" valueReference="136" description="Subgrade damping per metre c_g. Default 1.0e5 (estimate)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m2" start="100000.0" min="0.0" max="100000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="settlement.wavelength" valueReference="137" description="Wavelength L of the cosine trough. Default 5." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="5.0" min="0.5" max="100.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="settlement.depth" valueReference="138" description="Depth H of the trough (its maximum, not the half-amplitude). Default 0.015." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.015" min="0.0" max="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="settlement.start" valueReference="139" description="Start x0 of the trough. Default 57.5 (zone centred at 60 m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="57.5" min="0.0" max="10000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.dt" valueReference="140" description="Internal time step. Default 1e-4." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0001" min="1e-6" max="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.beta" valueReference="141" description="Newmark beta. Default 0.25 (average acceleration)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.25" min="0.0" max="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.gamma" valueReference="142" description="Newmark gamma. Default 0.5." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.5" min="0.5" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.rail_modes" valueReference="143" description="Rail modes (simply supported). Default 240." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="240" min="10" max="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.base_modes" valueReference="144" description="Base modes (simply supported). Default 120." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="120" min="10" max="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.slab_modes" valueReference="145" description="Flexible modes per slab besides its two rigid-body modes. Default 4." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="4" min="0" max="12"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.zone_spacing" valueReference="146" description="Spacing of the subgrade contact points in the zone. Default 0.05." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.05" min="0.005" max="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.tolerance" valueReference="147" description="Contact tolerance e on the zone displacement change between iterations. Default 1e-9." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1e-9" min="1e-15" max="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.max_iterations" valueReference="148" description="Most contact iterations per time step. Default 50." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="50" min="1" max="10000"/>
+    </ScalarVariable>
+    <ScalarVariable name="numerics.warm_start" valueReference="149" description="1: start each step from the previous contact set; 0: from a no-contact trial (paper). Default 1." causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.x" valueReference="150" description="Position of the rail/slab/base probe. Default 60 (zone centre)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="60.0" min="0.0" max="10000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track" causality="input" variability="continuous">
+      <Real unit="m" start="22.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward)" causality="input" variability="continuous">
+      <Real unit="m" start="0.000807355052151187"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step)" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Rail displacement under wheel 1 (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track" causality="input" variability="continuous">
+      <Real unit="m" start="19.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].z" valueReference="10011" description="Vertical displacement of wheel 2 (positive downward)" causality="input" variability="continuous">
+      <Real unit="m" start="0.000807355052151187"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].vz" valueReference="10012" description="Vertical velocity of wheel 2 (extrapolates z inside a step)" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Rail displacement under wheel 2 (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track" causality="input" variability="continuous">
+      <Real unit="m" start="4.625"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].z" valueReference="10021" description="Vertical displacement of wheel 3 (positive downward)" causality="input" variability="continuous">
+      <Real unit="m" start="0.000807355052151187"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].vz" valueReference="10022" description="Vertical velocity of wheel 3 (extrapolates z inside a step)" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Rail displacement under wheel 3 (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track" causality="input" variability="continuous">
+      <Real unit="m" start="2.125"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].z" valueReference="10031" description="Vertical displacement of wheel 4 (positive downward)" causality="input" variability="continuous">
+      <Real unit="m" start="0.000807355052151187"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].vz" valueReference="10032" description="Vertical velocity of wheel 4 (extrapolates z inside a step)" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Rail displacement under wheel 4 (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="56" dependencies="53 54"/>
+      <Unknown index="57" dependencies="53"/>
+      <Unknown index="61" dependencies="58 59"/>
+      <Unknown index="62" dependencies="58"/>
+      <Unknown index="66" dependencies="63 64"/>
+      <Unknown index="67" dependencies="63"/>
+      <Unknown index="71" dependencies="68 69"/>
+      <Unknown index="72" dependencies="68"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
