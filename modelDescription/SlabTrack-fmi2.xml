@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{ca90ab7f-69b2-22e7-bbc3-82faf855774c}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{b15b3bb8-6f0f-4f50-0267-d10b18888885}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -46,6 +46,12 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="InputTiming">
+      <Enumeration>
+        <Item name="start" value="1" description="Inputs hold at the communication point; z is extrapolated with vz"/>
+        <Item name="end" value="2" description="Inputs are the wheel kinematics at the end of the step"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="Pattern">
       <Enumeration>
         <Item name="contact" value="1" description="Bilateral support measured from the settled surface"/>
@@ -104,6 +110,9 @@
     </ScalarVariable>
     <ScalarVariable name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="input.timing" valueReference="98" description="When the wheel inputs set before a step hold: start (the FMI reading, default; for Jacobi coupling) or end (end-of-step values, as a Gauss-Seidel or iterative master passes them after stepping the vehicle)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="InputTiming" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="settlement.pattern" valueReference="99" description="Support pattern in the settlement zone: contact / gapped / partial (default partial)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Pattern" start="3"/>
@@ -295,14 +304,14 @@
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="56" dependencies="53 54"/>
-      <Unknown index="57" dependencies="53"/>
-      <Unknown index="61" dependencies="58 59"/>
-      <Unknown index="62" dependencies="58"/>
-      <Unknown index="66" dependencies="63 64"/>
-      <Unknown index="67" dependencies="63"/>
-      <Unknown index="71" dependencies="68 69"/>
-      <Unknown index="72" dependencies="68"/>
+      <Unknown index="57" dependencies="54 55"/>
+      <Unknown index="58" dependencies="54"/>
+      <Unknown index="62" dependencies="59 60"/>
+      <Unknown index="63" dependencies="59"/>
+      <Unknown index="67" dependencies="64 65"/>
+      <Unknown index="68" dependencies="64"/>
+      <Unknown index="72" dependencies="69 70"/>
+      <Unknown index="73" dependencies="69"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -318,14 +327,14 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="56"/>
       <Unknown index="57"/>
-      <Unknown index="61"/>
+      <Unknown index="58"/>
       <Unknown index="62"/>
-      <Unknown index="66"/>
+      <Unknown index="63"/>
       <Unknown index="67"/>
-      <Unknown index="71"/>
+      <Unknown index="68"/>
       <Unknown index="72"/>
+      <Unknown index="73"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

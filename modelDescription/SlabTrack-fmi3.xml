@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{9b671f15-9562-4487-e61b-b1f678c26066}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{9771fec0-0ccf-9130-c94e-56a6ae9f8ac3}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -46,6 +46,10 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <EnumerationType name="InputTiming">
+      <Item name="start" value="1" description="Inputs hold at the communication point; z is extrapolated with vz"/>
+      <Item name="end" value="2" description="Inputs are the wheel kinematics at the end of the step"/>
+    </EnumerationType>
     <EnumerationType name="Pattern">
       <Item name="contact" value="1" description="Bilateral support measured from the settled surface"/>
       <Item name="gapped" value="2" description="No support over the settlement zone"/>
@@ -75,6 +79,7 @@
     <Float64 name="probe.base.v" valueReference="11" description="Concrete base velocity at run.probe_x" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
     <Float64 name="probe.base.a" valueReference="12" description="Concrete base acceleration at run.probe_x" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Int32 name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated"/>
+    <Enumeration name="input.timing" valueReference="98" description="When the wheel inputs set before a step hold: start (the FMI reading, default; for Jacobi coupling) or end (end-of-step values, as a Gauss-Seidel or iterative master passes them after stepping the vehicle)" causality="parameter" variability="fixed" initial="exact" declaredType="InputTiming" start="1"/>
     <Enumeration name="settlement.pattern" valueReference="99" description="Support pattern in the settlement zone: contact / gapped / partial (default partial)" causality="parameter" variability="fixed" initial="exact" declaredType="Pattern" start="3"/>
     <Float64 name="vehicle.speed" valueReference="113" description="Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
     <Float64 name="rail.EI" valueReference="115" description="Rail bending stiffness, CHN60. Default 6.625e6 (Zhai et al. 2004)." causality="parameter" variability="fixed" initial="exact" unit="N.m2" start="6625000.0" min="100000.0" max="100000000.0"/>

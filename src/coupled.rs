@@ -134,7 +134,7 @@ impl Coupled {
         self.wheel_positions(0.0);
         self.system.state.time = 0.0;
         let speed = self.scenario.vehicle.speed;
-        self.system.start_moving(&self.x, None, None, speed)
+        self.system.start_moving(&self.x, None, speed)
     }
 
     /// One time step of Δt.

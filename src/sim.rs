@@ -61,7 +61,6 @@ pub struct TrackSim {
     last: StepInfo,
     x: Vec<f64>,
     z: Vec<f64>,
-    vz: Vec<f64>,
     zone_u: Vec<f64>,
     speed: f64,
     /// The state at the start of the current advance, restored when it fails.
@@ -90,7 +89,6 @@ impl TrackSim {
             last: StepInfo::default(),
             x: vec![0.0; n_wheels],
             z: vec![0.0; n_wheels],
-            vz: vec![0.0; n_wheels],
             zone_u: vec![0.0; nz],
             speed: scenario.vehicle.speed,
             saved: system_state.clone(),
@@ -130,18 +128,18 @@ impl TrackSim {
 
     /// Static equilibrium under gravity with each wheel a Hertz spring pressed to its `z` at its
     /// `x` (a wheel above the rail carries nothing), set in steady motion with the wheels at
-    /// `vehicle.speed` and their `vz` ([`System::start_moving`]); the time is unchanged.
+    /// `vehicle.speed` ([`System::start_moving`]: the wheels' `vz` is not used, as the
+    /// vehicle starts at rest); the time is unchanged.
     pub fn equilibrate(&mut self, wheels: &[WheelInput]) -> Result<StepInfo, SolveError> {
         assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
         Self::check(wheels)?;
         for (k, w) in wheels.iter().enumerate() {
             self.x[k] = w.x;
             self.z[k] = w.z;
-            self.vz[k] = w.vz;
         }
         let info = self
             .system
-            .start_moving(&self.x, Some(&self.z), Some(&self.vz), self.speed)?;
+            .start_moving(&self.x, Some(&self.z), self.speed)?;
         self.is_static = true;
         self.last = info;
         Ok(info)

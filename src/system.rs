@@ -241,7 +241,7 @@ impl System {
             }
             self.track.rail.shapes(xw, &mut phi);
             // b = e_w − φ_r (vehicle) or −φ_r (prescribed z, offset d = −K_H z).
-            let wd = self.vehicle.as_ref().map(|_| vehicle::wheel_dof(w));
+            let wd = (z.is_none() && self.vehicle.is_some()).then(|| vehicle::wheel_dof(w));
             for i in 0..nr {
                 for j in 0..nr {
                     a[(r0 + i, r0 + j)] += kh * phi[i] * phi[j];
@@ -258,6 +258,15 @@ impl System {
                 for i in 0..nr {
                     rhs[(r0 + i, 0)] += kh * z[w] * phi[i];
                 }
+            }
+        }
+        if z.is_some() {
+            // Prescribed wheels: a vehicle in the system is held where it is.
+            for i in 0..self.lay.nv {
+                for j in 0..self.lay.nv {
+                    a[(i, j)] = if i == j { 1.0 } else { 0.0 };
+                }
+                rhs[(i, 0)] = self.state.q[i];
             }
         }
         let llt = a
@@ -357,46 +366,43 @@ impl System {
     }
 
     /// The static equilibrium of [`System::equilibrate`] set in motion: the wheels run at
-    /// `speed` along the track, and every unknown starts with the velocity with which the static
-    /// solution translates with the load, q̇ = speed · ∂q/∂x (central difference over ±1 mm, the
-    /// prescribed wheel displacements moving with their `vz`), and the acceleration that the
-    /// equations of motion give in that state. Starting a moving load from rest instead sets off
-    /// a transient of about 1 % of the wheel load at the default speed.
+    /// `speed` along the track and the track's unknowns start with the velocity with which its
+    /// static solution translates with the wheels at their present displacements,
+    /// q̇ = speed · ∂q/∂x (central difference over ±1 mm of static solves with the wheel
+    /// displacements held), the vehicle's at rest; the accelerations are those the equations of
+    /// motion give in that state. The vehicle FMU starts at rest too, so the track FMU started
+    /// this way with the vehicle's wheel displacements starts exactly as the monolithic solver.
+    /// Starting a moving load from a state at rest instead sets off a transient of about 1 % of
+    /// the wheel load at the default speed.
     pub fn start_moving(
         &mut self,
         x: &[f64],
         z: Option<&[f64]>,
-        vz: Option<&[f64]>,
         speed: f64,
     ) -> Result<StepInfo, SolveError> {
+        let info = self.equilibrate(x, z)?;
         if speed == 0.0 {
-            return self.equilibrate(x, z);
+            return Ok(info);
         }
         const DELTA: f64 = 1e-3;
-        let shifted = |sign: f64| -> (Vec<f64>, Option<Vec<f64>>) {
-            let xs = x.iter().map(|&xi| xi + sign * DELTA).collect();
-            let zs = z.map(|z| {
-                z.iter()
-                    .enumerate()
-                    .map(|(k, &zk)| zk + sign * DELTA / speed * vz.map_or(0.0, |v| v[k]))
-                    .collect()
-            });
-            (xs, zs)
+        let saved = self.state.clone();
+        let zw: Vec<f64> = match z {
+            Some(z) => z.to_vec(),
+            None => (0..self.nw)
+                .map(|w| self.state.q[vehicle::wheel_dof(w)])
+                .collect(),
         };
-        let (xp, zp) = shifted(1.0);
-        self.equilibrate(&xp, zp.as_deref())?;
+        let xp: Vec<f64> = x.iter().map(|&xi| xi + DELTA).collect();
+        self.equilibrate(&xp, Some(&zw))?;
         let q_plus = self.state.q.clone();
-        let (xm, zm) = shifted(-1.0);
-        self.equilibrate(&xm, zm.as_deref())?;
+        self.state.q.copy_from_slice(&saved.q);
+        let xm: Vec<f64> = x.iter().map(|&xi| xi - DELTA).collect();
+        self.equilibrate(&xm, Some(&zw))?;
         let q_minus = self.state.q.clone();
-        let info = self.equilibrate(x, z)?;
-        let n = self.lay.n();
-        for i in 0..n {
+        self.restore(&saved);
+        self.contact.invalidate();
+        for i in self.lay.nv..self.lay.n() {
             self.state.v[i] = speed * (q_plus[i] - q_minus[i]) / (2.0 * DELTA);
-        }
-        if let Some(vz) = vz {
-            // A prescribed wheel keeps its own velocity; only the track's unknowns follow.
-            debug_assert_eq!(vz.len(), self.nw);
         }
         self.consistent_acceleration(x, z);
         Ok(info)

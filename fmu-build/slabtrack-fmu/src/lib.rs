@@ -44,6 +44,20 @@ use slabtrack_fmi::{
 
 /// Value reference of `settlement.pattern`.
 pub const VR_PATTERN: u32 = 99;
+/// Value reference of `input.timing`.
+pub const VR_TIMING: u32 = 98;
+
+/// When the wheel inputs set before a `doStep(t, h)` hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Timing {
+    /// At the communication point t (the FMI reading): z is extrapolated with vz over the step,
+    /// x with the secant speed of the last two communication points.
+    Start = 1,
+    /// At the end of the step t + h (what a Gauss–Seidel or iterative master hands a component
+    /// that comes after the vehicle): x and z move linearly from where the last step ended to
+    /// the inputs; vz is not used.
+    End = 2,
+}
 /// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
 pub const VR_PARAM0: u32 = 100;
 /// Value reference of `wheel[1].x`; wheel k, quantity j is `10_000 + 10 (k − 1) + j`.
@@ -247,6 +261,31 @@ pub fn variables(config: &Config) -> VariableTable {
     });
     let defaults = Scenario::default();
     t.push(Variable {
+        name: "input.timing".into(),
+        vr: VR_TIMING,
+        ty: VarType::Enumeration {
+            type_name: "InputTiming".into(),
+            items: vec![
+                (
+                    "start".into(),
+                    "Inputs hold at the communication point; z is extrapolated with vz".into(),
+                ),
+                (
+                    "end".into(),
+                    "Inputs are the wheel kinematics at the end of the step".into(),
+                ),
+            ],
+            start: Timing::Start as i32,
+        },
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        description: "When the wheel inputs set before a step hold: start (the FMI reading, \
+            default; for Jacobi coupling) or end (end-of-step values, as a Gauss-Seidel or \
+            iterative master passes them after stepping the vehicle)"
+            .into(),
+    });
+    t.push(Variable {
         name: "settlement.pattern".into(),
         vr: VR_PATTERN,
         ty: VarType::Enumeration {
@@ -397,6 +436,8 @@ pub struct SlabTrackState {
     equilibrium_for: Option<Vec<[f64; 3]>>,
     iterations: u32,
     track: Option<TrackState>,
+    timing: Timing,
+    reached: Vec<[f64; 3]>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -415,6 +456,11 @@ pub struct SlabTrackModel {
     outputs: TrackOutputs,
     jac_f: Vec<f64>,
     jac_rail: Vec<f64>,
+    timing: Timing,
+    /// Wheel kinematics at the current time (where the last step ended).
+    reached: Vec<WheelInput>,
+    /// Kinematics at the start of the step (`input.timing = end`).
+    start: Vec<WheelInput>,
 }
 
 fn start_wheels(n: usize) -> Vec<WheelInput> {
@@ -446,6 +492,33 @@ fn scenario_values(s: &Scenario) -> Vec<f64> {
 }
 
 impl SlabTrackModel {
+    /// A step with `input.timing = end`: the wheels move linearly from where the last step
+    /// ended to the inputs, which then are the current kinematics.
+    fn do_step_to_inputs(&mut self, t: f64, h: f64) -> FmiResult {
+        for k in 0..self.n {
+            let (from, to) = (self.reached[k], self.wheels[k]);
+            self.vx[k] = (to.x - from.x) / h;
+            self.start[k] = WheelInput {
+                x: from.x,
+                z: from.z,
+                vz: (to.z - from.z) / h,
+            };
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        let info = b
+            .sim
+            .advance(&self.start, &self.vx, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        self.time = t + h;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        self.reached.clone_from(&self.wheels);
+        Ok(Outcome::Ok)
+    }
+
     fn sim(&self) -> FmiResult<&TrackSim> {
         self.built
             .as_ref()
@@ -604,6 +677,9 @@ impl Model for SlabTrackModel {
             outputs: TrackOutputs::default(),
             jac_f: vec![0.0; n * n],
             jac_rail: vec![0.0; n * n],
+            timing: Timing::Start,
+            reached: start_wheels(n),
+            start: start_wheels(n),
         })
     }
 
@@ -616,6 +692,7 @@ impl Model for SlabTrackModel {
         self.previous = None;
         self.equilibrium_for = None;
         self.iterations = 0;
+        self.timing = Timing::Start;
         Ok(Outcome::Ok)
     }
 
@@ -629,6 +706,7 @@ impl Model for SlabTrackModel {
         self.ensure_equilibrium()?;
         self.phase = Phase::Stepping;
         self.previous = None;
+        self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
 
@@ -685,6 +763,7 @@ impl Model for SlabTrackModel {
         match vr {
             VR_ITERATIONS => self.iterations as i32,
             VR_PATTERN => pattern_number(self.scenario.pattern()),
+            VR_TIMING => self.timing as i32,
             _ => self.scenario.get(Self::param_index(vr)) as i32,
         }
     }
@@ -693,6 +772,13 @@ impl Model for SlabTrackModel {
         if vr == VR_PATTERN {
             self.scenario
                 .set_pattern(Pattern::ALL[(value - 1) as usize]);
+        } else if vr == VR_TIMING {
+            self.timing = if value == 2 {
+                Timing::End
+            } else {
+                Timing::Start
+            };
+            return Ok(Outcome::Ok);
         } else {
             self.scenario.set(Self::param_index(vr), f64::from(value));
         }
@@ -705,6 +791,9 @@ impl Model for SlabTrackModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        if self.timing == Timing::End {
+            return self.do_step_to_inputs(t, h);
+        }
         let speed = self.scenario.vehicle.speed;
         match &self.previous {
             Some((tp, xp)) if t > *tp => {
@@ -733,6 +822,7 @@ impl Model for SlabTrackModel {
         self.time = t + h;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
 
@@ -747,11 +837,16 @@ impl Model for SlabTrackModel {
             equilibrium_for: self.equilibrium_for.as_deref().map(wheel_array),
             iterations: self.iterations,
             track: self.built.as_ref().map(|b| b.sim.state()),
+            timing: self.timing,
+            reached: wheel_array(&self.reached),
         })
     }
 
     fn restore(&mut self, s: &SlabTrackState) -> FmiResult {
-        if s.wheels.len() != self.n || s.params.len() != Scenario::specs().len() {
+        if s.wheels.len() != self.n
+            || s.reached.len() != self.n
+            || s.params.len() != Scenario::specs().len()
+        {
             return Err(Failure::error(format!(
                 "the state is of an FMU with {} wheels and {} parameters, this one has {} and {}",
                 s.wheels.len(),
@@ -788,6 +883,8 @@ impl Model for SlabTrackModel {
         self.previous = s.previous.clone();
         self.equilibrium_for = s.equilibrium_for.as_deref().map(wheel_inputs);
         self.iterations = s.iterations;
+        self.timing = s.timing;
+        self.reached = wheel_inputs(&s.reached);
         Ok(Outcome::Ok)
     }
 

@@ -229,8 +229,23 @@ impl Master {
             });
         }
 
-        // Bind parameters and start values.
+        // Bind parameters and start values. A component that declares the enumeration
+        // parameter `input.timing` (SlabTrack does) is first told when the inputs it gets hold:
+        // at the communication point under Jacobi, at the end of the step under Gauss–Seidel
+        // and the iterative algorithm, which set inputs after stepping the components before
+        // it. The system file may still set it explicitly.
+        let timing = match settings.algorithm {
+            Algorithm::Jacobi => "start",
+            Algorithm::GaussSeidel | Algorithm::Iterative => "end",
+        };
         for (inst, c) in instances.iter_mut().zip(&system.components) {
+            if let Some(i) = inst.model_description().find(INPUT_TIMING) {
+                let var = &inst.model_description().variables[i];
+                if let Some(v) = inst.model_description().enumeration_value(var, timing) {
+                    let var = var.clone();
+                    inst.set_value(&var, &Value::Integer(v))?;
+                }
+            }
             for p in &c.parameters {
                 bind_parameter(inst, p)?;
             }
@@ -866,6 +881,9 @@ fn check_connectors(inst: &Instance, c: &super::ssp::Component) -> Result<(), Co
     }
     Ok(())
 }
+
+/// The parameter by which a component learns when its inputs hold (see `Master::new`).
+const INPUT_TIMING: &str = "input.timing";
 
 fn bind_parameter(inst: &mut Instance, p: &super::ssp::Parameter) -> Result<(), CosimError> {
     let md = inst.model_description();
