@@ -376,7 +376,10 @@ impl Master {
                     .variables
                     .iter()
                     .find(|v| v.vr == nodes[l.dst].in_vrs[l.dst_slot]);
-                1e-6 * var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
+                // Relative to the value, but never finer than the variable's nominal (1 when not
+                // given): a value crossing zero, like a wheel velocity, would otherwise ask for a
+                // relative accuracy below round-off.
+                var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
             })
             .collect();
         let mut u = vec![0.0; m];

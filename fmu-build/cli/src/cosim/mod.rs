@@ -9,10 +9,12 @@
 //! all enter Initialization Mode. The connected values are then solved *inside* Initialization
 //! Mode: with `u` the value of every connection and `G(u)` what the connected outputs give for
 //! inputs `u`, the fixed point `u = G(u)` is iterated until the largest relative change of any
-//! connected value is below `--tolerance` (default 10⁻¹⁰), at most `--max-iterations` times. If
-//! an FMU provides directional derivatives, the first update is a Newton step with
-//! `J = ∂G/∂u` assembled from them; secant (IQN-ILS) corrections follow in either case
-//! ([`coupling`]). For the default system this seats the vehicle on the statically deflected
+//! connected value is below `--tolerance` (default 10⁻⁸, relative to the larger of the value
+//! and its nominal), at most `--max-iterations` times. If the FMUs provide directional
+//! derivatives, every update is a Newton step with `J = ∂G/∂u` assembled from them at the
+//! current iterate (contact makes `G` piecewise linear); otherwise secant (IQN-ILS) updates
+//! ([`coupling`]). The Newton system is scaled by the magnitudes of the values, since forces
+//! (1e5 N) and displacements (1e-4 m) meet in one Jacobian. For the default system this seats the vehicle on the statically deflected
 //! track (the vehicle's `wheel[k].z` depends on `wheel[k].rail_z`, the track's `rail_z` and
 //! `F` on `wheel[k].z`), so the run starts from the coupled static equilibrium.
 //!
@@ -35,6 +37,11 @@
 //!   derivatives of the feedthrough components where available, IQN-ILS otherwise. Inputs held
 //!   during a step are then the end-of-step values (an implicit coupling). The iterations per
 //!   step are the `cosim.iterations` column; the most is `coupling_iterations_max`.
+//!
+//! Under `gauss-seidel` and `iterative` a component receives inputs that belong to the end of
+//! the step it is about to take. A component that declares the enumeration parameter
+//! `input.timing` (SlabTrack does) is set to `end` for these two algorithms and to `start` for
+//! `jacobi`, unless the system file sets it.
 //!
 //! # Output sampling convention
 //!
@@ -315,8 +322,9 @@ pub struct CosimArgs {
     /// Use the FMI 2 or FMI 3 FMUs: rewrites component sources ending in -fmi2.fmu / -fmi3.fmu
     #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub fmi: Option<u8>,
-    /// Interface residual tolerance (max relative change of a connected value)
-    #[arg(long, default_value_t = 1e-10)]
+    /// Interface residual tolerance (max change of a connected value relative to the larger of
+    /// the value and its nominal)
+    #[arg(long, default_value_t = 1e-8)]
     pub tolerance: f64,
     /// Iteration cap for the coupled initialization and each iterative step
     #[arg(long, default_value_t = 50)]
