@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod cosim;
 mod fmu;
 mod report;
@@ -26,6 +27,8 @@ enum Command {
     Fmu(fmu::FmuArgs),
     /// Couple FMUs from an SSP system (.ssd) with a fixed-step co-simulation master.
     Cosim(cosim::CosimArgs),
+    /// Time the monolithic solver and the co-simulation (real-time factor, time per step).
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Solve(args) => solve::run(&args),
         Command::Fmu(args) => fmu::run(args),
+        Command::Bench(args) => bench::run(&args),
         Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };
     match result {
