@@ -62,6 +62,9 @@ pub struct TrackSim {
     x: Vec<f64>,
     z: Vec<f64>,
     zone_u: Vec<f64>,
+    speed: f64,
+    /// The state at the start of the current advance, restored when it fails.
+    saved: SystemState,
 }
 
 impl TrackSim {
@@ -77,6 +80,7 @@ impl TrackSim {
             &scenario.numerics,
             n_wheels,
         );
+        let system_state = system.state.clone();
         Ok(Self {
             system,
             probe_x: scenario.run.probe_x,
@@ -86,6 +90,8 @@ impl TrackSim {
             x: vec![0.0; n_wheels],
             z: vec![0.0; n_wheels],
             zone_u: vec![0.0; nz],
+            speed: scenario.vehicle.speed,
+            saved: system_state.clone(),
         })
     }
 
@@ -121,7 +127,9 @@ impl TrackSim {
     }
 
     /// Static equilibrium under gravity with each wheel a Hertz spring pressed to its `z` at its
-    /// `x`; the time is unchanged.
+    /// `x` (a wheel above the rail carries nothing), set in steady motion with the wheels at
+    /// `vehicle.speed` ([`System::start_moving`]: the wheels' `vz` is not used, as the
+    /// vehicle starts at rest); the time is unchanged.
     pub fn equilibrate(&mut self, wheels: &[WheelInput]) -> Result<StepInfo, SolveError> {
         assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
         Self::check(wheels)?;
@@ -129,14 +137,16 @@ impl TrackSim {
             self.x[k] = w.x;
             self.z[k] = w.z;
         }
-        let info = self.system.equilibrate(&self.x, Some(&self.z))?;
+        let info = self
+            .system
+            .start_moving(&self.x, Some(&self.z), self.speed)?;
         self.is_static = true;
         self.last = info;
         Ok(info)
     }
 
     /// Advances by `h` from the wheel kinematics at the start of the step, `vx` being each
-    /// wheel's longitudinal speed.
+    /// wheel's longitudinal speed. On an error the state is left as it was.
     pub fn advance(
         &mut self,
         wheels: &[WheelInput],
@@ -161,14 +171,22 @@ impl TrackSim {
         let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
         let dt = h / substeps as f64;
         let mut info = StepInfo::default();
+        self.saved.clone_from(&self.system.state);
         for i in 1..=substeps {
             let tau = dt * i as f64;
             for (k, w) in wheels.iter().enumerate() {
                 self.x[k] = w.x + vx[k] * tau;
                 self.z[k] = w.z + w.vz * tau;
             }
-            let s = self.system.step(dt, &self.x, Some(&self.z))?;
-            info.merge(&s);
+            match self.system.step(dt, &self.x, Some(&self.z)) {
+                Ok(s) => info.merge(&s),
+                Err(e) => {
+                    let saved = std::mem::replace(&mut self.saved, self.system.state.clone());
+                    self.system.restore(&saved);
+                    self.saved = saved;
+                    return Err(e);
+                }
+            }
         }
         self.system.state.time = t0 + h;
         self.is_static = false;

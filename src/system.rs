@@ -75,6 +75,7 @@ pub struct System {
     mass: Vec<f64>,
     k: Mat<f64>,
     c: Mat<f64>,
+    damping: Damping,
     gravity: Vec<f64>,
     factors: Vec<Factor>,
     next_id: u64,
@@ -126,8 +127,10 @@ impl System {
             Pattern::Gapped => ZoneRule::Off,
             Pattern::Partial => ZoneRule::Unilateral,
         };
+        let damping = Damping::new(&c, &track, &lay);
         Self {
             lay,
+            damping,
             numerics: numerics.clone(),
             contact_stiffness,
             rule,
@@ -179,6 +182,53 @@ impl System {
     /// wheel displacements `z` otherwise — and the zone under the pattern's contact rule (a cold
     /// start from no contact for the partial pattern). Velocities and accelerations are zero.
     pub fn equilibrate(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        let nw = x.len();
+        let mut bearing = vec![true; nw];
+        let Some(z) = z else {
+            // The vehicle stands on its wheels: all of them must bear.
+            let info = self.equilibrate_bearing(x, None, &bearing)?;
+            for (wheel, &force) in self.state.wheel_force.iter().enumerate() {
+                if force <= 0.0 {
+                    return Err(SolveError::WheelLiftOff {
+                        wheel: wheel + 1,
+                        force,
+                    });
+                }
+            }
+            return Ok(info);
+        };
+        // Prescribed wheels may stand clear of the rail: an active set on the wheels, at most
+        // one pass per wheel besides the first.
+        let kh = self.contact_stiffness;
+        let mut total = StepInfo::default();
+        for _ in 0..=nw {
+            let info = self.equilibrate_bearing(x, Some(z), &bearing)?;
+            total.iterations += info.iterations;
+            total.residual = info.residual;
+            total.contact_points = info.contact_points;
+            let mut changed = false;
+            for w in 0..nw {
+                let bears = kh * (z[w] - self.rail_displacement(x[w])) > 0.0;
+                changed |= bears != bearing[w];
+                bearing[w] = bears;
+            }
+            if !changed {
+                return Ok(total);
+            }
+        }
+        Err(SolveError::ContactNotConverged {
+            iterations: total.iterations,
+            residual: total.residual,
+        })
+    }
+
+    /// The static equilibrium with the wheels in `bearing` as bilateral Hertz springs.
+    fn equilibrate_bearing(
+        &mut self,
+        x: &[f64],
+        z: Option<&[f64]>,
+        bearing: &[bool],
+    ) -> Result<StepInfo, SolveError> {
         let n = self.lay.n();
         let (r0, h0, nr) = (self.lay.rail0(), self.lay.base0(), self.lay.nr);
         let kh = self.contact_stiffness;
@@ -186,9 +236,12 @@ impl System {
         let mut rhs = Mat::from_fn(n, 1, |i, _| self.gravity[i]);
         let mut phi = vec![0.0; nr];
         for (w, &xw) in x.iter().enumerate() {
+            if !bearing[w] {
+                continue;
+            }
             self.track.rail.shapes(xw, &mut phi);
             // b = e_w − φ_r (vehicle) or −φ_r (prescribed z, offset d = −K_H z).
-            let wd = self.vehicle.as_ref().map(|_| vehicle::wheel_dof(w));
+            let wd = (z.is_none() && self.vehicle.is_some()).then(|| vehicle::wheel_dof(w));
             for i in 0..nr {
                 for j in 0..nr {
                     a[(r0 + i, r0 + j)] += kh * phi[i] * phi[j];
@@ -205,6 +258,15 @@ impl System {
                 for i in 0..nr {
                     rhs[(r0 + i, 0)] += kh * z[w] * phi[i];
                 }
+            }
+        }
+        if z.is_some() {
+            // Prescribed wheels: a vehicle in the system is held where it is.
+            for i in 0..self.lay.nv {
+                for j in 0..self.lay.nv {
+                    a[(i, j)] = if i == j { 1.0 } else { 0.0 };
+                }
+                rhs[(i, 0)] = self.state.q[i];
             }
         }
         let llt = a
@@ -284,23 +346,16 @@ impl System {
         }
         s.zone_active.copy_from_slice(&self.contact.zone_active);
         s.zone_force.copy_from_slice(&self.contact.fz);
-        // The wheels must all bear on the rail.
         for (wheel, &xw) in x.iter().enumerate() {
-            let zw = match (z, &self.vehicle) {
-                (Some(z), _) => z[wheel],
-                (None, _) => self.state.q[vehicle::wheel_dof(wheel)],
+            let zw = match z {
+                Some(z) => z[wheel],
+                None => self.state.q[vehicle::wheel_dof(wheel)],
             };
             let force = kh * (zw - self.rail_displacement(xw));
-            if force <= 0.0 {
-                return Err(SolveError::WheelLiftOff {
-                    wheel: wheel + 1,
-                    force,
-                });
-            }
-            self.state.wheel_force[wheel] = force;
-            self.state.wheel_active[wheel] = true;
+            self.state.wheel_force[wheel] = if bearing[wheel] { force } else { 0.0 };
+            self.state.wheel_active[wheel] = bearing[wheel];
         }
-        self.contact.wheel_active.fill(true);
+        self.contact.wheel_active.copy_from_slice(bearing);
         self.contact.invalidate();
         Ok(StepInfo {
             iterations,
@@ -311,46 +366,43 @@ impl System {
     }
 
     /// The static equilibrium of [`System::equilibrate`] set in motion: the wheels run at
-    /// `speed` along the track, and every unknown starts with the velocity with which the static
-    /// solution translates with the load, q̇ = speed · ∂q/∂x (central difference over ±1 mm, the
-    /// prescribed wheel displacements moving with their `vz`), and the acceleration that the
-    /// equations of motion give in that state. Starting a moving load from rest instead sets off
-    /// a transient of about 1 % of the wheel load at the default speed.
+    /// `speed` along the track and the track's unknowns start with the velocity with which its
+    /// static solution translates with the wheels at their present displacements,
+    /// q̇ = speed · ∂q/∂x (central difference over ±1 mm of static solves with the wheel
+    /// displacements held), the vehicle's at rest; the accelerations are those the equations of
+    /// motion give in that state. The vehicle FMU starts at rest too, so the track FMU started
+    /// this way with the vehicle's wheel displacements starts exactly as the monolithic solver.
+    /// Starting a moving load from a state at rest instead sets off a transient of about 1 % of
+    /// the wheel load at the default speed.
     pub fn start_moving(
         &mut self,
         x: &[f64],
         z: Option<&[f64]>,
-        vz: Option<&[f64]>,
         speed: f64,
     ) -> Result<StepInfo, SolveError> {
+        let info = self.equilibrate(x, z)?;
         if speed == 0.0 {
-            return self.equilibrate(x, z);
+            return Ok(info);
         }
         const DELTA: f64 = 1e-3;
-        let shifted = |sign: f64| -> (Vec<f64>, Option<Vec<f64>>) {
-            let xs = x.iter().map(|&xi| xi + sign * DELTA).collect();
-            let zs = z.map(|z| {
-                z.iter()
-                    .enumerate()
-                    .map(|(k, &zk)| zk + sign * DELTA / speed * vz.map_or(0.0, |v| v[k]))
-                    .collect()
-            });
-            (xs, zs)
+        let saved = self.state.clone();
+        let zw: Vec<f64> = match z {
+            Some(z) => z.to_vec(),
+            None => (0..self.nw)
+                .map(|w| self.state.q[vehicle::wheel_dof(w)])
+                .collect(),
         };
-        let (xp, zp) = shifted(1.0);
-        self.equilibrate(&xp, zp.as_deref())?;
+        let xp: Vec<f64> = x.iter().map(|&xi| xi + DELTA).collect();
+        self.equilibrate(&xp, Some(&zw))?;
         let q_plus = self.state.q.clone();
-        let (xm, zm) = shifted(-1.0);
-        self.equilibrate(&xm, zm.as_deref())?;
+        self.state.q.copy_from_slice(&saved.q);
+        let xm: Vec<f64> = x.iter().map(|&xi| xi - DELTA).collect();
+        self.equilibrate(&xm, Some(&zw))?;
         let q_minus = self.state.q.clone();
-        let info = self.equilibrate(x, z)?;
-        let n = self.lay.n();
-        for i in 0..n {
+        self.restore(&saved);
+        self.contact.invalidate();
+        for i in self.lay.nv..self.lay.n() {
             self.state.v[i] = speed * (q_plus[i] - q_minus[i]) / (2.0 * DELTA);
-        }
-        if let Some(vz) = vz {
-            // A prescribed wheel keeps its own velocity; only the track's unknowns follow.
-            debug_assert_eq!(vz.len(), self.nw);
         }
         self.consistent_acceleration(x, z);
         Ok(info)
@@ -483,14 +535,8 @@ impl System {
             self.r[(i, 0)] =
                 self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
         }
-        matmul(
-            self.r.as_mut(),
-            Accum::Add,
-            self.c.as_ref(),
-            self.wc.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        self.damping
+            .apply_add(self.wc.col_as_slice(0), self.r.col_as_slice_mut(0));
         solve_lower_triangular_in_place(f.l.as_ref(), self.r.as_mut(), Par::Seq);
         let z0 = &self.r;
 
@@ -647,8 +693,8 @@ impl System {
         })
     }
 
-    /// Static compliance of the rail at the wheel positions `x` with the wheels as Hertz springs
-    /// and the current zone contact set: `out[i n + j]` = ∂u_r(x_i)/∂z_j (prescribed wheel
+    /// Static compliance of the rail at the wheel positions `x` with the bearing wheels as Hertz
+    /// springs and the current zone contact set: `out[i n + j]` = ∂u_r(x_i)/∂z_j (prescribed wheel
     /// displacements, no vehicle). Factors a fresh matrix: meant for Initialization Mode.
     pub fn static_rail_sensitivity(&self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
         let nw = x.len();
@@ -657,21 +703,21 @@ impl System {
         let kh = self.contact_stiffness;
         let mut a = self.k.clone();
         let mut phi = Mat::<f64>::zeros(self.lay.n(), nw);
+        let mut col = vec![0.0; nr];
         for (w, &xw) in x.iter().enumerate() {
-            let mut col = vec![0.0; nr];
             self.track.rail.shapes(xw, &mut col);
             for i in 0..nr {
                 phi[(r0 + i, w)] = col[i];
             }
+            // Only the wheels that bear on the rail are springs; a lifted wheel moves nothing.
+            if self.state.wheel_active[w] {
+                for i in 0..nr {
+                    for j in 0..nr {
+                        a[(r0 + i, r0 + j)] += kh * col[i] * col[j];
+                    }
+                }
+            }
         }
-        matmul(
-            a.as_mut().submatrix_mut(r0, r0, nr, nr),
-            Accum::Add,
-            phi.as_ref().subrows(r0, nr),
-            phi.as_ref().subrows(r0, nr).transpose(),
-            kh,
-            Par::Seq,
-        );
         let kz = self.track.zone.weight * self.track.params.subgrade_stiffness;
         for (j, &active) in self.state.zone_active.iter().enumerate() {
             if active {
@@ -695,7 +741,11 @@ impl System {
                 for p in 0..nr {
                     g += phi[(r0 + p, i)] * sol[(r0 + p, j)];
                 }
-                out[i * nw + j] = kh * g;
+                out[i * nw + j] = if self.state.wheel_active[j] {
+                    kh * g
+                } else {
+                    0.0
+                };
             }
         }
         Ok(())
@@ -807,4 +857,137 @@ fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> Mat<f64
     }
     solve_lower_triangular_in_place(l.submatrix(h0, h0, m, m), y.as_mut(), Par::Seq);
     y
+}
+
+/// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base)
+/// plus the fasteners' rail terms of C_rs B Bᵀ w with B = [−Ψ (slab shapes) ; Φ (rail shapes)],
+/// n_f columns.
+/// The rail–rail and rail–slab blocks of C come from the fasteners alone, so this is exact; it
+/// touches about half the memory of the dense matrix, which is what bounds a step.
+struct Damping {
+    n0: usize,
+    c00: Mat<f64>,
+    c_rs: f64,
+    phi: Mat<f64>,
+    /// First unknown of the fastener's slab and its slab shapes.
+    psi: Vec<(usize, Vec<f64>)>,
+    t: Vec<f64>,
+}
+
+impl Damping {
+    fn new(c: &Mat<f64>, track: &TrackModel, lay: &Layout) -> Self {
+        let n0 = lay.rail0();
+        let p = &track.params;
+        let nf = p.slabs * p.fasteners_per_slab;
+        let mut phi = Mat::zeros(lay.nr, nf);
+        let mut psi = Vec::with_capacity(nf);
+        for s in 0..p.slabs {
+            for f in 0..p.fasteners_per_slab {
+                let col = s * p.fasteners_per_slab + f;
+                let xf = p.fastener_x(s, f);
+                track.rail.shapes(xf, phi.col_as_slice_mut(col));
+                let mut shape = vec![0.0; lay.per_slab];
+                track.slab.shapes(xf - p.slab_start(s), &mut shape);
+                psi.push((lay.slab(s), shape));
+            }
+        }
+        Self {
+            n0,
+            c00: c.as_ref().submatrix(0, 0, n0, n0).to_owned(),
+            c_rs: p.fastener_damping,
+            phi,
+            psi,
+            t: vec![0.0; nf],
+        }
+    }
+
+    /// out += C w.
+    fn apply_add(&mut self, w: &[f64], out: &mut [f64]) {
+        let n0 = self.n0;
+        let nr = self.phi.nrows();
+        let (w0, wr) = w.split_at(n0);
+        let (out0, outr) = out.split_at_mut(n0);
+        matmul(
+            MatMut::from_column_major_slice_mut(out0, n0, 1),
+            Accum::Add,
+            self.c00.as_ref(),
+            MatRef::from_column_major_slice(w0, n0, 1),
+            1.0,
+            Par::Seq,
+        );
+        let nf = self.t.len();
+        // t = Φᵀ w_r
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut self.t, nf, 1),
+            Accum::Replace,
+            self.phi.transpose(),
+            MatRef::from_column_major_slice(wr, nr, 1),
+            1.0,
+            Par::Seq,
+        );
+        // Slab rows: −C_rs Ψ Φᵀ w_r (the slab–slab part is in C₀₀).
+        for (t, (o, shape)) in self.t.iter().zip(&self.psi) {
+            for (x, a) in out0[*o..].iter_mut().zip(shape) {
+                *x -= self.c_rs * t * a;
+            }
+        }
+        for (t, (o, shape)) in self.t.iter_mut().zip(&self.psi) {
+            *t -= shape.iter().zip(&w0[*o..]).map(|(a, b)| a * b).sum::<f64>();
+        }
+        // Rail rows: C_rs Φ (Φᵀ w_r − Ψᵀ w_s).
+        matmul(
+            MatMut::from_column_major_slice_mut(outr, nr, 1),
+            Accum::Add,
+            self.phi.as_ref(),
+            MatRef::from_column_major_slice(&self.t, nf, 1),
+            self.c_rs,
+            Par::Seq,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Scenario;
+
+    /// The structured damping operator equals the dense damping matrix (to round-off, 1e-12 of
+    /// the largest entry of C w) on a seeded pseudo-random vector.
+    #[test]
+    fn damping_operator_matches_the_dense_matrix() {
+        let s = Scenario::default();
+        let track = TrackModel::new(&s.track, &s.settlement, &s.numerics);
+        let mut sys = System::new(
+            track,
+            Some(s.vehicle.clone()),
+            s.track.contact_stiffness,
+            &s.numerics,
+            4,
+        );
+        let n = sys.lay.n();
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let w: Vec<f64> = (0..n)
+            .map(|_| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect();
+        let mut dense = Mat::<f64>::zeros(n, 1);
+        matmul(
+            dense.as_mut(),
+            Accum::Replace,
+            sys.c.as_ref(),
+            MatRef::from_column_major_slice(&w, n, 1),
+            1.0,
+            Par::Seq,
+        );
+        let mut op = vec![0.0; n];
+        sys.damping.apply_add(&w, &mut op);
+        let scale = (0..n).map(|i| dense[(i, 0)].abs()).fold(0.0, f64::max);
+        for i in 0..n {
+            assert!((op[i] - dense[(i, 0)]).abs() < 1e-12 * scale, "row {i}");
+        }
+    }
 }

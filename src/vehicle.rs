@@ -209,6 +209,29 @@ impl VehicleSim {
         }
     }
 
+    /// ∂z_k/∂rail_z_j of [`VehicleSim::equilibrate`] (row-major n × n): K_H (A_s⁻¹)_{kj} with
+    /// A_s = K + K_H Σ e_k e_kᵀ, the vehicle seated on its Hertz springs.
+    pub fn seat_sensitivity(&self, dzdr: &mut [f64]) {
+        let nw = self.n_wheels();
+        assert_eq!(dzdr.len(), nw * nw, "n × n sensitivity");
+        let n = self.mass.len();
+        let mut a = self.k.clone();
+        for w in 0..nw {
+            let d = wheel_dof(w);
+            a[(d, d)] += self.contact_stiffness;
+        }
+        let llt = a
+            .llt(Side::Lower)
+            .expect("a vehicle seated on its wheels is positive definite");
+        let e = Mat::from_fn(n, nw, |i, j| if i == wheel_dof(j) { 1.0 } else { 0.0 });
+        let x = llt.solve(&e);
+        for k in 0..nw {
+            for j in 0..nw {
+                dzdr[k * nw + j] = self.contact_stiffness * x[(wheel_dof(k), j)];
+            }
+        }
+    }
+
     /// The static wheel load of each wheel, N.
     pub fn static_wheel_load(&self) -> f64 {
         self.params.static_wheel_load()

@@ -4,7 +4,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod cosim;
+mod fmu;
 mod report;
 mod scope;
 mod solve;
@@ -22,8 +24,12 @@ struct Cli {
 enum Command {
     /// Run one passage with the monolithic solver (vehicle and track in one system).
     Solve(solve::SolveArgs),
+    /// Package the FMUs (after `cargo build --release --workspace`).
+    Fmu(fmu::FmuArgs),
     /// Couple FMUs from an SSP system (.ssd) with a fixed-step co-simulation master.
     Cosim(cosim::CosimArgs),
+    /// Time the monolithic solver and the co-simulation (real-time factor, time per step).
+    Bench(bench::BenchArgs),
     /// Map the settlement scopes (contact, partial, gapped) over wavelength, depth and speed.
     Scope(scope::ScopeArgs),
 }
@@ -32,6 +38,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(args) => solve::run(&args),
+        Command::Fmu(args) => fmu::run(args),
+        Command::Bench(args) => bench::run(&args),
         Command::Scope(args) => scope::run(&args),
         Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };

@@ -229,8 +229,23 @@ impl Master {
             });
         }
 
-        // Bind parameters and start values.
+        // Bind parameters and start values. A component that declares the enumeration
+        // parameter `input.timing` (SlabTrack does) is first told when the inputs it gets hold:
+        // at the communication point under Jacobi, at the end of the step under Gauss–Seidel
+        // and the iterative algorithm, which set inputs after stepping the components before
+        // it. The system file may still set it explicitly.
+        let timing = match settings.algorithm {
+            Algorithm::Jacobi => "start",
+            Algorithm::GaussSeidel | Algorithm::Iterative => "end",
+        };
         for (inst, c) in instances.iter_mut().zip(&system.components) {
+            if let Some(i) = inst.model_description().find(INPUT_TIMING) {
+                let var = &inst.model_description().variables[i];
+                if let Some(v) = inst.model_description().enumeration_value(var, timing) {
+                    let var = var.clone();
+                    inst.set_value(&var, &Value::Integer(v))?;
+                }
+            }
             for p in &c.parameters {
                 bind_parameter(inst, p)?;
             }
@@ -361,7 +376,10 @@ impl Master {
                     .variables
                     .iter()
                     .find(|v| v.vr == nodes[l.dst].in_vrs[l.dst_slot]);
-                1e-6 * var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
+                // Relative to the value, but never finer than the variable's nominal (1 when not
+                // given): a value crossing zero, like a wheel velocity, would otherwise ask for a
+                // relative accuracy below round-off.
+                var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
             })
             .collect();
         let mut u = vec![0.0; m];
@@ -504,10 +522,13 @@ impl Master {
                         tolerance,
                     });
                 }
-                if k == 1 && self.nodes.iter().any(|n| n.sens.is_some()) {
-                    // Newton on the loop: J = ∂G/∂u from the FMUs' directional derivatives.
+                if self.nodes.iter().any(|n| n.sens.is_some()) {
+                    // Newton on the loop: J = ∂G/∂u from the FMUs' directional derivatives at
+                    // the current iterate (contact makes G piecewise linear, so J is refreshed
+                    // every iteration rather than kept from the first).
                     self.assemble_jacobian(false)?;
-                    self.solver.set_jacobian(&self.jac);
+                    self.solver.reset();
+                    self.solver.set_jacobian(&self.jac, &self.u);
                 }
                 self.solver.update(&mut self.u, &self.g);
             }
@@ -609,7 +630,7 @@ impl Master {
         self.solver.clear_jacobian();
         if self.nodes.iter().any(|n| n.sens.is_some() && n.feedthrough) {
             self.assemble_jacobian(true)?;
-            self.solver.set_jacobian(&self.jac);
+            self.solver.set_jacobian(&self.jac, &self.u);
         }
         // Linear extrapolation of the interface as the first guess.
         for l in 0..self.u.len() {
@@ -863,6 +884,9 @@ fn check_connectors(inst: &Instance, c: &super::ssp::Component) -> Result<(), Co
     }
     Ok(())
 }
+
+/// The parameter by which a component learns when its inputs hold (see `Master::new`).
+const INPUT_TIMING: &str = "input.timing";
 
 fn bind_parameter(inst: &mut Instance, p: &super::ssp::Parameter) -> Result<(), CosimError> {
     let md = inst.model_description();

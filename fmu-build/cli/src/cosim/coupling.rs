@@ -45,6 +45,9 @@ pub struct InterfaceSolver {
     v: Vec<f64>,
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// Scale of each value (|u| or its floor): the LU is of D⁻¹(I − J)D, whose entries are
+    /// O(1) even when forces (1e5 N) meet displacements (1e-4 m) in one Jacobian.
+    scale: Vec<f64>,
     preconditioned: bool,
     q: Vec<f64>,
     rr: Vec<f64>,
@@ -72,6 +75,7 @@ impl InterfaceSolver {
             v: vec![0.0; m],
             lu: vec![0.0; m * m],
             piv: vec![0; m],
+            scale: vec![1.0; m],
             preconditioned: false,
             q: vec![0.0; m * capacity],
             rr: vec![0.0; capacity * capacity],
@@ -92,15 +96,19 @@ impl InterfaceSolver {
         self.preconditioned = false;
     }
 
-    /// Sets `J = ∂G/∂u` (row-major `m × m`) and factors `I − J`. Returns `false` (and uses
-    /// `M = I`) if `I − J` is numerically singular.
-    pub fn set_jacobian(&mut self, j: &[f64]) -> bool {
+    /// Sets `J = ∂G/∂u` (row-major `m × m`) at the values `u` and factors `I − J`, scaled by
+    /// the magnitudes of `u`. Returns `false` (and uses `M = I`) if `I − J` is numerically
+    /// singular.
+    pub fn set_jacobian(&mut self, j: &[f64], u: &[f64]) -> bool {
         let m = self.m;
         assert_eq!(j.len(), m * m, "set_jacobian: J must be {m} x {m}");
+        for i in 0..m {
+            self.scale[i] = u[i].abs().max(self.floors[i]).max(f64::MIN_POSITIVE);
+        }
         for r in 0..m {
             for c in 0..m {
                 let delta = if r == c { 1.0 } else { 0.0 };
-                self.lu[r * m + c] = delta - j[r * m + c];
+                self.lu[r * m + c] = delta - j[r * m + c] * self.scale[c] / self.scale[r];
             }
         }
         self.preconditioned = lu_factor(&mut self.lu, &mut self.piv, m);
@@ -151,7 +159,13 @@ impl InterfaceSolver {
             }
         }
         if self.preconditioned {
+            for i in 0..m {
+                self.v[i] /= self.scale[i];
+            }
             lu_solve(&self.lu, &self.piv, m, &mut self.v);
+            for i in 0..m {
+                self.v[i] *= self.scale[i];
+            }
         }
         for i in 0..m {
             let mut step = self.v[i];
@@ -348,7 +362,7 @@ mod tests {
         let m = 5;
         let (a, b) = linear_problem(m);
         let mut s = InterfaceSolver::new(vec![1e-6; m], m);
-        assert!(s.set_jacobian(&a));
+        assert!(s.set_jacobian(&a, &vec![1.0; a.len().isqrt()]));
         let mut u = vec![0.3; m];
         let mut g = vec![0.0; m];
         apply(&a, &b, &u, &mut g);
@@ -360,7 +374,7 @@ mod tests {
     #[test]
     fn singular_preconditioner_falls_back_to_identity() {
         let mut s = InterfaceSolver::new(vec![1.0; 2], 2);
-        assert!(!s.set_jacobian(&[1.0, 0.0, 0.0, 1.0]));
+        assert!(!s.set_jacobian(&[1.0, 0.0, 0.0, 1.0], &[1.0, 1.0]));
         let mut u = vec![0.0, 0.0];
         s.update(&mut u, &[1.0, 2.0]);
         assert_eq!(u, vec![1.0, 2.0]);
