@@ -63,7 +63,7 @@ pub struct ScopeArgs {
     #[arg(long)]
     pub no_overestimate: bool,
     /// Sensitivity study: scale each --vary parameter by each --factors value and locate both
-    /// boundaries (at the first --wavelength unless one is given).
+    /// boundaries at the shortest --wavelength and the first --speed (partial pattern only).
     #[arg(long)]
     pub sensitivity: bool,
     /// Parameters of the sensitivity study, comma-separated dotted names (`vehicle.speed` too);
