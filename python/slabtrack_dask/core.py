@@ -138,6 +138,7 @@ class Located:
     hi: float
     rounds: int = 0
     evaluations: int = 0
+    retries: int = 0
     monotone: bool = True
     status: str = "found"
 
@@ -150,28 +151,54 @@ class Located:
         return self.hi / self.lo - 1.0
 
 
+RETRY_SHIFTS = (0.25, -0.25)
+
+
 class Search:
-    """A k-section search driven from outside (one round at a time), so that a scheduler can
-    run the rounds of many searches at once."""
+    """A k-section search driven from outside (one batch of depths at a time), so that a
+    scheduler can run the rounds of many searches at once. A failed depth is retried a quarter
+    of a section deeper, then shallower, as in the Rust `locate`."""
 
     def __init__(self, lo: float, hi: float, resolution: float, k: int):
         self.out = Located(lo, hi)
         self.resolution = resolution
         self.k = k
+        self._round = None  # [points, flags, step, next retry index, failed indices]
 
     def done(self) -> bool:
-        return self.out.status != "found" or not (
-            self.out.hi / self.out.lo > 1.0 + self.resolution
+        return self._round is None and (
+            self.out.status != "found" or not (self.out.hi / self.out.lo > 1.0 + self.resolution)
         )
 
     def points(self) -> list[float]:
-        return section_points(self.out.lo, self.out.hi, self.k)
+        """The next depths to run: a round's k depths or the retries of its failed ones."""
+        if self._round is None:
+            return section_points(self.out.lo, self.out.hi, self.k)
+        pts, _, step, r, failed = self._round
+        return [pts[i] * step ** RETRY_SHIFTS[r] for i in failed]
 
     def feed(self, points: Sequence[float], flags: Sequence[Optional[bool]]) -> None:
         out = self.out
-        out.rounds += 1
+        if self._round is None:
+            out.rounds += 1
+            step = (out.hi / out.lo) ** (1 / (self.k + 1))
+            self._round = [list(points), list(flags), step, 0, []]
+        else:
+            pts, fl, _, r, failed = self._round
+            for i, p, f in zip(failed, points, flags):
+                if f is not None:
+                    pts[i], fl[i] = p, f
+            out.retries += len(points)
+            self._round[3] = r + 1
         out.evaluations += len(points)
-        if any(f is None for f in flags):
+        pts, fl, _, r, _ = self._round
+        failed = [i for i in range(self.k) if fl[i] is None]
+        if failed and r < len(RETRY_SHIFTS):
+            self._round[4] = failed
+            return
+        self._round = None
+        points, flags = pts, fl
+        if failed:
             out.status = "failed"
             return
         if any(a and not b for a, b in zip(flags, flags[1:])):

@@ -289,6 +289,7 @@ def boundaries_json(sw: Sweep) -> dict:
                 resolution=loc.resolution,
                 rounds=loc.rounds,
                 evaluations=loc.evaluations,
+                retries=loc.retries,
                 search_monotone=loc.monotone,
             )
         return v

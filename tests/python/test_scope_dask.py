@@ -164,3 +164,14 @@ def test_python_mirror_of_the_search():
     br, mono = sd.bracket([1e-3, 2e-3, 4e-3], ["contact", "partial", "gapped"], "partial|gapped")
     assert (br.kind, br.lo, br.hi, mono) == ("between", 2e-3, 4e-3, True)
     assert sd.classify(1.0, 0.0) == "contact" and sd.classify(0.5, 0.0) == "gapped"
+    # A failed depth is retried a quarter of a section deeper, as in the Rust search.
+    seen = []
+
+    def flaky(pts):
+        seen.extend(pts)
+        return [None if abs(h / 4e-3 - 1) < 1e-9 else h > 5.5e-3 for h in pts]
+
+    found = sd.locate(1e-3, 16e-3, 0.02, 1, flaky)
+    assert found.status == "found" and found.lo < 5.5e-3 <= found.hi
+    assert seen[1] == pytest.approx(4e-3 * 4**0.25, rel=1e-12)
+    assert (found.retries, found.evaluations) == (1, found.rounds + 1)

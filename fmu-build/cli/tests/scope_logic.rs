@@ -102,10 +102,34 @@ fn boundaries_outside_the_grid_and_failed_runs() {
     ];
     let (br, _) = bracket(&depths, &s, Boundary::ContactPartial);
     assert_eq!(br, Bracket::Between { lo: 1e-3, hi: 4e-3 });
-    // A run failing inside the search ends it with the last bracket known.
+    // Runs failing at a depth and at both retries beside it end the search with the last
+    // bracket known.
     let found = locate(1e-3, 4e-3, 0.01, 1, |p| vec![None; p.len()]);
     assert_eq!(found.status, Status::Failed);
     assert_eq!((found.lo, found.hi, found.rounds), (1e-3, 4e-3, 1));
+    assert_eq!((found.evaluations, found.retries), (3, 2));
+}
+
+#[test]
+fn a_failed_search_case_is_retried_beside_it() {
+    // The first midpoint of [1, 16] mm, 4 mm, fails (a contact iteration that cycles); the
+    // retry a quarter of a section deeper, 4·4^0.25 mm (the section is a factor 4), answers.
+    let truth = 5.5e-3;
+    let mut seen = Vec::new();
+    let found = locate(1e-3, 16e-3, 0.02, 1, |pts| {
+        seen.extend_from_slice(pts);
+        pts.iter()
+            .map(|&h| ((h / 4e-3 - 1.0).abs() > 1e-9).then_some(h > truth))
+            .collect()
+    });
+    assert_eq!(found.status, Status::Found);
+    assert!(found.lo < truth && truth <= found.hi, "{found:?}");
+    assert!(
+        (seen[1] / (4e-3 * 4f64.powf(0.25)) - 1.0).abs() < 1e-12,
+        "{seen:?}"
+    );
+    assert_eq!(found.retries, 1);
+    assert_eq!(found.evaluations, found.rounds + 1);
 }
 
 #[test]

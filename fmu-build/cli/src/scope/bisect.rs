@@ -202,6 +202,8 @@ pub struct Located {
     pub rounds: usize,
     /// Cases run.
     pub evaluations: usize,
+    /// Cases run again beside a failed one.
+    pub retries: usize,
     /// Whether a round found a case short of the boundary deeper than one beyond it.
     pub monotone: bool,
     /// How the search ended.
@@ -220,10 +222,14 @@ impl Located {
     }
 }
 
+/// Where a failed case of a round is tried again, in sections of ln H.
+pub const RETRY_SHIFTS: [f64; 2] = [0.25, -0.25];
+
 /// Narrows the bracket [lo, hi] of a boundary (lo short of it, hi beyond) by rounds of
 /// k-section until hi/lo ≤ 1 + `resolution`. `beyond` is given the k depths of a round (so that
 /// it may run them in parallel) and returns for each whether it lies beyond the boundary, `None`
-/// where the run failed.
+/// where the run failed. A failed depth is retried at [`RETRY_SHIFTS`] (a quarter of a section
+/// deeper, then shallower); the search fails only when all of them fail.
 pub fn locate(
     lo: f64,
     hi: f64,
@@ -237,15 +243,39 @@ pub fn locate(
         hi,
         rounds: 0,
         evaluations: 0,
+        retries: 0,
         monotone: true,
         status: Status::Found,
     };
     while out.hi / out.lo > 1.0 + resolution {
-        let points = section_points(out.lo, out.hi, k);
-        let flags = beyond(&points);
+        let mut points = section_points(out.lo, out.hi, k);
+        let mut flags = beyond(&points);
         assert_eq!(flags.len(), points.len(), "locate: one answer per depth");
         out.rounds += 1;
         out.evaluations += points.len();
+        // A failed run says nothing about its side: retry it a quarter of a section deeper,
+        // then a quarter shallower (the order of the points is kept).
+        let step = (out.hi / out.lo).powf(1.0 / (k + 1) as f64);
+        for shift in RETRY_SHIFTS {
+            let failed: Vec<usize> = (0..k).filter(|&i| flags[i].is_none()).collect();
+            if failed.is_empty() {
+                break;
+            }
+            let retry: Vec<f64> = failed
+                .iter()
+                .map(|&i| points[i] * step.powf(shift))
+                .collect();
+            let again = beyond(&retry);
+            assert_eq!(again.len(), retry.len(), "locate: one answer per depth");
+            out.evaluations += retry.len();
+            out.retries += retry.len();
+            for ((&i, &p), f) in failed.iter().zip(&retry).zip(again) {
+                if f.is_some() {
+                    points[i] = p;
+                    flags[i] = f;
+                }
+            }
+        }
         if flags.iter().any(Option::is_none) {
             out.status = Status::Failed;
             return out;

@@ -179,6 +179,7 @@ fn boundary_json(b: &BoundaryResult) -> Value {
         v["resolution"] = json!(l.resolution());
         v["rounds"] = json!(l.rounds);
         v["evaluations"] = json!(l.evaluations);
+        v["retries"] = json!(l.retries);
         v["search_monotone"] = json!(l.monotone);
     }
     v
