@@ -649,8 +649,20 @@ impl Master {
             for c in 0..self.nodes.len() {
                 self.set_inputs(c)?;
             }
+            let mut discarded = false;
             for node in &mut self.nodes {
-                node.inst.do_step(t, h, true)?;
+                match node.inst.do_step(t, h, true) {
+                    Ok(()) => {}
+                    // A guess the component cannot step from (e.g. the track's contact
+                    // iteration for wheels far off): roll back as for any unconverged step.
+                    Err(CosimError::FmuCall {
+                        status: "Discard", ..
+                    }) => discarded = true,
+                    Err(e) => return Err(e),
+                }
+            }
+            if discarded {
+                break false;
             }
             for c in 0..self.nodes.len() {
                 self.read_outputs(c)?;
@@ -667,6 +679,27 @@ impl Master {
             }
             self.solver.update(&mut self.u, &self.g);
         };
+        if !converged {
+            // The interface iteration can stall where the contact sets switch within the step
+            // (a non-smooth G); rather than carry an unconverged iterate, the step is taken
+            // again by Gauss–Seidel from the saved states and counted as unconverged.
+            for node in &mut self.nodes {
+                node.inst.restore_state(t)?;
+            }
+            self.u.copy_from_slice(&self.u_prev);
+            for c in 0..self.nodes.len() {
+                self.set_inputs(c)?;
+            }
+            for c in 0..self.nodes.len() {
+                self.read_outputs(c)?;
+            }
+            self.step_gauss_seidel(t, h)?;
+            for (l, link) in self.links.iter().enumerate() {
+                self.u[l] =
+                    link.factor * self.nodes[link.src].out_vals[link.src_slot] + link.offset;
+            }
+            return Ok((k, false));
+        }
         self.exchange()?;
         Ok((k, converged))
     }
