@@ -274,16 +274,7 @@ impl System {
             .map_err(|_| SolveError::NotPositiveDefinite)?;
         let l = llt.L();
         let nz = self.track.zone.x.len();
-        let yz = zone_columns(l, &self.track, &self.lay);
-        let mut gzz = Mat::zeros(nz, nz);
-        matmul(
-            gzz.as_mut(),
-            Accum::Replace,
-            yz.transpose(),
-            yz.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        let (yz, gzz) = zone_columns(l, &self.track, &self.lay);
         solve_lower_triangular_in_place(l, rhs.as_mut(), Par::Seq);
         let mut u0z = Mat::zeros(nz, 1);
         matmul(
@@ -477,17 +468,7 @@ impl System {
             .llt(Side::Lower)
             .map_err(|_| SolveError::NotPositiveDefinite)?;
         let l = llt.L().to_owned();
-        let yz = zone_columns(l.as_ref(), &self.track, &self.lay);
-        let nz = yz.ncols();
-        let mut gzz = Mat::zeros(nz, nz);
-        matmul(
-            gzz.as_mut(),
-            Accum::Replace,
-            yz.transpose(),
-            yz.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        let (yz, gzz) = zone_columns(l.as_ref(), &self.track, &self.lay);
         let nv = self.lay.nv;
         let mut vw = Mat::zeros(nv, self.nw);
         if nv > 0 {
@@ -843,9 +824,9 @@ fn sines(beam: &crate::beam::SimplySupportedBeam, x: f64, v: &[f64]) -> f64 {
     amp * sum
 }
 
-/// Rows base0.. of L⁻¹ b_z for every zone point: b_z is φ_h(x_z) on the base block, so the
-/// forward solve only touches the base and rail rows.
-fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> Mat<f64> {
+/// Rows base0.. of Y = L⁻¹ B for the zone points (b_z is φ_h(x_z) on the base block, so the
+/// forward solve only touches the base and rail rows) and their Gram matrix G = YᵀY.
+fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> (Mat<f64>, Mat<f64>) {
     let (h0, nh) = (lay.base0(), lay.nh);
     let m = lay.n() - h0;
     let nz = track.zone.x.len();
@@ -856,7 +837,16 @@ fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> Mat<f64
         }
     }
     solve_lower_triangular_in_place(l.submatrix(h0, h0, m, m), y.as_mut(), Par::Seq);
-    y
+    let mut g = Mat::zeros(nz, nz);
+    matmul(
+        g.as_mut(),
+        Accum::Replace,
+        y.transpose(),
+        y.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    (y, g)
 }
 
 /// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base)
