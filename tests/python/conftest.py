@@ -1,12 +1,34 @@
-"""Shared fixtures: locate the built binaries, build them if missing."""
+"""Shared fixtures and helpers: locate the built binaries and FMUs (building them if missing), run
+the monolithic solver and the co-simulation master once per session, read their CSV output."""
 
+import os
 import pathlib
 import subprocess
+import sys
+import sysconfig
 
+import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 TARGET = ROOT / "target" / "release"
+RELEASE = TARGET
+FMU_DIR = ROOT / "target" / "fmu"
+LIBRARIES = ["libslabtrack_fmu.so", "librailvehicle_fmu.so"]
+DEFAULT_SSD = ROOT / "examples" / "default.ssd"
+#: Static wheel load of the default vehicle (MODEL.md §4), N.
+STATIC_WHEEL_LOAD = 76027.5
+#: Time step of the monolithic solver in the default case, s.
+DT = 1e-4
+
+
+def build_fmus() -> pathlib.Path:
+    """Builds the workspace if needed and packages target/fmu/*.fmu (packaging is cheap)."""
+    exe = RELEASE / "slabtrack"
+    if not exe.exists() or not all((RELEASE / lib).exists() for lib in LIBRARIES):
+        subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
+    subprocess.run([exe, "fmu", "build"], cwd=ROOT, check=True, capture_output=True)
+    return FMU_DIR
 
 
 @pytest.fixture(scope="session")
@@ -18,3 +40,70 @@ def slabtrack_bin() -> pathlib.Path:
             ["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True
         )
     return exe
+
+
+@pytest.fixture(scope="session")
+def fmu_dir() -> pathlib.Path:
+    """target/fmu with the four FMUs, packaged once per session."""
+    return build_fmus()
+
+
+@pytest.fixture(scope="session")
+def pythonfmu_env():
+    """Environment for running pythonfmu FMUs outside Python (in `slabtrack cosim`).
+
+    pythonfmu's binary embeds CPython and expects the interpreter's symbols in the process, so
+    libpython is preloaded and the embedded interpreter is pointed at this venv."""
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
+        pytest.skip("this Python has no shared libpython for pythonfmu's embedded interpreter")
+    libpython = pathlib.Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var(
+        "LDLIBRARY"
+    )
+    e = dict(os.environ)
+    e["LD_PRELOAD"] = str(libpython)
+    e["PYTHONHOME"] = sys.base_prefix
+    e["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p.endswith("site-packages"))
+    return e
+
+
+def read_timeseries(path) -> np.ndarray:
+    """A timeseries.csv as a structured array, column names kept verbatim (`wheel[1].F`)."""
+    return np.genfromtxt(path, delimiter=",", names=True, deletechars="")
+
+
+def relative_l2(values, reference) -> float:
+    """‖values − reference‖₂ / ‖reference‖₂."""
+    values, reference = np.asarray(values), np.asarray(reference)
+    return float(np.linalg.norm(values - reference) / np.linalg.norm(reference))
+
+
+@pytest.fixture(scope="session")
+def monolithic(slabtrack_bin, tmp_path_factory) -> np.ndarray:
+    """The default case from the monolithic solver (`slabtrack solve`), one row per Δt."""
+    out = tmp_path_factory.mktemp("solve")
+    subprocess.run([slabtrack_bin, "solve", "--out", out], cwd=ROOT, check=True,
+                   capture_output=True)
+    return read_timeseries(out / "timeseries.csv")
+
+
+@pytest.fixture(scope="session")
+def default_cosim(slabtrack_bin, fmu_dir, tmp_path_factory):
+    """`slabtrack cosim` of examples/default.ssd, memoized per (algorithm, step) for the session.
+
+    Returns a function `(algorithm, step) -> (timeseries, completed process)`."""
+    runs = {}
+
+    def run(algorithm: str, step: float):
+        key = (algorithm, step)
+        if key not in runs:
+            out = tmp_path_factory.mktemp(f"cosim-{algorithm}-{step:g}")
+            proc = subprocess.run(
+                [slabtrack_bin, "cosim", DEFAULT_SSD, "--algorithm", algorithm,
+                 "--step", repr(step), "--out", out],
+                cwd=ROOT, capture_output=True, text=True, timeout=600,
+            )
+            assert proc.returncode == 0, proc.stderr
+            runs[key] = (read_timeseries(out / "timeseries.csv"), proc)
+        return runs[key]
+
+    return run

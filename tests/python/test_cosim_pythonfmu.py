@@ -17,7 +17,6 @@ interpreter at this venv.
 
 import json
 import math
-import os
 import pathlib
 import shutil
 import subprocess
@@ -100,18 +99,6 @@ def fmus(tmp_path_factory):
     return out
 
 
-@pytest.fixture(scope="module")
-def env():
-    libpython = pathlib.Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var(
-        "LDLIBRARY"
-    )
-    e = dict(os.environ)
-    e["LD_PRELOAD"] = str(libpython)
-    e["PYTHONHOME"] = sys.base_prefix
-    e["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p.endswith("site-packages"))
-    return e
-
-
 def cosim(slabtrack_bin, env, ssd, out, *args, check=True):
     proc = subprocess.run(
         [slabtrack_bin, "cosim", ssd, "--out", out, *args],
@@ -129,14 +116,14 @@ def load(out):
 
 
 @pytest.mark.parametrize("algorithm", ["jacobi", "gauss-seidel", "iterative"])
-def test_spring_mass_matches_the_closed_form(slabtrack_bin, fmus, env, tmp_path, algorithm):
+def test_spring_mass_matches_the_closed_form(slabtrack_bin, fmus, pythonfmu_env, tmp_path, algorithm):
     shutil.copy(fmus / "Mass.fmu", tmp_path)
     shutil.copy(fmus / "Spring.fmu", tmp_path)
     ssd = write_ssd(tmp_path, [real("m", 1.0), real("x0", X0)])
     errors = {}
     for h in (1e-3, 5e-4):
         out = tmp_path / f"out-{h}"
-        cosim(slabtrack_bin, env, ssd, out, "--step", str(h), "--algorithm", algorithm)
+        cosim(slabtrack_bin, pythonfmu_env, ssd, out, "--step", str(h), "--algorithm", algorithm)
         data, summary = load(out)
         assert summary["steps"] == round(1.0 / h)
         assert summary["algorithm"] == algorithm
@@ -158,7 +145,7 @@ def test_spring_mass_matches_the_closed_form(slabtrack_bin, fmus, env, tmp_path,
 
 @pytest.mark.parametrize("algorithm", ["gauss-seidel", "iterative"])
 def test_coupled_initialization_starts_from_static_equilibrium(
-    slabtrack_bin, fmus, env, tmp_path, algorithm
+    slabtrack_bin, fmus, pythonfmu_env, tmp_path, algorithm
 ):
     """The mass is seated at x_eq = W / k, which the spring computes from the mass's weight:
     solved in Initialization Mode, so the run shows no start-up transient at all."""
@@ -167,7 +154,7 @@ def test_coupled_initialization_starts_from_static_equilibrium(
     seat = '            <ssv:Parameter name="seat"><ssv:Boolean value="true"/></ssv:Parameter>'
     ssd = write_ssd(tmp_path, [real("m", 2.0), real("g", 9.81), seat])
     out = tmp_path / "out"
-    cosim(slabtrack_bin, env, ssd, out, "--step", "1e-3", "--stop", "0.5",
+    cosim(slabtrack_bin, pythonfmu_env, ssd, out, "--step", "1e-3", "--stop", "0.5",
           "--algorithm", algorithm)
     data, summary = load(out)
     x_eq = 2.0 * 9.81 / K
@@ -177,18 +164,18 @@ def test_coupled_initialization_starts_from_static_equilibrium(
     assert summary["init_residual"] < 1e-10
 
 
-def test_unknown_variable_is_refused_by_name(slabtrack_bin, fmus, env, tmp_path):
+def test_unknown_variable_is_refused_by_name(slabtrack_bin, fmus, pythonfmu_env, tmp_path):
     shutil.copy(fmus / "Mass.fmu", tmp_path)
     shutil.copy(fmus / "Spring.fmu", tmp_path)
     ssd = write_ssd(tmp_path, [], seat_input="x_sit")
-    proc = cosim(slabtrack_bin, env, ssd, tmp_path / "out", check=False)
+    proc = cosim(slabtrack_bin, pythonfmu_env, ssd, tmp_path / "out", check=False)
     assert proc.returncode == 1
     assert "component Mass" in proc.stderr and "no variable named x_sit" in proc.stderr
 
 
-def test_missing_fmu_is_refused_by_path(slabtrack_bin, env, tmp_path):
+def test_missing_fmu_is_refused_by_path(slabtrack_bin, pythonfmu_env, tmp_path):
     ssd = write_ssd(tmp_path, [], mass="nowhere/Mass.fmu")
-    proc = cosim(slabtrack_bin, env, ssd, tmp_path / "out", check=False)
+    proc = cosim(slabtrack_bin, pythonfmu_env, ssd, tmp_path / "out", check=False)
     assert proc.returncode == 1
     assert "nowhere/Mass.fmu" in proc.stderr and "cannot open" in proc.stderr
 
@@ -202,18 +189,18 @@ def rewrite_model_description(src, dst, edit):
             zout.writestr(item, data)
 
 
-def test_model_exchange_only_fmu_is_refused(slabtrack_bin, fmus, env, tmp_path):
+def test_model_exchange_only_fmu_is_refused(slabtrack_bin, fmus, pythonfmu_env, tmp_path):
     rewrite_model_description(
         fmus / "Mass.fmu", tmp_path / "Mass.fmu",
         lambda md: md.replace("<CoSimulation", "<ModelExchange"),
     )
     shutil.copy(fmus / "Spring.fmu", tmp_path)
-    proc = cosim(slabtrack_bin, env, write_ssd(tmp_path, []), tmp_path / "out", check=False)
+    proc = cosim(slabtrack_bin, pythonfmu_env, write_ssd(tmp_path, []), tmp_path / "out", check=False)
     assert proc.returncode == 1
     assert "Mass.fmu" in proc.stderr and "not a co-simulation FMU" in proc.stderr
 
 
-def test_unit_mismatch_is_refused(slabtrack_bin, fmus, env, tmp_path):
+def test_unit_mismatch_is_refused(slabtrack_bin, fmus, pythonfmu_env, tmp_path):
     def give_units(md, names_units):
         for name, unit in names_units:
             head = f'name="{name}"'
@@ -228,17 +215,17 @@ def test_unit_mismatch_is_refused(slabtrack_bin, fmus, env, tmp_path):
     rewrite_model_description(
         fmus / "Spring.fmu", tmp_path / "Spring.fmu", lambda md: give_units(md, [("x_eq", "mm")])
     )
-    proc = cosim(slabtrack_bin, env, write_ssd(tmp_path, []), tmp_path / "out", check=False)
+    proc = cosim(slabtrack_bin, pythonfmu_env, write_ssd(tmp_path, []), tmp_path / "out", check=False)
     assert proc.returncode == 1
     assert "Spring.x_eq -> Mass.x_seat" in proc.stderr and "unit mismatch (mm -> m)" in proc.stderr
 
 
-def test_fmu_error_stops_the_run_and_keeps_the_results(slabtrack_bin, fmus, env, tmp_path):
+def test_fmu_error_stops_the_run_and_keeps_the_results(slabtrack_bin, fmus, pythonfmu_env, tmp_path):
     shutil.copy(fmus / "Mass.fmu", tmp_path)
     shutil.copy(fmus / "Spring.fmu", tmp_path)
     ssd = write_ssd(tmp_path, [real("x0", X0), real("fail_at", 0.25)])
     out = tmp_path / "out"
-    proc = cosim(slabtrack_bin, env, ssd, out, "--step", "1e-3", check=False)
+    proc = cosim(slabtrack_bin, pythonfmu_env, ssd, out, "--step", "1e-3", check=False)
     assert proc.returncode == 1
     assert "component Mass: fmi2DoStep returned" in proc.stderr
     assert "t = 0.25" in proc.stderr

@@ -8,14 +8,6 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from test_fmu_slabtrack import build_fmus
-
-
-@pytest.fixture(scope="session")
-def fmu_dir():
-    return build_fmus()
-
-
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
 def test_validate_fmu_reports_no_problem(fmu_dir, version):
     assert validate_fmu(str(fmu_dir / f"RailVehicle-{version}.fmu")) == []

@@ -12,25 +12,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-RELEASE = ROOT / "target" / "release"
-FMU_DIR = ROOT / "target" / "fmu"
-LIBRARIES = ["libslabtrack_fmu.so", "librailvehicle_fmu.so"]
-
-
-def build_fmus() -> pathlib.Path:
-    """Builds the workspace if needed and packages target/fmu/*.fmu (packaging is cheap)."""
-    exe = RELEASE / "slabtrack"
-    if not exe.exists() or not all((RELEASE / lib).exists() for lib in LIBRARIES):
-        subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
-    subprocess.run([exe, "fmu", "build"], cwd=ROOT, check=True, capture_output=True)
-    return FMU_DIR
-
-
-@pytest.fixture(scope="session")
-def fmu_dir() -> pathlib.Path:
-    return build_fmus()
-
+from conftest import RELEASE
 
 class Slave:
     """The few calls the tests need, the same for FMI 2 and FMI 3."""
