@@ -8,7 +8,8 @@ Needs the release build and target/fmu (cargo build --release --workspace &&
 target/release/slabtrack fmu build). Error: relative L2 difference of wheel[1].F over the run,
 the monolithic series (Δt = 1e-4 s) interpolated linearly at the co-simulation's times; "dynamic":
 the same for F minus its mean. A run that stops with an error, or whose force leaves 0…10 P, is
-reported as unstable with its reason.
+reported as unstable with its reason; iterative steps that hit the iteration cap are counted.
+Wall times are those of the machine the script runs on (run it alone).
 """
 
 import argparse
@@ -61,12 +62,14 @@ def main():
                 wall = summary.get("wall_s", float("nan"))
                 iters = summary.get("coupling_iterations_max", "–")
                 status = "ok"
+                unconverged = summary.get("unconverged_steps", 0)
                 if proc.returncode != 0:
                     status = "unstable: " + summary.get("error", proc.stderr.strip()[-200:])
                 elif not np.all(np.isfinite(force)) or np.max(np.abs(force)) > 10 * STATIC_WHEEL_LOAD:
-                    status = (f"unstable: diverged ({summary.get('unconverged_steps', 0)} "
-                              "unconverged steps)")
-                if status == "ok":
+                    status = f"unstable: diverged ({unconverged} unconverged steps)"
+                elif unconverged:
+                    status = f"{unconverged} steps not converged (cap reached, step accepted)"
+                if status == "ok" or status.endswith("accepted)"):
                     ref = np.interp(t, mono["time"], mono["wheel[1].F"])
                     e = f"{rel_l2(force, ref):.1e}"
                     ed = f"{rel_l2(force - force.mean(), ref - ref.mean()):.1e}"

@@ -12,9 +12,12 @@ order (stand-in first), which is the default system's order.
 
 Nor does it provide directional derivatives, so the master's coupled initialization has only
 SlabTrack's Jacobian block for its Newton step and relies on its secant updates for the rest:
-measured 263 iterations to the 1e-10 interface tolerance (the default system, where both FMUs
-provide derivatives, needs 2). The default cap of 50 stops it at a residual of 4.4e-4, so the
-test raises the cap to 400.
+the default tolerance 1e-8 takes 103 iterations (the default system, where both FMUs provide
+derivatives, needs 2), more than the default cap of 50. That tolerance is also too coarse here:
+the residual of a displacement is taken relative to the larger of its value and its nominal
+(1 m when undeclared), so 1e-8 allows 1e-8 m of wheel displacement, 12 N through the Hertz
+spring — measured F(0) = P − 9.5…10.6 N. The test asks for 1e-12 (231 iterations, F(0) within
+1.1e-3 N of P) with a cap of 400.
 """
 
 import json
@@ -80,7 +83,8 @@ def test_standin_on_slabtrack_keeps_the_static_load(slabtrack_bin, fmu_dir, stan
     """Independent expectations, each with its tolerance:
 
     * Start: the master's coupled initialization seats the stand-in on the statically deflected
-      rail, so F(0) = P. The master converges the interface to 1e-10 relative; required 1e-8.
+      rail, so F(0) = P. With the interface converged to 1e-12 (1e-12 m in z, ~1e-3 N through
+      K_H), required: F(0) = P to 1e-7 relative (7.6e-3 N).
       The initialization is also required to take more than one iteration (it is a real
       coupled problem: the rail deflection depends on where the wheels are seated).
     * Momentum: the stand-in integrates m vz' = P − F exactly for the force held over each step,
@@ -100,7 +104,7 @@ def test_standin_on_slabtrack_keeps_the_static_load(slabtrack_bin, fmu_dir, stan
     out = tmp_path / "out"
     proc = subprocess.run(
         [slabtrack_bin, "cosim", ssd, "--algorithm", "gauss-seidel", "--step", repr(STEP),
-         "--max-iterations", "400", "--out", out],
+         "--max-iterations", "400", "--tolerance", "1e-12", "--out", out],
         env=pythonfmu_env, capture_output=True, text=True, timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
@@ -110,11 +114,11 @@ def test_standin_on_slabtrack_keeps_the_static_load(slabtrack_bin, fmu_dir, stan
     assert summary["steps"] == round(STOP / STEP)
     print(f"init: {summary['init_iterations']} iterations, residual {summary['init_residual']:.1e}")
     assert summary["init_iterations"] > 1
-    assert summary["init_residual"] < 1e-10
+    assert summary["init_residual"] < 1e-12
     for k in WHEELS:
         force = data[f"wheel[{k}].F"]
         vz = data[f"wheel[{k}].vz"]
-        assert force[0] == pytest.approx(STATIC_WHEEL_LOAD, rel=1e-8)
+        assert force[0] == pytest.approx(STATIC_WHEEL_LOAD, rel=1e-7)
         assert vz[0] == 0.0
         impulse = np.sum(STATIC_WHEEL_LOAD - force[:-1]) * STEP
         momentum = MASS * (vz[-1] - vz[0])
