@@ -68,8 +68,8 @@ def main():
                 elif not np.all(np.isfinite(force)) or np.max(np.abs(force)) > 10 * STATIC_WHEEL_LOAD:
                     status = f"unstable: diverged ({unconverged} unconverged steps)"
                 elif unconverged:
-                    status = f"{unconverged} steps not converged (cap reached, step accepted)"
-                if status == "ok" or status.endswith("accepted)"):
+                    status = f"{unconverged} steps hit the iteration cap"
+                if status == "ok" or status.endswith("cap"):
                     ref = np.interp(t, mono["time"], mono["wheel[1].F"])
                     e = f"{rel_l2(force, ref):.1e}"
                     ed = f"{rel_l2(force - force.mean(), ref - ref.mean()):.1e}"
