@@ -504,6 +504,7 @@ impl Master {
         let (tolerance, cap) = (s.tolerance, s.max_iterations.max(1));
         self.solver.reset();
         self.solver.clear_jacobian();
+        self.solver.set_scale(&self.u);
         let mut residual = f64::INFINITY;
         let mut k = 0;
         if !self.links.is_empty() {
@@ -626,18 +627,20 @@ impl Master {
         for node in &mut self.nodes {
             node.inst.save_state()?;
         }
+        // No Jacobian preconditioner here: the directional derivatives an FMU gives at a
+        // communication point (SlabTrack's ∂F/∂z = K_H with the rail frozen, zero for a
+        // component without feedthrough) are not the derivatives of the step map this
+        // iteration solves (at 1e-3 s ∂F/∂z is 1.7e8 and ∂z/∂F −5e-10), and preconditioning
+        // with them makes the iteration diverge; the scaled secant (IQN-ILS) updates converge.
         self.solver.reset();
         self.solver.clear_jacobian();
-        if self.nodes.iter().any(|n| n.sens.is_some() && n.feedthrough) {
-            self.assemble_jacobian(true)?;
-            self.solver.set_jacobian(&self.jac, &self.u);
-        }
         // Linear extrapolation of the interface as the first guess.
         for l in 0..self.u.len() {
             let now = self.u[l];
             self.u[l] = 2.0 * now - self.u_prev[l];
             self.u_prev[l] = now;
         }
+        self.solver.set_scale(&self.u);
         let mut k = 0;
         let converged = loop {
             k += 1;

@@ -48,6 +48,8 @@ pub struct InterfaceSolver {
     /// Scale of each value (|u| or its floor): the LU is of D⁻¹(I − J)D, whose entries are
     /// O(1) even when forces (1e5 N) meet displacements (1e-4 m) in one Jacobian.
     scale: Vec<f64>,
+    /// The current values, scaled.
+    us: Vec<f64>,
     preconditioned: bool,
     q: Vec<f64>,
     rr: Vec<f64>,
@@ -76,6 +78,7 @@ impl InterfaceSolver {
             lu: vec![0.0; m * m],
             piv: vec![0; m],
             scale: vec![1.0; m],
+            us: vec![0.0; m],
             preconditioned: false,
             q: vec![0.0; m * capacity],
             rr: vec![0.0; capacity * capacity],
@@ -102,9 +105,7 @@ impl InterfaceSolver {
     pub fn set_jacobian(&mut self, j: &[f64], u: &[f64]) -> bool {
         let m = self.m;
         assert_eq!(j.len(), m * m, "set_jacobian: J must be {m} x {m}");
-        for i in 0..m {
-            self.scale[i] = u[i].abs().max(self.floors[i]).max(f64::MIN_POSITIVE);
-        }
+        self.set_scale(u);
         for r in 0..m {
             for c in 0..m {
                 let delta = if r == c { 1.0 } else { 0.0 };
@@ -137,13 +138,16 @@ impl InterfaceSolver {
             u.len() == m && g.len() == m,
             "update: u and g must have {m} values"
         );
+        // Everything below is in scaled values u/s, so that forces, displacements and
+        // velocities weigh alike in the secant fit.
         for i in 0..m {
-            self.r[i] = g[i] - u[i];
+            self.us[i] = u[i] / self.scale[i];
+            self.r[i] = (g[i] - u[i]) / self.scale[i];
         }
         if self.have_prev {
-            self.push_column(u);
+            self.push_column();
         }
-        self.prev_u.copy_from_slice(u);
+        self.prev_u.copy_from_slice(&self.us);
         self.prev_r.copy_from_slice(&self.r);
         self.have_prev = true;
 
@@ -159,32 +163,34 @@ impl InterfaceSolver {
             }
         }
         if self.preconditioned {
-            for i in 0..m {
-                self.v[i] /= self.scale[i];
-            }
             lu_solve(&self.lu, &self.piv, m, &mut self.v);
-            for i in 0..m {
-                self.v[i] *= self.scale[i];
-            }
         }
         for i in 0..m {
             let mut step = self.v[i];
             for k in 0..self.cols {
                 step -= self.du[k * m + i] * self.gamma[k];
             }
-            u[i] += step;
+            u[i] += step * self.scale[i];
+        }
+    }
+
+    /// Sets the scale of each value from `u` (|u| or its floor) for the iterations that follow
+    /// (until the next call or [`InterfaceSolver::set_jacobian`]).
+    pub fn set_scale(&mut self, u: &[f64]) {
+        for i in 0..self.m {
+            self.scale[i] = u[i].abs().max(self.floors[i]).max(f64::MIN_POSITIVE);
         }
     }
 
     /// Stores ΔU = u − u_prev, ΔR = r − r_prev as the newest column (dropping the oldest).
-    fn push_column(&mut self, u: &[f64]) {
+    fn push_column(&mut self) {
         let m = self.m;
         let keep = self.cols.min(self.capacity - 1);
         // Shift columns 0..keep to 1..=keep (newest first).
         self.du.copy_within(0..keep * m, m);
         self.dr.copy_within(0..keep * m, m);
         for i in 0..m {
-            self.du[i] = u[i] - self.prev_u[i];
+            self.du[i] = self.us[i] - self.prev_u[i];
             self.dr[i] = self.r[i] - self.prev_r[i];
         }
         self.cols = keep + 1;
