@@ -504,6 +504,7 @@ impl Master {
         let (tolerance, cap) = (s.tolerance, s.max_iterations.max(1));
         self.solver.reset();
         self.solver.clear_jacobian();
+        self.solver.set_scale(&self.u);
         let mut residual = f64::INFINITY;
         let mut k = 0;
         if !self.links.is_empty() {
@@ -626,18 +627,20 @@ impl Master {
         for node in &mut self.nodes {
             node.inst.save_state()?;
         }
+        // No Jacobian preconditioner here: the directional derivatives an FMU gives at a
+        // communication point (SlabTrack's ∂F/∂z = K_H with the rail frozen, zero for a
+        // component without feedthrough) are not the derivatives of the step map this
+        // iteration solves (at 1e-3 s ∂F/∂z is 1.7e8 and ∂z/∂F −5e-10), and preconditioning
+        // with them makes the iteration diverge; the scaled secant (IQN-ILS) updates converge.
         self.solver.reset();
         self.solver.clear_jacobian();
-        if self.nodes.iter().any(|n| n.sens.is_some() && n.feedthrough) {
-            self.assemble_jacobian(true)?;
-            self.solver.set_jacobian(&self.jac, &self.u);
-        }
         // Linear extrapolation of the interface as the first guess.
         for l in 0..self.u.len() {
             let now = self.u[l];
             self.u[l] = 2.0 * now - self.u_prev[l];
             self.u_prev[l] = now;
         }
+        self.solver.set_scale(&self.u);
         let mut k = 0;
         let converged = loop {
             k += 1;
@@ -649,8 +652,20 @@ impl Master {
             for c in 0..self.nodes.len() {
                 self.set_inputs(c)?;
             }
+            let mut discarded = false;
             for node in &mut self.nodes {
-                node.inst.do_step(t, h, true)?;
+                match node.inst.do_step(t, h, true) {
+                    Ok(()) => {}
+                    // A guess the component cannot step from (e.g. the track's contact
+                    // iteration for wheels far off): roll back as for any unconverged step.
+                    Err(CosimError::FmuCall {
+                        status: "Discard", ..
+                    }) => discarded = true,
+                    Err(e) => return Err(e),
+                }
+            }
+            if discarded {
+                break false;
             }
             for c in 0..self.nodes.len() {
                 self.read_outputs(c)?;
@@ -667,6 +682,27 @@ impl Master {
             }
             self.solver.update(&mut self.u, &self.g);
         };
+        if !converged {
+            // The interface iteration can stall where the contact sets switch within the step
+            // (a non-smooth G); rather than carry an unconverged iterate, the step is taken
+            // again by Gauss–Seidel from the saved states and counted as unconverged.
+            for node in &mut self.nodes {
+                node.inst.restore_state(t)?;
+            }
+            self.u.copy_from_slice(&self.u_prev);
+            for c in 0..self.nodes.len() {
+                self.set_inputs(c)?;
+            }
+            for c in 0..self.nodes.len() {
+                self.read_outputs(c)?;
+            }
+            self.step_gauss_seidel(t, h)?;
+            for (l, link) in self.links.iter().enumerate() {
+                self.u[l] =
+                    link.factor * self.nodes[link.src].out_vals[link.src_slot] + link.offset;
+            }
+            return Ok((k, false));
+        }
         self.exchange()?;
         Ok((k, converged))
     }
