@@ -8,6 +8,7 @@ mod bench;
 mod cosim;
 mod fmu;
 mod report;
+mod scope;
 mod solve;
 
 /// Vehicle – CRTS I slab track – subgrade dynamics under uneven subgrade settlement.
@@ -29,6 +30,8 @@ enum Command {
     Cosim(cosim::CosimArgs),
     /// Time the monolithic solver and the co-simulation (real-time factor, time per step).
     Bench(bench::BenchArgs),
+    /// Map the settlement scopes (contact, partial, gapped) over wavelength, depth and speed.
+    Scope(scope::ScopeArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
         Command::Solve(args) => solve::run(&args),
         Command::Fmu(args) => fmu::run(args),
         Command::Bench(args) => bench::run(&args),
+        Command::Scope(args) => scope::run(&args),
         Command::Cosim(args) => return ExitCode::from(cosim::main(args).clamp(0, 255) as u8),
     };
     match result {
