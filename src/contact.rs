@@ -26,6 +26,10 @@ use faer::{Mat, MatMut, MatRef, Par};
 
 use crate::SolveError;
 
+/// A two-set alternation whose displacements differ by less than this multiple of the contact
+/// tolerance counts as converged (see [`ContactSolver::solve`]).
+pub const CYCLE_FACTOR: f64 = 10.0;
+
 /// How the zone's subgrade points take part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ZoneRule {
@@ -93,6 +97,8 @@ pub struct ContactSolver {
     uw_prev: Vec<f64>,
     new_zone: Vec<bool>,
     new_wheel: Vec<bool>,
+    zone_before: Vec<bool>,
+    wheel_before: Vec<bool>,
     buf: MemBuffer,
 }
 
@@ -125,13 +131,18 @@ impl ContactSolver {
             uw_prev: vec![0.0; nw],
             new_zone: vec![false; nz],
             new_wheel: vec![false; nw],
+            zone_before: vec![false; nz],
+            wheel_before: vec![false; nw],
             buf: MemBuffer::new(req),
         }
     }
 
     /// Solves the interface problem. `cold` starts the zone from no contact (the paper's trial);
     /// otherwise from the current [`Self::zone_active`]. Returns the iterations (solves) and the
-    /// last change of the interface displacements, m (0 when the first trial set held).
+    /// last change of the interface displacements, m (0 when the first trial set held). The
+    /// iteration stops when the set no longer changes, when no interface displacement changed
+    /// by more than `tolerance` (the paper's rule), or when the set alternates between two
+    /// members whose displacements differ by less than [`CYCLE_FACTOR`] × `tolerance`.
     pub fn solve(
         &mut self,
         d: &Interface<'_>,
@@ -160,6 +171,18 @@ impl ContactSolver {
             if same || (it > 1 && residual < tolerance) {
                 return Ok((it as u32, residual));
             }
+            // A point that grazes the settled surface (force and gap both ~0) can make the set
+            // alternate between two members with displacements that differ by about e; the
+            // alternation is accepted once it is within CYCLE_FACTOR × e, with that difference
+            // reported as the residual.
+            let cycling = it > 2
+                && self.new_zone[..nz] == self.zone_before[..nz]
+                && self.new_wheel[..nw] == self.wheel_before[..nw];
+            if cycling && residual < CYCLE_FACTOR * tolerance {
+                return Ok((it as u32, residual));
+            }
+            self.zone_before[..nz].copy_from_slice(&self.zone_active[..nz]);
+            self.wheel_before[..nw].copy_from_slice(&self.wheel_active[..nw]);
             self.zone_active[..nz].copy_from_slice(&self.new_zone[..nz]);
             self.wheel_active[..nw].copy_from_slice(&self.new_wheel[..nw]);
             self.uz_prev[..nz].copy_from_slice(&self.uz[..nz]);

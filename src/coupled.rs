@@ -266,7 +266,11 @@ impl Coupled {
         self.record(&static_info, &mut row);
         data.extend_from_slice(&row);
         update(self, &StepInfo::default(), &mut summary, &mut touched);
+        // The static start counts for the contact ratio too (a zone that lifts off under its
+        // own weight is not in the contact scope).
         let ratio_col = columns.len() - 5;
+        summary.zone_contact_ratio_min = row[ratio_col];
+        summary.zone_contact_ratio_max = row[ratio_col];
         let base_v_col = columns
             .iter()
             .position(|c| c == "probe.base.v")
