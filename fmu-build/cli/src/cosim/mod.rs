@@ -33,10 +33,13 @@
 //!   RailVehicle holds for the next step.
 //! * `iterative`: the FMU states at `t` are saved (`Get/SetFMUstate`), the interface values at
 //!   `t + h` are guessed by linear extrapolation, and the step is repeated with rollback until
-//!   `u(t+h) = G(u(t+h))` to the tolerance: Newton/quasi-Newton with `J` from directional
-//!   derivatives of the feedthrough components where available, IQN-ILS otherwise. Inputs held
-//!   during a step are then the end-of-step values (an implicit coupling). The iterations per
-//!   step are the `cosim.iterations` column; the most is `coupling_iterations_max`.
+//!   `u(t+h) = G(u(t+h))` to the tolerance by IQN-ILS secant updates on values scaled by their
+//!   magnitudes (the directional derivatives at a communication point are not those of the
+//!   step map and would mislead the iteration). Inputs held during a step are then the
+//!   end-of-step values (an implicit coupling). A step that does not converge within
+//!   `--max-iterations`, or that a component discards, is rolled back and taken by
+//!   Gauss–Seidel, and counted in `unconverged_steps`. The iterations per step are the
+//!   `cosim.iterations` column; the most is `coupling_iterations_max`.
 //!
 //! Under `gauss-seidel` and `iterative` a component receives inputs that belong to the end of
 //! the step it is about to take. A component that declares the enumeration parameter
