@@ -5,32 +5,14 @@
 //! the solver produced.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::{Value, json};
 
 use super::{Boundary, BoundaryResult, Bracket, Case, Kind, PatternRun, Scope, Status, Sweep};
 
-/// Why an output file could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// A file could not be created or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A plot could not be drawn.
-    #[error("{path}: cannot draw the plot: {message}")]
-    Plot {
-        /// The file.
-        path: PathBuf,
-        /// What plotters said.
-        message: String,
-    },
-}
+/// Why the scope results could not be written (the same as a run report's).
+pub use crate::report::ReportError as OutputError;
 
 fn write_file(path: &Path, text: &str) -> Result<(), OutputError> {
     std::fs::write(path, text).map_err(|source| OutputError::Io {
