@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="RailVehicle" guid="{dcc3bb9f-4750-829e-23d3-864b8f5eb27b}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, exchanging wheel-rail forces for wheel kinematics" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="RailVehicle" guid="{36430d45-ceb9-90c6-05b2-d75443c65997}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, exchanging wheel-rail forces for wheel kinematics" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RailVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -124,64 +124,64 @@
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].F" valueReference="10000" description="Wheel-rail contact force on wheel 1 (positive in compression)" causality="input" variability="continuous">
-      <Real unit="N" start="76027.5"/>
+      <Real unit="N" start="76027.5" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].rail_z" valueReference="10001" description="Rail displacement under wheel 1, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].x" valueReference="10002" description="Longitudinal position of wheel 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].z" valueReference="10003" description="Vertical displacement (positive downward) of wheel 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].vz" valueReference="10004" description="Vertical velocity of wheel 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].F" valueReference="10010" description="Wheel-rail contact force on wheel 2 (positive in compression)" causality="input" variability="continuous">
-      <Real unit="N" start="76027.5"/>
+      <Real unit="N" start="76027.5" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].rail_z" valueReference="10011" description="Rail displacement under wheel 2, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].x" valueReference="10012" description="Longitudinal position of wheel 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].z" valueReference="10013" description="Vertical displacement (positive downward) of wheel 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].vz" valueReference="10014" description="Vertical velocity of wheel 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].F" valueReference="10020" description="Wheel-rail contact force on wheel 3 (positive in compression)" causality="input" variability="continuous">
-      <Real unit="N" start="76027.5"/>
+      <Real unit="N" start="76027.5" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].rail_z" valueReference="10021" description="Rail displacement under wheel 3, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].x" valueReference="10022" description="Longitudinal position of wheel 3" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].z" valueReference="10023" description="Vertical displacement (positive downward) of wheel 3" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].vz" valueReference="10024" description="Vertical velocity of wheel 3" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].F" valueReference="10030" description="Wheel-rail contact force on wheel 4 (positive in compression)" causality="input" variability="continuous">
-      <Real unit="N" start="76027.5"/>
+      <Real unit="N" start="76027.5" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].rail_z" valueReference="10031" description="Rail displacement under wheel 4, used in Initialization Mode to seat the wheel" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].x" valueReference="10032" description="Longitudinal position of wheel 4" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].z" valueReference="10033" description="Vertical displacement (positive downward) of wheel 4" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].vz" valueReference="10034" description="Vertical velocity of wheel 4" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

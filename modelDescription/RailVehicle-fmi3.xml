@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="RailVehicle" instantiationToken="{86925673-32d1-297b-d444-0fa34bc1e790}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, exchanging wheel-rail forces for wheel kinematics" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="RailVehicle" instantiationToken="{e80832f3-32fd-066f-1b14-95129dff21c0}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, exchanging wheel-rail forces for wheel kinematics" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="RailVehicle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -71,26 +71,26 @@
     <Float64 name="bogie[1].a" valueReference="2001" description="Bogie 1 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="bogie[2].z" valueReference="2010" description="Bogie 2 bounce (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="bogie[2].a" valueReference="2011" description="Bogie 2 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
-    <Float64 name="wheel[1].F" valueReference="10000" description="Wheel-rail contact force on wheel 1 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5"/>
-    <Float64 name="wheel[1].rail_z" valueReference="10001" description="Rail displacement under wheel 1, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="wheel[1].x" valueReference="10002" description="Longitudinal position of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[1].z" valueReference="10003" description="Vertical displacement (positive downward) of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[1].vz" valueReference="10004" description="Vertical velocity of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="wheel[2].F" valueReference="10010" description="Wheel-rail contact force on wheel 2 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5"/>
-    <Float64 name="wheel[2].rail_z" valueReference="10011" description="Rail displacement under wheel 2, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="wheel[2].x" valueReference="10012" description="Longitudinal position of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[2].z" valueReference="10013" description="Vertical displacement (positive downward) of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[2].vz" valueReference="10014" description="Vertical velocity of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="wheel[3].F" valueReference="10020" description="Wheel-rail contact force on wheel 3 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5"/>
-    <Float64 name="wheel[3].rail_z" valueReference="10021" description="Rail displacement under wheel 3, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="wheel[3].x" valueReference="10022" description="Longitudinal position of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[3].z" valueReference="10023" description="Vertical displacement (positive downward) of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[3].vz" valueReference="10024" description="Vertical velocity of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="wheel[4].F" valueReference="10030" description="Wheel-rail contact force on wheel 4 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5"/>
-    <Float64 name="wheel[4].rail_z" valueReference="10031" description="Rail displacement under wheel 4, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="wheel[4].x" valueReference="10032" description="Longitudinal position of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[4].z" valueReference="10033" description="Vertical displacement (positive downward) of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[4].vz" valueReference="10034" description="Vertical velocity of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="wheel[1].F" valueReference="10000" description="Wheel-rail contact force on wheel 1 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5" nominal="100000.0"/>
+    <Float64 name="wheel[1].rail_z" valueReference="10001" description="Rail displacement under wheel 1, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0" nominal="0.001"/>
+    <Float64 name="wheel[1].x" valueReference="10002" description="Longitudinal position of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[1].z" valueReference="10003" description="Vertical displacement (positive downward) of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[1].vz" valueReference="10004" description="Vertical velocity of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[2].F" valueReference="10010" description="Wheel-rail contact force on wheel 2 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5" nominal="100000.0"/>
+    <Float64 name="wheel[2].rail_z" valueReference="10011" description="Rail displacement under wheel 2, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0" nominal="0.001"/>
+    <Float64 name="wheel[2].x" valueReference="10012" description="Longitudinal position of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[2].z" valueReference="10013" description="Vertical displacement (positive downward) of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[2].vz" valueReference="10014" description="Vertical velocity of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[3].F" valueReference="10020" description="Wheel-rail contact force on wheel 3 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5" nominal="100000.0"/>
+    <Float64 name="wheel[3].rail_z" valueReference="10021" description="Rail displacement under wheel 3, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0" nominal="0.001"/>
+    <Float64 name="wheel[3].x" valueReference="10022" description="Longitudinal position of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[3].z" valueReference="10023" description="Vertical displacement (positive downward) of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[3].vz" valueReference="10024" description="Vertical velocity of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[4].F" valueReference="10030" description="Wheel-rail contact force on wheel 4 (positive in compression)" causality="input" variability="continuous" unit="N" start="76027.5" nominal="100000.0"/>
+    <Float64 name="wheel[4].rail_z" valueReference="10031" description="Rail displacement under wheel 4, used in Initialization Mode to seat the wheel" causality="input" variability="continuous" unit="m" start="0.0" nominal="0.001"/>
+    <Float64 name="wheel[4].x" valueReference="10032" description="Longitudinal position of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[4].z" valueReference="10033" description="Vertical displacement (positive downward) of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[4].vz" valueReference="10034" description="Vertical velocity of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1000" dependencies=""/>

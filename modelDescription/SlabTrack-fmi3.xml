@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{9771fec0-0ccf-9130-c94e-56a6ae9f8ac3}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{ce602641-d4ee-d7d6-3b67-d5bedae4abe1}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -118,26 +118,26 @@
     <Int32 name="numerics.max_iterations" valueReference="148" description="Most contact iterations per time step. Default 50." causality="parameter" variability="fixed" initial="exact" start="50" min="1" max="10000"/>
     <Int32 name="numerics.warm_start" valueReference="149" description="1: start each step from the previous contact set; 0: from a no-contact trial (paper). Default 1." causality="parameter" variability="fixed" initial="exact" start="1" min="0" max="1"/>
     <Float64 name="probe.x" valueReference="150" description="Position of the rail/slab/base probe. Default 60 (zone centre)." causality="parameter" variability="fixed" initial="exact" unit="m" start="60.0" min="0.0" max="10000.0"/>
-    <Float64 name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track" causality="input" variability="continuous" unit="m" start="22.0"/>
-    <Float64 name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
-    <Float64 name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
-    <Float64 name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="wheel[1].rail_z" valueReference="10004" description="Rail displacement under wheel 1 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track" causality="input" variability="continuous" unit="m" start="19.5"/>
-    <Float64 name="wheel[2].z" valueReference="10011" description="Vertical displacement of wheel 2 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
-    <Float64 name="wheel[2].vz" valueReference="10012" description="Vertical velocity of wheel 2 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
-    <Float64 name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="wheel[2].rail_z" valueReference="10014" description="Rail displacement under wheel 2 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track" causality="input" variability="continuous" unit="m" start="4.625"/>
-    <Float64 name="wheel[3].z" valueReference="10021" description="Vertical displacement of wheel 3 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
-    <Float64 name="wheel[3].vz" valueReference="10022" description="Vertical velocity of wheel 3 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
-    <Float64 name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="wheel[3].rail_z" valueReference="10024" description="Rail displacement under wheel 3 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track" causality="input" variability="continuous" unit="m" start="2.125"/>
-    <Float64 name="wheel[4].z" valueReference="10031" description="Vertical displacement of wheel 4 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187"/>
-    <Float64 name="wheel[4].vz" valueReference="10032" description="Vertical velocity of wheel 4 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0"/>
-    <Float64 name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="wheel[4].rail_z" valueReference="10034" description="Rail displacement under wheel 4 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track" causality="input" variability="continuous" unit="m" start="22.0" nominal="10.0"/>
+    <Float64 name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187" nominal="0.001"/>
+    <Float64 name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0" nominal="0.01"/>
+    <Float64 name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100000.0"/>
+    <Float64 name="wheel[1].rail_z" valueReference="10004" description="Rail displacement under wheel 1 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track" causality="input" variability="continuous" unit="m" start="19.5" nominal="10.0"/>
+    <Float64 name="wheel[2].z" valueReference="10011" description="Vertical displacement of wheel 2 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187" nominal="0.001"/>
+    <Float64 name="wheel[2].vz" valueReference="10012" description="Vertical velocity of wheel 2 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0" nominal="0.01"/>
+    <Float64 name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100000.0"/>
+    <Float64 name="wheel[2].rail_z" valueReference="10014" description="Rail displacement under wheel 2 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track" causality="input" variability="continuous" unit="m" start="4.625" nominal="10.0"/>
+    <Float64 name="wheel[3].z" valueReference="10021" description="Vertical displacement of wheel 3 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187" nominal="0.001"/>
+    <Float64 name="wheel[3].vz" valueReference="10022" description="Vertical velocity of wheel 3 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0" nominal="0.01"/>
+    <Float64 name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100000.0"/>
+    <Float64 name="wheel[3].rail_z" valueReference="10024" description="Rail displacement under wheel 3 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track" causality="input" variability="continuous" unit="m" start="2.125" nominal="10.0"/>
+    <Float64 name="wheel[4].z" valueReference="10031" description="Vertical displacement of wheel 4 (positive downward)" causality="input" variability="continuous" unit="m" start="0.000807355052151187" nominal="0.001"/>
+    <Float64 name="wheel[4].vz" valueReference="10032" description="Vertical velocity of wheel 4 (extrapolates z inside a step)" causality="input" variability="continuous" unit="m/s" start="0.0" nominal="0.01"/>
+    <Float64 name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100000.0"/>
+    <Float64 name="wheel[4].rail_z" valueReference="10034" description="Rail displacement under wheel 4 (positive downward)" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies=""/>

@@ -35,6 +35,19 @@ pub use vehicle::{VehicleOutputs, VehicleSim, VehicleState};
 
 use serde::{Deserialize, Serialize};
 
+/// Nominal magnitudes of the wheel–rail interface quantities, declared by the FMUs so that an
+/// importer scaling its residuals by them asks for a sensible absolute accuracy.
+pub mod nominal {
+    /// Wheel position along the track, m.
+    pub const POSITION: f64 = 10.0;
+    /// Wheel and rail vertical displacement, m.
+    pub const DISPLACEMENT: f64 = 1e-3;
+    /// Wheel vertical velocity, m/s.
+    pub const VELOCITY: f64 = 1e-2;
+    /// Wheel–rail force, N.
+    pub const FORCE: f64 = 1e5;
+}
+
 /// Kinematics of one wheel on the rail.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct WheelInput {

@@ -64,6 +64,8 @@ pub enum VarType {
         min: Option<f64>,
         /// Upper bound.
         max: Option<f64>,
+        /// Nominal magnitude (importers scale residuals and tolerances by it).
+        nominal: Option<f64>,
     },
     /// FMI 2 `Integer`, FMI 3 `Int32`.
     Integer {
@@ -152,6 +154,16 @@ pub struct Variable {
     pub initial: Option<Initial>,
     /// Description for the XML and the documentation.
     pub description: String,
+}
+
+impl Variable {
+    /// The same variable with a nominal magnitude (Real variables only; others unchanged).
+    pub fn with_nominal(mut self, value: f64) -> Self {
+        if let VarType::Real { nominal, .. } = &mut self.ty {
+            *nominal = Some(value);
+        }
+        self
+    }
 }
 
 /// The variable table of one FMU configuration, with the direct dependencies of its outputs.

@@ -316,6 +316,7 @@ fn type_attributes(v: &Variable) -> String {
             start,
             min,
             max,
+            nominal,
         } => {
             if !unit.is_empty() {
                 let _ = write!(a, " unit=\"{}\"", escape(unit));
@@ -328,6 +329,9 @@ fn type_attributes(v: &Variable) -> String {
             }
             if let Some(m) = max.filter(|m| m.is_finite()) {
                 let _ = write!(a, " max=\"{}\"", real(m));
+            }
+            if let Some(n) = nominal.filter(|n| n.is_finite() && *n > 0.0) {
+                let _ = write!(a, " nominal=\"{}\"", real(n));
             }
         }
         VarType::Integer { start, min, max } => {
@@ -493,6 +497,7 @@ pub fn documentation<M: Model>(config: &M::Config) -> String {
                 start,
                 min,
                 max,
+                ..
             } => (
                 unit.clone(),
                 start

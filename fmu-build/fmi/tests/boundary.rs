@@ -56,6 +56,7 @@ impl Model for Toy {
                 start,
                 min: Some(0.0),
                 max: Some(100.0),
+                nominal: None,
             },
             causality,
             variability,

@@ -13,7 +13,7 @@
 //! feedthrough): a step responds to the forces held over it.
 
 use serde::{Deserialize, Serialize};
-use slabtrack::{ParamKind, Scenario, VehicleOutputs, VehicleSim, VehicleState};
+use slabtrack::{ParamKind, Scenario, VehicleOutputs, VehicleSim, VehicleState, nominal};
 use slabtrack_fmi::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
@@ -98,6 +98,7 @@ fn output(name: String, vr: u32, unit: &str, description: String) -> Variable {
             start: None,
             min: None,
             max: None,
+            nominal: None,
         },
         causality: Causality::Output,
         variability: Variability::Continuous,
@@ -118,6 +119,7 @@ pub fn variables(config: &Config) -> VariableTable {
             start: None,
             min: None,
             max: None,
+            nominal: None,
         },
         causality: Causality::Independent,
         variability: Variability::Continuous,
@@ -173,6 +175,7 @@ pub fn variables(config: &Config) -> VariableTable {
                 start: Some(d.get(i)),
                 min: bound(s.min),
                 max: bound(s.max),
+                nominal: None,
             },
             ParamKind::Integer => VarType::Integer {
                 start: Some(d.get(i) as i32),
@@ -201,28 +204,35 @@ pub fn variables(config: &Config) -> VariableTable {
                 start: Some(start),
                 min: None,
                 max: None,
+                nominal: None,
             },
             causality: Causality::Input,
             variability: Variability::Continuous,
             initial: None,
             description,
         };
-        t.push(input(
-            WheelVar::F,
-            "F",
-            "N",
-            format!("Wheel-rail contact force on wheel {n} (positive in compression)"),
-            p,
-        ));
-        t.push(input(
-            WheelVar::RailZ,
-            "rail_z",
-            "m",
-            format!(
-                "Rail displacement under wheel {n}, used in Initialization Mode to seat the wheel"
-            ),
-            0.0,
-        ));
+        t.push(
+            input(
+                WheelVar::F,
+                "F",
+                "N",
+                format!("Wheel-rail contact force on wheel {n} (positive in compression)"),
+                p,
+            )
+            .with_nominal(nominal::FORCE),
+        );
+        t.push(
+            input(
+                WheelVar::RailZ,
+                "rail_z",
+                "m",
+                format!(
+                    "Rail displacement under wheel {n}, used in Initialization Mode to seat the wheel"
+                ),
+                0.0,
+            )
+            .with_nominal(nominal::DISPLACEMENT),
+        );
         for (q, suffix, unit, what) in [
             (WheelVar::X, "x", "m", "Longitudinal position"),
             (
@@ -233,12 +243,20 @@ pub fn variables(config: &Config) -> VariableTable {
             ),
             (WheelVar::Vz, "vz", "m/s", "Vertical velocity"),
         ] {
-            t.push(output(
-                format!("wheel[{n}].{suffix}"),
-                wheel_vr(k, q),
-                unit,
-                format!("{what} of wheel {n}"),
-            ));
+            let scale = match q {
+                WheelVar::X => nominal::POSITION,
+                WheelVar::Vz => nominal::VELOCITY,
+                _ => nominal::DISPLACEMENT,
+            };
+            t.push(
+                output(
+                    format!("wheel[{n}].{suffix}"),
+                    wheel_vr(k, q),
+                    unit,
+                    format!("{what} of wheel {n}"),
+                )
+                .with_nominal(scale),
+            );
             t.depends(wheel_vr(k, q), Vec::new());
         }
     }

@@ -36,7 +36,9 @@
 //! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
 
 use serde::{Deserialize, Serialize};
-use slabtrack::{ParamKind, Pattern, Scenario, TrackOutputs, TrackSim, TrackState, WheelInput};
+use slabtrack::{
+    ParamKind, Pattern, Scenario, TrackOutputs, TrackSim, TrackState, WheelInput, nominal,
+};
 use slabtrack_fmi::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
@@ -209,6 +211,7 @@ fn real_var(
             start,
             min: None,
             max: None,
+            nominal: None,
         },
         causality,
         variability,
@@ -228,6 +231,7 @@ pub fn variables(config: &Config) -> VariableTable {
             start: None,
             min: None,
             max: None,
+            nominal: None,
         },
         causality: Causality::Independent,
         variability: Variability::Continuous,
@@ -323,6 +327,7 @@ pub fn variables(config: &Config) -> VariableTable {
                 start: Some(defaults.get(i)),
                 min: bound(s.min),
                 max: bound(s.max),
+                nominal: None,
             },
             ParamKind::Integer => VarType::Integer {
                 start: Some(defaults.get(i) as i32),
@@ -367,31 +372,45 @@ pub fn variables(config: &Config) -> VariableTable {
         ];
         for (q, suffix, unit, description, start) in inputs {
             let description = description.replace("{n}", &n.to_string());
-            t.push(real_var(
-                format!("wheel[{n}].{suffix}"),
-                wheel_vr(k, q),
-                unit,
-                Causality::Input,
-                description,
-                Some(start),
-            ));
+            let scale = match q {
+                WheelVar::X => nominal::POSITION,
+                WheelVar::Vz => nominal::VELOCITY,
+                _ => nominal::DISPLACEMENT,
+            };
+            t.push(
+                real_var(
+                    format!("wheel[{n}].{suffix}"),
+                    wheel_vr(k, q),
+                    unit,
+                    Causality::Input,
+                    description,
+                    Some(start),
+                )
+                .with_nominal(scale),
+            );
         }
-        t.push(real_var(
-            format!("wheel[{n}].F"),
-            wheel_vr(k, WheelVar::F),
-            "N",
-            Causality::Output,
-            format!("Wheel-rail contact force of wheel {n} (positive in compression)"),
-            None,
-        ));
-        t.push(real_var(
-            format!("wheel[{n}].rail_z"),
-            wheel_vr(k, WheelVar::RailZ),
-            "m",
-            Causality::Output,
-            format!("Rail displacement under wheel {n} (positive downward)"),
-            None,
-        ));
+        t.push(
+            real_var(
+                format!("wheel[{n}].F"),
+                wheel_vr(k, WheelVar::F),
+                "N",
+                Causality::Output,
+                format!("Wheel-rail contact force of wheel {n} (positive in compression)"),
+                None,
+            )
+            .with_nominal(nominal::FORCE),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].rail_z"),
+                wheel_vr(k, WheelVar::RailZ),
+                "m",
+                Causality::Output,
+                format!("Rail displacement under wheel {n} (positive downward)"),
+                None,
+            )
+            .with_nominal(nominal::DISPLACEMENT),
+        );
         t.depends(
             wheel_vr(k, WheelVar::F),
             vec![wheel_vr(k, WheelVar::X), wheel_vr(k, WheelVar::Z)],
