@@ -625,17 +625,18 @@ impl System {
         )?;
 
         // z = z₀ − Σ f_i y_i, then q = L⁻ᵀ z.
-        let fz = MatRef::from_column_major_slice(&self.contact.fz, nz, 1);
         let fw = MatRef::from_column_major_slice(&self.contact.fw, nw, 1);
-        if nz > 0 {
-            matmul(
-                self.r.as_mut().subrows_mut(h0, n - h0),
-                Accum::Add,
-                f.yz.as_ref(),
-                fz,
-                -1.0,
-                Par::Seq,
-            );
+        // Only the active zone points carry a force: most of the zone is clear of the subgrade
+        // under the partial pattern, so this walks a few columns instead of all.
+        {
+            let z = &mut self.r.col_as_slice_mut(0)[h0..];
+            for (j, &fj) in self.contact.fz.iter().enumerate() {
+                if fj != 0.0 {
+                    for (zi, yi) in z.iter_mut().zip(f.yz.col_as_slice(j)) {
+                        *zi -= fj * yi;
+                    }
+                }
+            }
         }
         matmul(
             self.r.as_mut().subrows_mut(r0, nr),
