@@ -61,5 +61,5 @@ pub mod xml;
 pub use instance::Instance;
 pub use model::{Model, ModelInfo};
 pub use status::{Failure, FmiResult, Outcome, Severity};
-pub use variables::{Causality, Initial, VarType, Variability, Variable, VariableTable};
+pub use variables::{Causality, Initial, VarType, Variability, Variable, VariableTable, wheels};
 pub use xml::FmiVersion;

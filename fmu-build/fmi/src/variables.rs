@@ -248,3 +248,24 @@ impl VariableTable {
             .unwrap_or(&[])
     }
 }
+
+/// The value-reference layout of per-wheel variables shared by the FMUs: quantity `j` of wheel
+/// `k` (0-based) is `VR0 + STRIDE k + j`, so the track's and the vehicle's wheel variables line
+/// up and a table of any number of wheels needs no lookup.
+pub mod wheels {
+    /// Value reference of quantity 0 of the first wheel.
+    pub const VR0: u32 = 10_000;
+    /// Value references per wheel.
+    pub const STRIDE: u32 = 10;
+
+    /// The value reference of quantity `q` of wheel `k` (0-based).
+    pub fn vr(k: usize, q: u32) -> u32 {
+        VR0 + STRIDE * k as u32 + q
+    }
+
+    /// Wheel (0-based) and quantity index of a per-wheel value reference.
+    pub fn split(vr: u32) -> Option<(usize, u32)> {
+        let rel = vr.checked_sub(VR0)?;
+        Some(((rel / STRIDE) as usize, rel % STRIDE))
+    }
+}

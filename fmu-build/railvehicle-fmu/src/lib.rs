@@ -25,8 +25,6 @@ pub const VR_PARAM0: u32 = 100;
 pub const VR_CARBODY0: u32 = 1000;
 /// Value reference of bogie i's first output: `2000 + 10 i + j` (z, a).
 pub const VR_BOGIE0: u32 = 2000;
-/// Value reference of `wheel[1].F`; wheel k, quantity j is `10_000 + 10 (k − 1) + j`.
-pub const VR_WHEEL0: u32 = 10_000;
 
 /// Per-wheel quantities, in value-reference order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,11 +43,11 @@ pub enum WheelVar {
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
 pub fn wheel_vr(k: usize, q: WheelVar) -> u32 {
-    VR_WHEEL0 + 10 * k as u32 + q as u32
+    slabtrack_fmi::wheels::vr(k, q as u32)
 }
 
 fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
-    let rel = vr.checked_sub(VR_WHEEL0)?;
+    let (k, j) = slabtrack_fmi::wheels::split(vr)?;
     let q = [
         WheelVar::F,
         WheelVar::RailZ,
@@ -57,9 +55,9 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::Z,
         WheelVar::Vz,
     ]
-    .get((rel % 10) as usize)
+    .get(j as usize)
     .copied()?;
-    Some(((rel / 10) as usize, q))
+    Some((k, q))
 }
 
 /// The structural configuration: how many wheels (4 per car).
@@ -452,11 +450,11 @@ impl Model for RailVehicleModel {
                     c,
                 )
             }
-            VR_BOGIE0..VR_WHEEL0 => {
+            VR_BOGIE0..slabtrack_fmi::wheels::VR0 => {
                 let (i, j) = (((vr - VR_BOGIE0) / 10) as usize, (vr - VR_BOGIE0) % 10);
                 pick([&o.bogie_z, &o.bogie_a][j as usize], i)
             }
-            VR_WHEEL0.. => {
+            slabtrack_fmi::wheels::VR0.. => {
                 let (k, q) = decode_wheel(vr).expect("checked by the boundary");
                 let w = self.sim().map(|s| s.wheel(k));
                 match q {

@@ -62,8 +62,6 @@ pub enum Timing {
 }
 /// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
 pub const VR_PARAM0: u32 = 100;
-/// Value reference of `wheel[1].x`; wheel k, quantity j is `10_000 + 10 (k − 1) + j`.
-pub const VR_WHEEL0: u32 = 10_000;
 /// Value reference of `solver.iterations`.
 pub const VR_ITERATIONS: u32 = 13;
 
@@ -84,20 +82,21 @@ pub enum WheelVar {
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
 pub fn wheel_vr(k: usize, q: WheelVar) -> u32 {
-    VR_WHEEL0 + 10 * k as u32 + q as u32
+    slabtrack_fmi::wheels::vr(k, q as u32)
 }
 
 fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
-    let rel = vr.checked_sub(VR_WHEEL0)?;
-    let q = match rel % 10 {
-        0 => WheelVar::X,
-        1 => WheelVar::Z,
-        2 => WheelVar::Vz,
-        3 => WheelVar::F,
-        4 => WheelVar::RailZ,
-        _ => return None,
-    };
-    Some(((rel / 10) as usize, q))
+    let (k, j) = slabtrack_fmi::wheels::split(vr)?;
+    let q = [
+        WheelVar::X,
+        WheelVar::Z,
+        WheelVar::Vz,
+        WheelVar::F,
+        WheelVar::RailZ,
+    ]
+    .get(j as usize)
+    .copied()?;
+    Some((k, q))
 }
 
 /// Scalar outputs: value reference, name, unit, description.
@@ -752,7 +751,7 @@ impl Model for SlabTrackModel {
             10 => o.base.z,
             11 => o.base.v,
             12 => o.base.a,
-            VR_WHEEL0.. => {
+            slabtrack_fmi::wheels::VR0.. => {
                 let (k, q) = decode_wheel(vr).expect("checked by the boundary");
                 self.wheel_value(k, q)
             }
