@@ -41,12 +41,42 @@ pub enum ZoneRule {
     Unilateral,
 }
 
+/// The zone–wheel block G_zw of the interface matrix. Only its rows for the active zone points
+/// and its product with the wheel forces are needed, which costs a fraction of the whole block
+/// when few points bear.
+pub trait Coupling {
+    /// Rows `idx` of G_zw into `out`: idx.len() × n_w, column after column.
+    fn rows(&mut self, idx: &[usize], out: &mut [f64]);
+    /// out[i] = Σ_w G_zw[i, w] f_w for every zone point i.
+    fn apply(&mut self, f: &[f64], out: &mut [f64]);
+}
+
+/// G_zw held as a matrix.
+pub struct DenseCoupling<'a>(pub MatRef<'a, f64>);
+
+impl Coupling for DenseCoupling<'_> {
+    fn rows(&mut self, idx: &[usize], out: &mut [f64]) {
+        let m = idx.len();
+        for w in 0..self.0.ncols() {
+            for (a, &i) in idx.iter().enumerate() {
+                out[a + w * m] = self.0[(i, w)];
+            }
+        }
+    }
+
+    fn apply(&mut self, f: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = (0..self.0.ncols()).map(|w| self.0[(i, w)] * f[w]).sum();
+        }
+    }
+}
+
 /// One interface problem.
 pub struct Interface<'a> {
     /// Zone–zone block of G, n_z × n_z.
     pub gzz: MatRef<'a, f64>,
-    /// Zone–wheel block of G, n_z × n_w.
-    pub gzw: MatRef<'a, f64>,
+    /// Zone–wheel block of G.
+    pub gzw: &'a mut dyn Coupling,
     /// Wheel–wheel block of G, n_w × n_w.
     pub gww: MatRef<'a, f64>,
     /// Identifies `gzz`: the zone factorisation is reused while it stays the same.
@@ -95,6 +125,10 @@ pub struct ContactSolver {
     t: Vec<f64>,
     uz_prev: Vec<f64>,
     uw_prev: Vec<f64>,
+    /// Rows of G_zw for the active zone points (column-major, leading dimension the set size).
+    gsw: Vec<f64>,
+    /// G_zw f_w.
+    wz: Vec<f64>,
     new_zone: Vec<bool>,
     new_wheel: Vec<bool>,
     zone_before: Vec<bool>,
@@ -129,6 +163,8 @@ impl ContactSolver {
             t: vec![0.0; nz],
             uz_prev: vec![0.0; nz],
             uw_prev: vec![0.0; nw],
+            gsw: vec![0.0; nz * nw],
+            wz: vec![0.0; nz],
             new_zone: vec![false; nz],
             new_wheel: vec![false; nw],
             zone_before: vec![false; nz],
@@ -145,7 +181,7 @@ impl ContactSolver {
     /// members whose displacements differ by less than [`CYCLE_FACTOR`] × `tolerance`.
     pub fn solve(
         &mut self,
-        d: &Interface<'_>,
+        d: &mut Interface<'_>,
         tolerance: f64,
         max_iterations: usize,
         cold: bool,
@@ -199,7 +235,7 @@ impl ContactSolver {
         self.factored = None;
     }
 
-    fn solve_set(&mut self, d: &Interface<'_>) {
+    fn solve_set(&mut self, d: &mut Interface<'_>) {
         let nz = d.u0z.len();
         let nw = d.u0w.len();
         self.idx.clear();
@@ -231,6 +267,11 @@ impl ContactSolver {
         self.factored = Some(d.gzz_id);
         self.factored_set[..nz].copy_from_slice(&self.zone_active[..nz]);
         let pl = self.p.as_ref().submatrix(0, 0, m, m);
+        // G_zw rows for the set: every wheel's, a lifted wheel's displacement needs them too.
+        if nw > 0 && m > 0 {
+            d.gzw.rows(&self.idx, &mut self.gsw[..m * nw]);
+        }
+        let gsw = &self.gsw;
 
         for (a, &i) in self.idx.iter().enumerate() {
             self.rz[a] = d.u0z[i] - d.dz[i] / d.kz;
@@ -238,9 +279,9 @@ impl ContactSolver {
         self.fw[..nw].fill(0.0);
         if mw > 0 {
             // X = P⁻¹ G_{S,W}; H = diag(1/κ_w) + G_WW − G_WS X; H f_w = r_w − Xᵀ r_z.
-            for (a, &i) in self.idx.iter().enumerate() {
+            for a in 0..m {
                 for (b, &w) in self.widx.iter().enumerate() {
-                    self.x[(a, b)] = d.gzw[(i, w)];
+                    self.x[(a, b)] = gsw[a + w * m];
                 }
             }
             if m > 0 {
@@ -259,8 +300,8 @@ impl ContactSolver {
                 self.rw[a] = ra;
                 for (b, &wb) in self.widx.iter().enumerate() {
                     let mut hab = d.gww[(wa, wb)] + if a == b { 1.0 / d.kw } else { 0.0 };
-                    for (c, &i) in self.idx.iter().enumerate() {
-                        hab -= d.gzw[(i, wa)] * self.x[(c, b)];
+                    for c in 0..m {
+                        hab -= gsw[c + wa * m] * self.x[(c, b)];
                     }
                     self.h[(a, b)] = hab;
                 }
@@ -285,10 +326,10 @@ impl ContactSolver {
         }
         self.fz[..nz].fill(0.0);
         if m > 0 {
-            for (c, &i) in self.idx.iter().enumerate() {
+            for c in 0..m {
                 let mut t = self.rz[c];
                 for &w in &self.widx {
-                    t -= d.gzw[(i, w)] * self.fw[w];
+                    t -= gsw[c + w * m] * self.fw[w];
                 }
                 self.t[c] = t;
             }
@@ -299,20 +340,22 @@ impl ContactSolver {
         }
 
         // Interface displacements for every element, active or not.
+        if mw > 0 {
+            d.gzw.apply(&self.fw[..nw], &mut self.wz[..nz]);
+        } else {
+            self.wz[..nz].fill(0.0);
+        }
         for i in 0..nz {
-            let mut u = d.u0z[i];
+            let mut u = d.u0z[i] - self.wz[i];
             for &j in &self.idx {
                 u -= d.gzz[(i, j)] * self.fz[j];
-            }
-            for &w in &self.widx {
-                u -= d.gzw[(i, w)] * self.fw[w];
             }
             self.uz[i] = u;
         }
         for a in 0..nw {
             let mut u = d.u0w[a];
-            for &j in &self.idx {
-                u -= d.gzw[(j, a)] * self.fz[j];
+            for (c, &j) in self.idx.iter().enumerate() {
+                u -= self.gsw[c + a * m] * self.fz[j];
             }
             for &w in &self.widx {
                 u -= d.gww[(a, w)] * self.fw[w];

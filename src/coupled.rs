@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::params::Scenario;
 use crate::sim::zone_outputs;
+use crate::system::PointShapes;
 use crate::system::System;
 use crate::track::TrackModel;
 use crate::vehicle::{DOF_PER_CAR, wheel_dof};
@@ -88,6 +89,8 @@ pub struct Coupled {
     system: System,
     x: Vec<f64>,
     zone_u: Vec<f64>,
+    /// Shapes at the probe.
+    probe: PointShapes,
     central: Vec<usize>,
 }
 
@@ -112,11 +115,13 @@ impl Coupled {
             &scenario.numerics,
             nw,
         );
+        let probe = system.point_shapes(scenario.run.probe_x);
         Ok(Self {
             scenario: scenario.clone(),
             system,
             x: vec![0.0; nw],
             zone_u: vec![0.0; nz],
+            probe,
             central,
         })
     }
@@ -196,7 +201,7 @@ impl Coupled {
                 s.q[d],
                 s.v[d],
                 s.wheel_force[k],
-                self.system.rail_displacement(self.x[k]),
+                self.system.wheel_rail_displacement(k, self.x[k]),
             ]);
         }
         for car in 0..self.scenario.vehicle.cars {
@@ -207,7 +212,7 @@ impl Coupled {
             let o = car * DOF_PER_CAR;
             row.extend_from_slice(&[s.q[o + 2], s.a[o + 2], s.q[o + 4], s.a[o + 4]]);
         }
-        let out = zone_outputs(&self.system, self.scenario.run.probe_x, &mut self.zone_u);
+        let out = zone_outputs(&self.system, &self.probe, &mut self.zone_u);
         for p in [out.rail, out.slab, out.base] {
             row.extend_from_slice(&[p.z, p.v, p.a]);
         }

@@ -21,6 +21,7 @@
 pub mod beam;
 pub mod contact;
 pub mod coupled;
+pub mod dense;
 pub mod newmark;
 pub mod params;
 pub mod sim;

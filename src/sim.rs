@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::Scenario;
-use crate::system::{Block, System, SystemState};
+use crate::system::{Block, PointShapes, System, SystemState};
 use crate::track::TrackModel;
 use crate::{ModelError, SolveError, StepInfo, WheelInput};
 
@@ -55,7 +55,8 @@ pub struct TrackState {
 /// The track on its subgrade with `n` wheels whose kinematics are given.
 pub struct TrackSim {
     system: System,
-    probe_x: f64,
+    /// Shapes at the probe.
+    probe: PointShapes,
     dt: f64,
     is_static: bool,
     last: StepInfo,
@@ -81,9 +82,10 @@ impl TrackSim {
             n_wheels,
         );
         let system_state = system.state.clone();
+        let probe = system.point_shapes(scenario.run.probe_x);
         Ok(Self {
             system,
-            probe_x: scenario.run.probe_x,
+            probe,
             dt: scenario.numerics.dt,
             is_static: true,
             last: StepInfo::default(),
@@ -206,7 +208,7 @@ impl TrackSim {
 
     /// Zone and probe outputs.
     pub fn outputs(&mut self) -> TrackOutputs {
-        zone_outputs(&self.system, self.probe_x, &mut self.zone_u)
+        zone_outputs(&self.system, &self.probe, &mut self.zone_u)
     }
 
     /// ∂F_i/∂z_j and ∂u_r(x_i)/∂z_j (row-major n × n) for wheels at `wheels`: in a static
@@ -265,7 +267,11 @@ impl TrackSim {
 }
 
 /// Zone contact ratio, support force and largest gap, and the probes, of a system's state.
-pub(crate) fn zone_outputs(system: &System, probe_x: f64, zone_u: &mut [f64]) -> TrackOutputs {
+pub(crate) fn zone_outputs(
+    system: &System,
+    probe: &PointShapes,
+    zone_u: &mut [f64],
+) -> TrackOutputs {
     let s = &system.state;
     let nz = zone_u.len();
     system.zone_displacements(zone_u);
@@ -273,9 +279,9 @@ pub(crate) fn zone_outputs(system: &System, probe_x: f64, zone_u: &mut [f64]) ->
     let max_gap = (0..nz).map(|j| surface[j] - zone_u[j]).fold(0.0, f64::max);
     let active = s.zone_active.iter().filter(|&&a| a).count();
     let probe = |b: Block| Probe {
-        z: system.beam_value(probe_x, b, &s.q),
-        v: system.beam_value(probe_x, b, &s.v),
-        a: system.beam_value(probe_x, b, &s.a),
+        z: system.field_at(probe, b, &s.q),
+        v: system.field_at(probe, b, &s.v),
+        a: system.field_at(probe, b, &s.a),
     };
     TrackOutputs {
         contact_ratio: if nz > 0 {

@@ -15,9 +15,10 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Mat, MatRef, Par, Side};
 
-use crate::contact::{ContactSolver, Interface, ZoneRule};
+use crate::contact::{ContactSolver, Coupling, DenseCoupling, Interface, ZoneRule};
+use crate::dense::{BlockSymmetric, Kernels, PanelFactor, WIDTH};
 use crate::newmark::Newmark;
 use crate::params::{Numerics, Pattern, VehicleParams};
 use crate::track::{Layout, TrackModel};
@@ -29,8 +30,8 @@ const FACTOR_CACHE: usize = 3;
 
 struct Factor {
     nm: Newmark,
-    /// Lower Cholesky factor of the effective matrix.
-    l: Mat<f64>,
+    /// Lower Cholesky factor of the effective matrix, without its zero blocks.
+    l: PanelFactor,
     /// Rows base0.. of L⁻¹ b_z for every zone point ((n_h + n_r) × n_z).
     yz: Mat<f64>,
     /// Gram matrix of the zone points.
@@ -83,16 +84,22 @@ pub struct System {
     pub state: SystemState,
     contact: ContactSolver,
     nw: usize,
+    kernels: Kernels,
     // Workspaces.
-    r: Mat<f64>,
-    wc: Mat<f64>,
+    r: Vec<f64>,
+    wc: Vec<f64>,
     q_old: Vec<f64>,
-    yw: Mat<f64>,
-    u0z: Mat<f64>,
+    /// L_rr⁻¹ (−φ_r(x_w)), one column of n_r per wheel.
+    yw: Vec<f64>,
+    u0z: Vec<f64>,
     u0w: Vec<f64>,
-    gzw: Mat<f64>,
+    /// Σ_w f_w y_w on the rail block.
+    yhat: Vec<f64>,
+    /// Rail shapes at the wheels of the last step (n_r per wheel) and where they were taken.
+    phi_w: Vec<f64>,
+    phi_x: Vec<f64>,
     gww: Mat<f64>,
-    dz: Mat<f64>,
+    dz: Vec<f64>,
     dw: Vec<f64>,
 }
 
@@ -152,15 +159,18 @@ impl System {
             },
             contact: ContactSolver::new(nz, nw),
             nw,
-            r: Mat::zeros(n, 1),
-            wc: Mat::zeros(n, 1),
+            kernels: Kernels::default(),
+            r: vec![0.0; n],
+            wc: vec![0.0; n],
             q_old: vec![0.0; n],
-            yw: Mat::zeros(lay.nr, nw),
-            u0z: Mat::zeros(nz, 1),
+            yw: vec![0.0; lay.nr * nw],
+            u0z: vec![0.0; nz],
             u0w: vec![0.0; nw],
-            gzw: Mat::zeros(nz, nw),
+            yhat: vec![0.0; lay.nr],
+            phi_w: vec![0.0; lay.nr * nw],
+            phi_x: vec![f64::NAN; nw],
             gww: Mat::zeros(nw, nw),
-            dz: Mat::zeros(nz, 1),
+            dz: vec![0.0; nz],
             dw: vec![0.0; nw],
             track,
             vehicle,
@@ -298,9 +308,10 @@ impl System {
         let none: [f64; 0] = [];
         let empty = Mat::<f64>::zeros(nz, 0);
         let empty_w = Mat::<f64>::zeros(0, 0);
-        let iface = Interface {
+        let mut no_wheels = DenseCoupling(empty.as_ref());
+        let mut iface = Interface {
             gzz: gzz.as_ref(),
-            gzw: empty.as_ref(),
+            gzw: &mut no_wheels,
             gww: empty_w.as_ref(),
             gzz_id: id,
             u0z: u0z.col_as_slice(0),
@@ -313,7 +324,7 @@ impl System {
             rule: self.rule,
         };
         let (iterations, residual) = self.contact.solve(
-            &iface,
+            &mut iface,
             self.numerics.tolerance,
             self.numerics.max_iterations,
             true,
@@ -467,8 +478,8 @@ impl System {
         let llt = a
             .llt(Side::Lower)
             .map_err(|_| SolveError::NotPositiveDefinite)?;
-        let l = llt.L().to_owned();
-        let (yz, gzz) = zone_columns(l.as_ref(), &self.track, &self.lay);
+        let l = llt.L();
+        let (yz, gzz) = zone_columns(l, &self.track, &self.lay);
         let nv = self.lay.nv;
         let mut vw = Mat::zeros(nv, self.nw);
         if nv > 0 {
@@ -476,17 +487,14 @@ impl System {
             for w in 0..self.nw {
                 e[(vehicle::wheel_dof(w), w)] = 1.0;
             }
-            solve_lower_triangular_in_place(
-                l.as_ref().submatrix(0, 0, nv, nv),
-                e.as_mut(),
-                Par::Seq,
-            );
+            solve_lower_triangular_in_place(l.submatrix(0, 0, nv, nv), e.as_mut(), Par::Seq);
             vw = e;
         }
         let id = self.fresh_id();
         if self.factors.len() == FACTOR_CACHE {
             self.factors.remove(0);
         }
+        let l = PanelFactor::new(l, &self.lay.factor_pattern());
         self.factors.push(Factor {
             nm,
             l,
@@ -508,109 +516,81 @@ impl System {
         let (n, h0, r0, nv, nh, nr) = (lay.n(), lay.base0(), lay.rail0(), lay.nv, lay.nh, lay.nr);
         let nz = self.track.zone.x.len();
         let nw = self.nw;
+        let kernels = self.kernels;
         let s = &self.state;
 
         // r = F + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)
         for i in 0..n {
-            self.wc[(i, 0)] = nm.a1 * s.q[i] + nm.a4 * s.v[i] + nm.a5 * s.a[i];
-            self.r[(i, 0)] =
+            self.wc[i] = nm.a1 * s.q[i] + nm.a4 * s.v[i] + nm.a5 * s.a[i];
+            self.r[i] =
                 self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
         }
-        self.damping
-            .apply_add(self.wc.col_as_slice(0), self.r.col_as_slice_mut(0));
-        solve_lower_triangular_in_place(f.l.as_ref(), self.r.as_mut(), Par::Seq);
+        self.damping.apply_add(&self.wc, &mut self.r);
+        f.l.solve_lower(&mut self.r);
         let z0 = &self.r;
 
         // Wheels: y_w = L_rr⁻¹ (−φ_r(x_w)) on the rail block, plus the vehicle block.
         for (w, &xw) in x.iter().enumerate() {
-            let col = self.yw.col_as_slice_mut(w);
-            self.track.rail.shapes(xw, col);
-            col.iter_mut().for_each(|v| *v = -*v);
+            let phi = &mut self.phi_w[w * nr..(w + 1) * nr];
+            self.track.rail.shapes(xw, phi);
+            self.phi_x[w] = xw;
+            for (y, p) in self.yw[w * nr..(w + 1) * nr].iter_mut().zip(phi.iter()) {
+                *y = -p;
+            }
         }
-        solve_lower_triangular_in_place(
-            f.l.as_ref().submatrix(r0, r0, nr, nr),
-            self.yw.as_mut(),
-            Par::Seq,
-        );
-        let z0_rail = z0.as_ref().subrows(r0, nr);
+        f.l.solve_lower_trailing(r0, &mut self.yw, nw);
+        let yw = |w: usize| &self.yw[w * nr..(w + 1) * nr];
         for w in 0..nw {
-            let mut u = 0.0;
-            let yw = self.yw.col_as_slice(w);
-            for i in 0..nr {
-                u += yw[i] * z0_rail[(i, 0)];
-            }
+            let mut u = [0.0];
+            kernels.dots(&z0[r0..], &[yw(w)], &mut u);
             for i in 0..nv {
-                u += f.vw[(i, w)] * z0[(i, 0)];
+                u[0] += f.vw[(i, w)] * z0[i];
             }
-            self.u0w[w] = u;
+            self.u0w[w] = u[0];
             self.dw[w] = match z {
                 Some(z) => -self.contact_stiffness * z[w],
                 None => 0.0,
             };
-        }
-        matmul(
-            self.gww.as_mut(),
-            Accum::Replace,
-            self.yw.transpose(),
-            self.yw.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        if nv > 0 {
-            matmul(
-                self.gww.as_mut(),
-                Accum::Add,
-                f.vw.transpose(),
-                f.vw.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            for v in 0..=w {
+                let mut g = [0.0];
+                kernels.dots(yw(w), &[yw(v)], &mut g);
+                for i in 0..nv {
+                    g[0] += f.vw[(i, w)] * f.vw[(i, v)];
+                }
+                self.gww[(w, v)] = g[0];
+                self.gww[(v, w)] = g[0];
+            }
         }
 
         // Zone: free displacements, coupling to the wheels, offsets.
         let p = &self.track.params;
         let wz = self.track.zone.weight;
         if nz > 0 {
-            matmul(
-                self.u0z.as_mut(),
-                Accum::Replace,
-                f.yz.transpose(),
-                z0.as_ref().subrows(h0, n - h0),
-                1.0,
-                Par::Seq,
-            );
-            matmul(
-                self.gzw.as_mut(),
-                Accum::Replace,
-                f.yz.as_ref().subrows(nh, nr).transpose(),
-                self.yw.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            kernels.gemv_t(&f.yz, 0, &z0[h0..], &mut self.u0z);
             // d_j = w [k_g s_j + c_g φ_h(x_j)·(a1 q + a4 v + a5 a)_h]
-            matmul(
-                self.dz.as_mut(),
-                Accum::Replace,
-                self.track.zone.phi.transpose(),
-                self.wc.as_ref().subrows(h0, nh),
-                1.0,
-                Par::Seq,
-            );
+            kernels.gemv_t(&self.track.zone.phi, 0, &self.wc[h0..r0], &mut self.dz);
             for j in 0..nz {
-                self.dz[(j, 0)] = wz
+                self.dz[j] = wz
                     * (p.subgrade_stiffness * self.track.zone.surface[j]
-                        + p.subgrade_damping * self.dz[(j, 0)]);
+                        + p.subgrade_damping * self.dz[j]);
             }
         }
-        let iface = Interface {
+        let mut coupling = ZoneWheels {
+            yz: &f.yz,
+            nh,
+            yw: &self.yw,
+            yhat: &mut self.yhat,
+            kernels,
+        };
+        let mut iface = Interface {
             gzz: f.gzz.as_ref(),
-            gzw: self.gzw.as_ref(),
+            gzw: &mut coupling,
             gww: self.gww.as_ref(),
             gzz_id: f.id,
-            u0z: self.u0z.col_as_slice(0),
+            u0z: &self.u0z,
             u0w: &self.u0w,
             kz: wz * (p.subgrade_stiffness + nm.a1 * p.subgrade_damping),
-            dz: self.dz.col_as_slice(0),
+            dz: &self.dz,
             surface: &self.track.zone.surface,
             kw: self.contact_stiffness,
             dw: &self.dw,
@@ -618,49 +598,48 @@ impl System {
         };
         let cold = self.numerics.warm_start == 0;
         let (iterations, residual) = self.contact.solve(
-            &iface,
+            &mut iface,
             self.numerics.tolerance,
             self.numerics.max_iterations,
             cold,
         )?;
 
-        // z = z₀ − Σ f_i y_i, then q = L⁻ᵀ z.
-        let fw = MatRef::from_column_major_slice(&self.contact.fw, nw, 1);
-        // Only the active zone points carry a force: most of the zone is clear of the subgrade
-        // under the partial pattern, so this walks a few columns instead of all.
+        // z = z₀ − Σ f_i y_i, then q = L⁻ᵀ z. Only the active zone points carry a force: most of
+        // the zone is clear of the subgrade under the partial pattern.
         {
-            let z = &mut self.r.col_as_slice_mut(0)[h0..];
+            let (mut cols, mut coef, mut m) = ([&[][..]; WIDTH], [0.0; WIDTH], 0);
             for (j, &fj) in self.contact.fz.iter().enumerate() {
                 if fj != 0.0 {
-                    for (zi, yi) in z.iter_mut().zip(f.yz.col_as_slice(j)) {
-                        *zi -= fj * yi;
-                    }
+                    cols[m] = f.yz.col_as_slice(j);
+                    coef[m] = -fj;
+                    m += 1;
+                }
+                if m == WIDTH || (m > 0 && j + 1 == nz) {
+                    kernels.axpy(&mut self.r[h0..], &cols[..m], &coef[..m]);
+                    m = 0;
                 }
             }
         }
-        matmul(
-            self.r.as_mut().subrows_mut(r0, nr),
-            Accum::Add,
-            self.yw.as_ref(),
-            fw,
-            -1.0,
-            Par::Seq,
-        );
-        if nv > 0 {
-            matmul(
-                self.r.as_mut().subrows_mut(0, nv),
-                Accum::Add,
-                f.vw.as_ref(),
-                fw,
-                -1.0,
-                Par::Seq,
-            );
+        for w0 in (0..nw).step_by(WIDTH) {
+            let m = WIDTH.min(nw - w0);
+            let (mut cols, mut coef) = ([&[][..]; WIDTH], [0.0; WIDTH]);
+            for c in 0..m {
+                cols[c] = &self.yw[(w0 + c) * nr..(w0 + c + 1) * nr];
+                coef[c] = -self.contact.fw[w0 + c];
+            }
+            kernels.axpy(&mut self.r[r0..], &cols[..m], &coef[..m]);
         }
-        solve_upper_triangular_in_place(f.l.as_ref().transpose(), self.r.as_mut(), Par::Seq);
+        for w in 0..nw {
+            let fw = self.contact.fw[w];
+            for i in 0..nv {
+                self.r[i] -= f.vw[(i, w)] * fw;
+            }
+        }
+        f.l.solve_upper(&mut self.r);
 
         let s = &mut self.state;
         self.q_old.copy_from_slice(&s.q);
-        s.q.copy_from_slice(self.r.col_as_slice(0));
+        s.q.copy_from_slice(&self.r);
         nm.update(&self.q_old, &s.q, &mut s.v, &mut s.a);
         s.time += dt;
         s.zone_active.copy_from_slice(&self.contact.zone_active);
@@ -759,6 +738,52 @@ impl System {
         self.beam_value(x, Block::Rail, &self.state.q)
     }
 
+    /// Rail displacement under wheel `w` at `x`, m: from the shapes the last step took there
+    /// when it stood at `x`, otherwise as [`System::rail_displacement`].
+    pub fn wheel_rail_displacement(&self, w: usize, x: f64) -> f64 {
+        if self.phi_x.get(w) != Some(&x) {
+            return self.rail_displacement(x);
+        }
+        let (r0, nr) = (self.lay.rail0(), self.lay.nr);
+        let mut u = [0.0];
+        self.kernels.dots(
+            &self.state.q[r0..r0 + nr],
+            &[&self.phi_w[w * nr..(w + 1) * nr]],
+            &mut u,
+        );
+        u[0]
+    }
+
+    /// The mode shapes at `x` of the rail, the slab there and the base.
+    pub fn point_shapes(&self, x: f64) -> PointShapes {
+        let lay = &self.lay;
+        let mut rail = vec![0.0; lay.nr];
+        self.track.rail.shapes(x, &mut rail);
+        let mut base = vec![0.0; lay.nh];
+        self.track.base.shapes(x, &mut base);
+        let (i, xi) = self.track.slab_at(x);
+        let mut slab = vec![0.0; lay.per_slab];
+        self.track.slab.shapes(xi, &mut slab);
+        PointShapes {
+            rail,
+            base,
+            slab0: lay.slab(i),
+            slab,
+        }
+    }
+
+    /// Value of a beam's field at the point of `p` from the generalised vector `v`.
+    pub fn field_at(&self, p: &PointShapes, block: Block, v: &[f64]) -> f64 {
+        let (o, shape) = match block {
+            Block::Rail => (self.lay.rail0(), &p.rail),
+            Block::Base => (self.lay.base0(), &p.base),
+            Block::Slab => (p.slab0, &p.slab),
+        };
+        let mut u = [0.0];
+        self.kernels.dots(&v[o..o + shape.len()], &[shape], &mut u);
+        u[0]
+    }
+
     /// Value of a beam's field at `x` from the generalised vector `v` (displacement, velocity or
     /// acceleration).
     pub fn beam_value(&self, x: f64, block: Block, v: &[f64]) -> f64 {
@@ -779,22 +804,19 @@ impl System {
 
     /// Base displacement at the zone points (into `out`), m.
     pub fn zone_displacements(&self, out: &mut [f64]) {
-        let lay = &self.lay;
-        let qh = MatRef::from_column_major_slice(
-            &self.state.q[lay.base0()..lay.base0() + lay.nh],
-            lay.nh,
-            1,
-        );
-        let nz = out.len();
-        matmul(
-            MatMut::from_column_major_slice_mut(out, nz, 1),
-            Accum::Replace,
-            self.track.zone.phi.transpose(),
-            qh,
-            1.0,
-            Par::Seq,
-        );
+        let (h0, nh) = (self.lay.base0(), self.lay.nh);
+        self.kernels
+            .gemv_t(&self.track.zone.phi, 0, &self.state.q[h0..h0 + nh], out);
     }
+}
+
+/// Mode shapes at one point of the track, for reading fields there ([`System::field_at`]).
+#[derive(Clone, Debug)]
+pub struct PointShapes {
+    rail: Vec<f64>,
+    base: Vec<f64>,
+    slab0: usize,
+    slab: Vec<f64>,
 }
 
 /// Which beam a field belongs to.
@@ -850,19 +872,50 @@ fn zone_columns(l: MatRef<'_, f64>, track: &TrackModel, lay: &Layout) -> (Mat<f6
     (y, g)
 }
 
-/// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base)
-/// plus the fasteners' rail terms of C_rs B Bᵀ w with B = [−Ψ (slab shapes) ; Φ (rail shapes)],
-/// n_f columns.
+/// The zone–wheel block of G = Yᵀ Y from the zone columns Y_z (base and rail rows) and the
+/// wheels' rail-block columns Y_w: G_zw = Y_z,railᵀ Y_w, computed for the rows asked for, and
+/// G_zw f = Y_z,railᵀ (Y_w f).
+struct ZoneWheels<'a> {
+    yz: &'a Mat<f64>,
+    nh: usize,
+    yw: &'a [f64],
+    yhat: &'a mut [f64],
+    kernels: Kernels,
+}
+
+impl Coupling for ZoneWheels<'_> {
+    fn rows(&mut self, idx: &[usize], out: &mut [f64]) {
+        self.kernels
+            .dots_selected(self.yz, idx, self.nh, self.yw, out);
+    }
+
+    fn apply(&mut self, f: &[f64], out: &mut [f64]) {
+        let nr = self.yhat.len();
+        self.yhat.fill(0.0);
+        for (w0, f) in (0..f.len()).step_by(WIDTH).zip(f.chunks(WIDTH)) {
+            let cols: [&[f64]; WIDTH] = std::array::from_fn(|c| {
+                let w = (w0 + c).min(self.yw.len() / nr - 1);
+                &self.yw[w * nr..(w + 1) * nr]
+            });
+            self.kernels.axpy(self.yhat, &cols[..f.len()], f);
+        }
+        self.kernels.gemv_t(self.yz, self.nh, self.yhat, out);
+    }
+}
+
+/// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base;
+/// stored by its nonzero blocks) plus the fasteners' rail terms of C_rs B Bᵀ w with
+/// B = [−Ψ (slab shapes) ; Φ (rail shapes)], n_f columns.
 /// The rail–rail and rail–slab blocks of C come from the fasteners alone, so this is exact; it
-/// touches about half the memory of the dense matrix, which is what bounds a step.
+/// touches about a third of the memory of the dense matrix, which is what bounds a step.
 struct Damping {
     n0: usize,
-    c00: Mat<f64>,
+    c00: BlockSymmetric,
     c_rs: f64,
     phi: Mat<f64>,
     /// First unknown of the fastener's slab and its slab shapes.
     psi: Vec<(usize, Vec<f64>)>,
-    t: Vec<f64>,
+    kernels: Kernels,
 }
 
 impl Damping {
@@ -882,58 +935,27 @@ impl Damping {
                 psi.push((lay.slab(s), shape));
             }
         }
+        let mut bounds = vec![0, lay.nv];
+        bounds.extend((0..p.slabs).map(|s| lay.slab(s) + lay.per_slab));
+        bounds.push(n0);
         Self {
             n0,
-            c00: c.as_ref().submatrix(0, 0, n0, n0).to_owned(),
+            c00: BlockSymmetric::new(c.as_ref().submatrix(0, 0, n0, n0), &bounds),
             c_rs: p.fastener_damping,
             phi,
             psi,
-            t: vec![0.0; nf],
+            kernels: Kernels::default(),
         }
     }
 
     /// out += C w.
-    fn apply_add(&mut self, w: &[f64], out: &mut [f64]) {
-        let n0 = self.n0;
-        let nr = self.phi.nrows();
-        let (w0, wr) = w.split_at(n0);
-        let (out0, outr) = out.split_at_mut(n0);
-        matmul(
-            MatMut::from_column_major_slice_mut(out0, n0, 1),
-            Accum::Add,
-            self.c00.as_ref(),
-            MatRef::from_column_major_slice(w0, n0, 1),
-            1.0,
-            Par::Seq,
-        );
-        let nf = self.t.len();
-        // t = Φᵀ w_r
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut self.t, nf, 1),
-            Accum::Replace,
-            self.phi.transpose(),
-            MatRef::from_column_major_slice(wr, nr, 1),
-            1.0,
-            Par::Seq,
-        );
-        // Slab rows: −C_rs Ψ Φᵀ w_r (the slab–slab part is in C₀₀).
-        for (t, (o, shape)) in self.t.iter().zip(&self.psi) {
-            for (x, a) in out0[*o..].iter_mut().zip(shape) {
-                *x -= self.c_rs * t * a;
-            }
-        }
-        for (t, (o, shape)) in self.t.iter_mut().zip(&self.psi) {
-            *t -= shape.iter().zip(&w0[*o..]).map(|(a, b)| a * b).sum::<f64>();
-        }
-        // Rail rows: C_rs Φ (Φᵀ w_r − Ψᵀ w_s).
-        matmul(
-            MatMut::from_column_major_slice_mut(outr, nr, 1),
-            Accum::Add,
-            self.phi.as_ref(),
-            MatRef::from_column_major_slice(&self.t, nf, 1),
-            self.c_rs,
-            Par::Seq,
-        );
+    fn apply_add(&self, w: &[f64], out: &mut [f64]) {
+        let (w0, wr) = w.split_at(self.n0);
+        let (out0, outr) = out.split_at_mut(self.n0);
+        self.c00.apply_add(w0, out0);
+        // The slab–slab part of the fasteners is in C₀₀.
+        self.kernels
+            .spring_pairs(&self.phi, &self.psi, self.c_rs, w0, wr, out0, outr);
     }
 }
 
@@ -948,7 +970,7 @@ mod tests {
     fn damping_operator_matches_the_dense_matrix() {
         let s = Scenario::default();
         let track = TrackModel::new(&s.track, &s.settlement, &s.numerics);
-        let mut sys = System::new(
+        let sys = System::new(
             track,
             Some(s.vehicle.clone()),
             s.track.contact_stiffness,

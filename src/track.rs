@@ -66,6 +66,40 @@ impl Layout {
     pub fn n(&self) -> usize {
         self.nv + self.ns + self.nh + self.nr
     }
+
+    /// Where the Cholesky factor of a matrix that couples only what the track couples is zero:
+    /// the vehicle's columns below its own block (the vehicle meets the track only through the
+    /// wheels, which stay outside the matrix), each slab's columns between its own block and the
+    /// base (slabs meet each other only through the base and the rail); base and rail columns
+    /// are dense.
+    pub fn factor_pattern(&self) -> Vec<crate::dense::ColumnPattern> {
+        use crate::dense::ColumnPattern;
+        let n = self.n();
+        let mut p = vec![ColumnPattern {
+            c0: 0,
+            c1: self.nv,
+            dense_end: self.nv,
+            tail0: n,
+        }];
+        for i in 0..self.ns / self.per_slab.max(1) {
+            let c0 = self.slab(i);
+            p.push(ColumnPattern {
+                c0,
+                c1: c0 + self.per_slab,
+                dense_end: c0 + self.per_slab,
+                tail0: self.base0(),
+            });
+        }
+        for (c0, c1) in [(self.base0(), self.rail0()), (self.rail0(), n)] {
+            p.push(ColumnPattern {
+                c0,
+                c1,
+                dense_end: n,
+                tail0: n,
+            });
+        }
+        p
+    }
 }
 
 /// The contact points that sample the subgrade inside the settlement zone.

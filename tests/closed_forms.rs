@@ -6,7 +6,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use slabtrack::beam::{FreeFreeBeam, SimplySupportedBeam};
-use slabtrack::contact::{ContactSolver, Interface, ZoneRule};
+use slabtrack::contact::{ContactSolver, DenseCoupling, Interface, ZoneRule};
 use slabtrack::params::{Numerics, Scenario, TrackParams};
 use slabtrack::track::TrackModel;
 use slabtrack::{TrackSim, WheelInput};
@@ -299,9 +299,10 @@ fn tensionless_winkler_beam() {
     let empty_w = Mat::<f64>::zeros(0, 0);
     let solve = |rule: ZoneRule| -> (Mat<f64>, Vec<bool>, Vec<f64>) {
         let mut solver = ContactSolver::new(nz, 0);
-        let iface = Interface {
+        let mut no_wheels = DenseCoupling(empty.as_ref());
+        let mut iface = Interface {
             gzz: gzz.as_ref(),
-            gzw: empty.as_ref(),
+            gzw: &mut no_wheels,
             gww: empty_w.as_ref(),
             gzz_id: 1,
             u0z: &u0,
@@ -313,7 +314,7 @@ fn tensionless_winkler_beam() {
             dw: &none,
             rule,
         };
-        solver.solve(&iface, 1e-12, 200, true).unwrap();
+        solver.solve(&mut iface, 1e-12, 200, true).unwrap();
         // q = L⁻ᵀ (z₀ − Σ f_j y_j)
         let mut q = z0.clone();
         for c in 0..nz {

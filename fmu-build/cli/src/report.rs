@@ -205,12 +205,13 @@ impl Report {
     fn write_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
         let header: Vec<String> = self.columns.iter().map(|c| csv_field(c)).collect();
         writeln!(w, "{}", header.join(","))?;
+        let mut buf = zmij::Buffer::new();
         for row in self.data.chunks(self.columns.len().max(1)) {
-            for (i, v) in row.iter().enumerate() {
+            for (i, &v) in row.iter().enumerate() {
                 if i > 0 {
                     w.write_all(b",")?;
                 }
-                write!(w, "{v}")?;
+                w.write_all(buf.format(v).as_bytes())?;
             }
             w.write_all(b"\n")?;
         }
