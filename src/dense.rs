@@ -28,8 +28,8 @@ fn axpy<S: Simd, const W: usize>(simd: S, y: &mut [f64], a: [&[f64]; W], s: [f64
         assert_eq!(col.len(), n, "column and vector lengths");
     }
     let (yh, yt) = S::as_mut_simd_f64s(y);
-    let heads = a.map(|col| S::as_simd_f64s(col).0);
-    let sv = s.map(|v| simd.splat_f64s(v));
+    let heads: [&[S::f64s]; W] = std::array::from_fn(|c| S::as_simd_f64s(a[c]).0);
+    let sv: [S::f64s; W] = std::array::from_fn(|c| simd.splat_f64s(s[c]));
     for (i, yi) in yh.iter_mut().enumerate() {
         let mut acc = *yi;
         for c in 0..W {
@@ -55,7 +55,7 @@ fn dots<S: Simd, const W: usize>(simd: S, x: &[f64], a: [&[f64]; W]) -> [f64; W]
         assert_eq!(col.len(), n, "column and vector lengths");
     }
     let (xh, xt) = S::as_simd_f64s(x);
-    let heads = a.map(|col| S::as_simd_f64s(col).0);
+    let heads: [&[S::f64s]; W] = std::array::from_fn(|c| S::as_simd_f64s(a[c]).0);
     let zero = simd.splat_f64s(0.0);
     let (mut even, mut odd) = ([zero; W], [zero; W]);
     if W > WIDTH {
@@ -118,10 +118,12 @@ fn axpy_rhs<S: Simd, const W: usize, const R: usize>(
     for v in &y {
         assert_eq!(v.len(), n, "column and vector lengths");
     }
-    let heads = a.map(|col| S::as_simd_f64s(col).0);
+    let heads: [&[S::f64s]; W] = std::array::from_fn(|c| S::as_simd_f64s(a[c]).0);
     let nh = heads[0].len();
-    let sv = s.map(|sk| sk.map(|v| simd.splat_f64s(v)));
-    let parts = y.map(|v| S::as_mut_simd_f64s(v));
+    let sv: [[S::f64s; W]; R] =
+        std::array::from_fn(|k| std::array::from_fn(|c| simd.splat_f64s(s[k][c])));
+    let mut y = y;
+    let parts: [(&mut [S::f64s], &mut [f64]); R] = y.each_mut().map(|v| S::as_mut_simd_f64s(v));
     for i in 0..nh {
         let ai: [S::f64s; W] = std::array::from_fn(|c| heads[c][i]);
         for k in 0..R {
@@ -637,13 +639,13 @@ fn forward_panel<S: Simd, const W: usize, const R: usize>(
     let (lo, hi) = (base + W, p.dense_end - first);
     let mut cols = x.chunks_exact_mut(m);
     let y: [&mut [f64]; R] = std::array::from_fn(|_| &mut cols.next().expect("R columns")[lo..hi]);
-    axpy_rhs(simd, y, a.map(|col| &col[W..mid]), s);
+    axpy_rhs(simd, y, std::array::from_fn(|c| &a[c][W..mid]), s);
     if p.tail0 < f.n {
         let lo = p.tail0 - first;
         let mut cols = x.chunks_exact_mut(m);
         let y: [&mut [f64]; R] =
             std::array::from_fn(|_| &mut cols.next().expect("R columns")[lo..]);
-        axpy_rhs(simd, y, a.map(|col| &col[mid..]), s);
+        axpy_rhs(simd, y, std::array::from_fn(|c| &a[c][mid..]), s);
     }
 }
 
@@ -652,9 +654,13 @@ fn forward_panel<S: Simd, const W: usize, const R: usize>(
 fn backward<S: Simd, const W: usize>(simd: S, f: &PanelFactor, p: &Panel, x: &mut [f64]) {
     let a: [&[f64]; W] = std::array::from_fn(|c| p.column(&f.data, c));
     let mid = p.dense_end - p.c0;
-    let mut d = dots(simd, &x[p.c0 + W..p.dense_end], a.map(|col| &col[W..mid]));
+    let mut d: [f64; W] = dots(
+        simd,
+        &x[p.c0 + W..p.dense_end],
+        std::array::from_fn(|c| &a[c][W..mid]),
+    );
     if p.tail0 < f.n {
-        let t = dots(simd, &x[p.tail0..], a.map(|col| &col[mid..]));
+        let t: [f64; W] = dots(simd, &x[p.tail0..], std::array::from_fn(|c| &a[c][mid..]));
         for c in 0..W {
             d[c] += t[c];
         }

@@ -58,10 +58,10 @@ impl Newmark {
     /// The velocity and acceleration at the end of the step from the new displacement, in place:
     /// `v`, `a` hold q̇_n, q̈_n on entry and q̇_{n+1}, q̈_{n+1} on return.
     pub fn update(&self, q_old: &[f64], q_new: &[f64], v: &mut [f64], a: &mut [f64]) {
-        for i in 0..q_new.len() {
-            let a_new = self.a0 * (q_new[i] - q_old[i]) - self.a2 * v[i] - self.a3 * a[i];
-            v[i] += self.a6 * a[i] + self.a7 * a_new;
-            a[i] = a_new;
+        for (((qn, qo), v), a) in q_new.iter().zip(q_old).zip(v.iter_mut()).zip(a.iter_mut()) {
+            let a_new = self.a0 * (qn - qo) - self.a2 * *v - self.a3 * *a;
+            *v += self.a6 * *a + self.a7 * a_new;
+            *a = a_new;
         }
     }
 }

@@ -513,17 +513,21 @@ impl System {
         let f = &self.factors[fi];
         let nm = f.nm;
         let lay = self.lay;
-        let (n, h0, r0, nv, nh, nr) = (lay.n(), lay.base0(), lay.rail0(), lay.nv, lay.nh, lay.nr);
+        let (h0, r0, nv, nh, nr) = (lay.base0(), lay.rail0(), lay.nv, lay.nh, lay.nr);
         let nz = self.track.zone.x.len();
         let nw = self.nw;
         let kernels = self.kernels;
         let s = &self.state;
 
         // r = F + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)
-        for i in 0..n {
-            self.wc[i] = nm.a1 * s.q[i] + nm.a4 * s.v[i] + nm.a5 * s.a[i];
-            self.r[i] =
-                self.gravity[i] + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
+        let state = s.q.iter().zip(&s.v).zip(&s.a);
+        let loads = self.gravity.iter().zip(&self.mass);
+        for ((((q, v), a), (g, m)), (wc, r)) in state
+            .zip(loads)
+            .zip(self.wc.iter_mut().zip(self.r.iter_mut()))
+        {
+            *wc = nm.a1 * q + nm.a4 * v + nm.a5 * a;
+            *r = g + m * (nm.a0 * q + nm.a2 * v + nm.a3 * a);
         }
         self.damping.apply_add(&self.wc, &mut self.r);
         f.l.solve_lower(&mut self.r);

@@ -341,23 +341,21 @@ impl TrackModel {
             }
         }
 
-        // Fasteners: K_rs b bᵀ with b = φ_r(x_f) on the rail, −φ_s(ξ_f) on its slab.
-        let mut phi_r = vec![0.0; nr];
+        // Fasteners: K_rs b bᵀ with b = φ_r(x_f) on the rail, −φ_s(ξ_f) on its slab. The
+        // rail–rail part of all of them at once: Φ Φᵀ with Φ the rail shapes at the fasteners.
+        let (kf, cf) = (p.fastener_stiffness, p.fastener_damping);
+        let nf = p.slabs * p.fasteners_per_slab;
+        let mut phi_r = Mat::<f64>::zeros(nr, nf);
         for s in 0..p.slabs {
             let o = lay.slab(s);
             for f in 0..p.fasteners_per_slab {
                 let xf = p.fastener_x(s, f);
-                self.rail.shapes(xf, &mut phi_r);
+                let col = phi_r.col_as_slice_mut(s * p.fasteners_per_slab + f);
+                self.rail.shapes(xf, col);
                 self.slab.shapes(xf - p.slab_start(s), &mut phi_s);
-                let (kf, cf) = (p.fastener_stiffness, p.fastener_damping);
                 for i in 0..nr {
-                    for j in 0..nr {
-                        let g = phi_r[i] * phi_r[j];
-                        k[(r0 + i, r0 + j)] += kf * g;
-                        c[(r0 + i, r0 + j)] += cf * g;
-                    }
                     for j in 0..per {
-                        let g = phi_r[i] * phi_s[j];
+                        let g = col[i] * phi_s[j];
                         k[(r0 + i, o + j)] -= kf * g;
                         k[(o + j, r0 + i)] -= kf * g;
                         c[(r0 + i, o + j)] -= cf * g;
@@ -371,6 +369,21 @@ impl TrackModel {
                         c[(o + i, o + j)] += cf * g;
                     }
                 }
+            }
+        }
+        let mut g = Mat::<f64>::zeros(nr, nr);
+        matmul(
+            g.as_mut(),
+            Accum::Replace,
+            phi_r.as_ref(),
+            phi_r.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        for j in 0..nr {
+            for i in 0..nr {
+                k[(r0 + i, r0 + j)] += kf * g[(i, j)];
+                c[(r0 + i, r0 + j)] += cf * g[(i, j)];
             }
         }
     }
