@@ -206,6 +206,17 @@ impl TrackSim {
         self.system.rail_displacement(x)
     }
 
+    /// Rail displacement under wheel `k` at `x`, m (quicker when the last step ended there).
+    pub fn wheel_rail_displacement(&self, k: usize, x: f64) -> f64 {
+        self.system.wheel_rail_displacement(k, x)
+    }
+
+    /// Contact force of wheel `k` at (x, z), as [`TrackSim::contact_force`], N.
+    pub fn wheel_contact_force(&self, k: usize, x: f64, z: f64) -> f64 {
+        let u = self.wheel_rail_displacement(k, x);
+        (self.system.contact_stiffness() * (z - u)).max(0.0)
+    }
+
     /// Zone and probe outputs.
     pub fn outputs(&mut self) -> TrackOutputs {
         zone_outputs(&self.system, &self.probe, &mut self.zone_u)

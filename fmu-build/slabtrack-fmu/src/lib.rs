@@ -593,8 +593,12 @@ impl SlabTrackModel {
             WheelVar::X => w.x,
             WheelVar::Z => w.z,
             WheelVar::Vz => w.vz,
-            WheelVar::F => self.sim().map_or(f64::NAN, |s| s.contact_force(w.x, w.z)),
-            WheelVar::RailZ => self.sim().map_or(f64::NAN, |s| s.rail_displacement(w.x)),
+            WheelVar::F => self
+                .sim()
+                .map_or(f64::NAN, |s| s.wheel_contact_force(k, w.x, w.z)),
+            WheelVar::RailZ => self
+                .sim()
+                .map_or(f64::NAN, |s| s.wheel_rail_displacement(k, w.x)),
         }
     }
 }
