@@ -3,13 +3,14 @@
 //! Unknowns are ordered [vehicle | slabs | base | rail] ([`Layout`]). The linear part
 //! A = K + a0 M + a1 C holds every bilateral element: beams, fasteners, mortar, the subgrade
 //! outside the zone and the vehicle's suspension. It is factored once per step size
-//! (A = L Lᵀ, dense Cholesky). The wheel–rail springs (moving, unilateral) and the zone's
-//! subgrade points (fixed, switched by the pattern) stay outside A and are solved on the
-//! interface by [`ContactSolver`]. Because the rail block comes last and A does not couple the
-//! vehicle to the track, L⁻¹ of a load on the rail only fills the rail block: a wheel costs one
-//! triangular solve of the rail block's size per step. Static equilibrium is the same problem
-//! with A = K plus the wheel springs at their initial positions, and the zone under the same
-//! contact rule.
+//! (A = L Lᵀ, Cholesky with faer), and L is kept by column panels without the blocks the layout
+//! makes zero ([`crate::dense::PanelFactor`]). The wheel–rail springs (moving, unilateral) and
+//! the zone's subgrade points (fixed, switched by the pattern) stay outside A and are solved on
+//! the interface by [`ContactSolver`]. Because the rail block comes last and A does not couple
+//! the vehicle to the track, L⁻¹ of a load on the rail only fills the rail block: a wheel costs
+//! one triangular solve of the rail block's size per step (all wheels in one pass over it).
+//! Static equilibrium is the same problem with A = K plus the wheel springs at their initial
+//! positions, and the zone under the same contact rule.
 
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::{

@@ -61,6 +61,18 @@ impl Report {
         }
     }
 
+    /// A table of whole rows, `data` row after row.
+    pub fn from_rows(columns: Vec<String>, data: Vec<f64>) -> Self {
+        assert_eq!(
+            data.len() % columns.len().max(1),
+            0,
+            "from_rows: {} values for {} columns",
+            data.len(),
+            columns.len()
+        );
+        Report { columns, data }
+    }
+
     /// Reserves room for `rows` more rows, so that pushing them does not allocate.
     pub fn reserve(&mut self, rows: usize) {
         self.data.reserve(rows.saturating_mul(self.columns.len()));

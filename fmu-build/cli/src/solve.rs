@@ -98,17 +98,13 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
     let progress = Progress::new("solve");
     let result = model.run(|f| progress.set(f)).map_err(|e| e.to_string())?;
     progress.finish();
-    let mut report = Report::new(result.columns.clone());
-    report.reserve(result.rows());
-    for row in result.data.chunks(result.columns.len()) {
-        report.push_row(row);
-    }
-    let extra = match serde_json::to_value(&result.summary) {
+    let m = result.summary;
+    let report = Report::from_rows(result.columns, result.data);
+    let extra = match serde_json::to_value(&m) {
         Ok(serde_json::Value::Object(map)) => map,
         _ => serde_json::Map::new(),
     };
     report.write(&args.out, extra).map_err(|e| e.to_string())?;
-    let m = &result.summary;
     println!(
         "{}: {} steps, peak wheel force {:.1} kN (static {:.1} kN), carbody {:.3} m/s², zone contact {:.2}-{:.2}, wall {:.2} s ({:.2}x real time) -> {}",
         m.pattern,
