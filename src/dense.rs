@@ -675,14 +675,25 @@ fn backward<S: Simd, const W: usize>(simd: S, f: &PanelFactor, p: &Panel, x: &mu
 }
 
 /// A symmetric matrix stored as its nonzero blocks on and below the diagonal of a partition of
-/// its rows and columns, for y += A x.
+/// its rows and columns, for y += A x. Nonzero blocks side by side in one block row are kept as
+/// one (fewer, longer kernel calls).
 #[derive(Clone, Debug)]
 pub struct BlockSymmetric {
     n: usize,
-    bounds: Vec<usize>,
-    /// (row block, column block, entries column by column), row block ≥ column block.
-    blocks: Vec<(usize, usize, Vec<f64>)>,
+    blocks: Vec<Block>,
     kernels: Kernels,
+}
+
+/// Rows r0..r1 and columns c0..c1, entries column by column; `diagonal` when the rows and
+/// columns are the same part (its transpose is not applied again).
+#[derive(Clone, Debug)]
+struct Block {
+    r0: usize,
+    r1: usize,
+    c0: usize,
+    c1: usize,
+    diagonal: bool,
+    data: Vec<f64>,
 }
 
 impl BlockSymmetric {
@@ -697,23 +708,33 @@ impl BlockSymmetric {
             b.first() == Some(&0) && b.last() == Some(&n) && b.windows(2).all(|w| w[0] < w[1]),
             "partition of 0..{n} in order: {bounds:?}"
         );
-        let mut blocks = Vec::new();
+        let mut blocks: Vec<Block> = Vec::new();
         for bi in 0..b.len() - 1 {
             for bj in 0..=bi {
                 let (r0, r1, c0, c1) = (b[bi], b[bi + 1], b[bj], b[bj + 1]);
-                let nonzero = (c0..c1).any(|j| (r0..r1).any(|i| a[(i, j)] != 0.0));
-                if nonzero {
-                    let mut data = Vec::with_capacity((r1 - r0) * (c1 - c0));
-                    for j in c0..c1 {
-                        data.extend((r0..r1).map(|i| a[(i, j)]));
+                if !(c0..c1).any(|j| (r0..r1).any(|i| a[(i, j)] != 0.0)) {
+                    continue;
+                }
+                let diagonal = bi == bj;
+                let columns = (c0..c1).flat_map(|j| (r0..r1).map(move |i| a[(i, j)]));
+                match blocks.last_mut() {
+                    Some(last) if !diagonal && !last.diagonal && last.r0 == r0 && last.c1 == c0 => {
+                        last.data.extend(columns);
+                        last.c1 = c1;
                     }
-                    blocks.push((bi, bj, data));
+                    _ => blocks.push(Block {
+                        r0,
+                        r1,
+                        c0,
+                        c1,
+                        diagonal,
+                        data: columns.collect(),
+                    }),
                 }
             }
         }
         Self {
             n,
-            bounds: b,
             blocks,
             kernels: Kernels::default(),
         }
@@ -721,7 +742,7 @@ impl BlockSymmetric {
 
     /// Number of stored entries.
     pub fn stored(&self) -> usize {
-        self.blocks.iter().map(|b| b.2.len()).sum()
+        self.blocks.iter().map(|b| b.data.len()).sum()
     }
 
     /// y += A x.
@@ -738,23 +759,22 @@ impl BlockSymmetric {
             #[inline(always)]
             fn with_simd<S: Simd>(self, simd: S) {
                 let Op { m, x, y } = self;
-                let b = &m.bounds;
-                for (bi, bj, data) in &m.blocks {
-                    let (r0, r1, c0, c1) = (b[*bi], b[*bi + 1], b[*bj], b[*bj + 1]);
-                    let rows = r1 - r0;
-                    for (k, cols) in data.chunks(rows * WIDTH).enumerate() {
-                        let j0 = c0 + k * WIDTH;
+                for blk in &m.blocks {
+                    let rows = blk.r1 - blk.r0;
+                    debug_assert_eq!(blk.data.len(), rows * (blk.c1 - blk.c0));
+                    for (k, cols) in blk.data.chunks(rows * WIDTH).enumerate() {
+                        let j0 = blk.c0 + k * WIDTH;
                         let w = cols.len() / rows;
                         let mut a = [&[][..]; WIDTH];
                         for (c, a) in a.iter_mut().enumerate().take(w) {
                             *a = &cols[c * rows..(c + 1) * rows];
                         }
-                        axpy_cols(simd, &mut y[r0..r1], &a[..w], &x[j0..j0 + w]);
-                        if bi != bj {
-                            dots_cols(simd, &x[r0..r1], &a[..w], &mut y[j0..j0 + w], true);
+                        axpy_cols(simd, &mut y[blk.r0..blk.r1], &a[..w], &x[j0..j0 + w]);
+                        if !blk.diagonal {
+                            let (xr, yc) = (&x[blk.r0..blk.r1], &mut y[j0..j0 + w]);
+                            dots_cols(simd, xr, &a[..w], yc, true);
                         }
                     }
-                    debug_assert_eq!(data.len(), rows * (c1 - c0));
                 }
             }
         }

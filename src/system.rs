@@ -17,6 +17,8 @@ use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Accum, Mat, MatRef, Par, Side};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
 
 use crate::contact::{ContactSolver, Coupling, DenseCoupling, Interface, ZoneRule};
 use crate::dense::{BlockSymmetric, Kernels, PanelFactor, WIDTH};
@@ -911,16 +913,127 @@ impl Coupling for ZoneWheels<'_> {
 /// The damping matrix applied without its dense rail blocks: C w = C₀₀ w₀ (vehicle, slabs, base;
 /// stored by its nonzero blocks) plus the fasteners' rail terms of C_rs B Bᵀ w with
 /// B = [−Ψ (slab shapes) ; Φ (rail shapes)], n_f columns.
-/// The rail–rail and rail–slab blocks of C come from the fasteners alone, so this is exact; it
-/// touches about a third of the memory of the dense matrix, which is what bounds a step.
+/// The rail–rail and rail–slab blocks of C come from the fasteners alone, so this is exact.
 struct Damping {
     n0: usize,
     c00: BlockSymmetric,
     c_rs: f64,
-    phi: Mat<f64>,
+    rail: FastenerShapes,
+    /// Φᵀ w_r, then C_rs (Φᵀ w_r − Ψᵀ w_s).
+    t: Vec<f64>,
     /// First unknown of the fastener's slab and its slab shapes.
     psi: Vec<(usize, Vec<f64>)>,
-    kernels: Kernels,
+}
+
+/// The rail's mode shapes at the fasteners, applied as Φᵀ w and Φ s.
+enum FastenerShapes {
+    /// As a matrix (n_r × n_f).
+    Stored { phi: Mat<f64>, kernels: Kernels },
+    /// Fasteners equally spaced over the whole rail, x_j = x₀ + j d with N d = L (CRTS I: eight
+    /// at 0.629 m per 5.032 m slab pitch): sin(kπx_j/L) = Im e^{ik(α + jπ/N)} with α = πx₀/L,
+    /// so both products are one complex FFT of length 2N each.
+    Uniform(UniformSines),
+}
+
+/// Sums Σ_k w_k sin(k(α + jπ/N)) over j and k by FFTs of length 2N.
+struct UniformSines {
+    amplitude: f64,
+    /// e^{ikα}, k = 1 … n_r.
+    twiddle: Vec<Complex<f64>>,
+    fft: std::sync::Arc<dyn Fft<f64>>,
+    buf: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+impl UniformSines {
+    /// out_j = a Σ_k w_k sin(k(α + jπ/N)) for j < out.len() = N.
+    fn values(&mut self, w: &[f64], out: &mut [f64]) {
+        self.buf.fill(Complex::new(0.0, 0.0));
+        for ((b, &wk), &e) in self.buf[1..].iter_mut().zip(w).zip(&self.twiddle) {
+            *b = e * wk;
+        }
+        self.fft
+            .process_with_scratch(&mut self.buf, &mut self.scratch);
+        for (o, b) in out.iter_mut().zip(&self.buf) {
+            *o = self.amplitude * b.im;
+        }
+    }
+
+    /// out_k += a Σ_j s_j sin(k(α + jπ/N)) for k = 1 … out.len() = n_r.
+    fn add_loads(&mut self, s: &[f64], out: &mut [f64]) {
+        self.buf.fill(Complex::new(0.0, 0.0));
+        for (b, &sj) in self.buf.iter_mut().zip(s) {
+            b.re = sj;
+        }
+        self.fft
+            .process_with_scratch(&mut self.buf, &mut self.scratch);
+        for ((o, b), &e) in out.iter_mut().zip(&self.buf[1..]).zip(&self.twiddle) {
+            *o += self.amplitude * (e * b).im;
+        }
+    }
+}
+
+impl FastenerShapes {
+    fn new(track: &TrackModel, nr: usize) -> Self {
+        let p = &track.params;
+        let nf = p.slabs * p.fasteners_per_slab;
+        let x: Vec<f64> = (0..p.slabs)
+            .flat_map(|s| (0..p.fasteners_per_slab).map(move |f| p.fastener_x(s, f)))
+            .collect();
+        let (length, d) = (track.rail.length, p.fastener_spacing);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * length;
+        let uniform = nr < 2 * nf
+            && close(nf as f64 * d, length)
+            && x.iter()
+                .enumerate()
+                .all(|(j, &xj)| close(xj, x[0] + j as f64 * d));
+        if uniform {
+            let alpha = std::f64::consts::PI * x[0] / length;
+            let twiddle = (1..=nr)
+                .map(|k| Complex::from_polar(1.0, k as f64 * alpha))
+                .collect();
+            let fft = FftPlanner::new().plan_fft_inverse(2 * nf);
+            let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+            return Self::Uniform(UniformSines {
+                amplitude: (2.0 / (track.rail.mass * length)).sqrt(),
+                twiddle,
+                fft,
+                buf: vec![Complex::new(0.0, 0.0); 2 * nf],
+                scratch,
+            });
+        }
+        let mut phi = Mat::zeros(nr, nf);
+        for (j, &xj) in x.iter().enumerate() {
+            track.rail.shapes(xj, phi.col_as_slice_mut(j));
+        }
+        Self::Stored {
+            phi,
+            kernels: Kernels::default(),
+        }
+    }
+
+    /// t = Φᵀ w.
+    fn values(&mut self, w: &[f64], t: &mut [f64]) {
+        match self {
+            Self::Uniform(u) => u.values(w, t),
+            Self::Stored { phi, kernels } => kernels.gemv_t(phi, 0, w, t),
+        }
+    }
+
+    /// out += Φ s.
+    fn add_loads(&mut self, s: &[f64], out: &mut [f64]) {
+        match self {
+            Self::Uniform(u) => u.add_loads(s, out),
+            Self::Stored { phi, kernels } => {
+                let nf = phi.ncols();
+                for (f0, s) in (0..nf).step_by(WIDTH).zip(s.chunks(WIDTH)) {
+                    let cols: [&[f64]; WIDTH] =
+                        std::array::from_fn(|c| phi.col_as_slice((f0 + c).min(nf - 1)));
+                    kernels.axpy(out, &cols[..s.len()], s);
+                }
+            }
+        }
+    }
 }
 
 impl Damping {
@@ -928,13 +1041,10 @@ impl Damping {
         let n0 = lay.rail0();
         let p = &track.params;
         let nf = p.slabs * p.fasteners_per_slab;
-        let mut phi = Mat::zeros(lay.nr, nf);
         let mut psi = Vec::with_capacity(nf);
         for s in 0..p.slabs {
             for f in 0..p.fasteners_per_slab {
-                let col = s * p.fasteners_per_slab + f;
                 let xf = p.fastener_x(s, f);
-                track.rail.shapes(xf, phi.col_as_slice_mut(col));
                 let mut shape = vec![0.0; lay.per_slab];
                 track.slab.shapes(xf - p.slab_start(s), &mut shape);
                 psi.push((lay.slab(s), shape));
@@ -947,20 +1057,29 @@ impl Damping {
             n0,
             c00: BlockSymmetric::new(c.as_ref().submatrix(0, 0, n0, n0), &bounds),
             c_rs: p.fastener_damping,
-            phi,
+            rail: FastenerShapes::new(track, lay.nr),
+            t: vec![0.0; nf],
             psi,
-            kernels: Kernels::default(),
         }
     }
 
     /// out += C w.
-    fn apply_add(&self, w: &[f64], out: &mut [f64]) {
+    fn apply_add(&mut self, w: &[f64], out: &mut [f64]) {
         let (w0, wr) = w.split_at(self.n0);
         let (out0, outr) = out.split_at_mut(self.n0);
         self.c00.apply_add(w0, out0);
-        // The slab–slab part of the fasteners is in C₀₀.
-        self.kernels
-            .spring_pairs(&self.phi, &self.psi, self.c_rs, w0, wr, out0, outr);
+        // t = Φᵀ w_r; slab rows −C_rs Ψ t (the slab–slab part is in C₀₀); rail rows
+        // C_rs Φ (t − Ψᵀ w_s).
+        self.rail.values(wr, &mut self.t);
+        for (t, (o, shape)) in self.t.iter_mut().zip(&self.psi) {
+            let mut ts = *t;
+            for ((y, a), x) in out0[*o..].iter_mut().zip(shape).zip(&w0[*o..]) {
+                *y -= self.c_rs * *t * a;
+                ts -= a * x;
+            }
+            *t = self.c_rs * ts;
+        }
+        self.rail.add_loads(&self.t, outr);
     }
 }
 
@@ -970,12 +1089,24 @@ mod tests {
     use crate::params::Scenario;
 
     /// The structured damping operator equals the dense damping matrix (to round-off, 1e-12 of
-    /// the largest entry of C w) on a seeded pseudo-random vector.
+    /// the largest entry of C w) on a seeded pseudo-random vector: with the default, equally
+    /// spaced fasteners (sine transforms) and with fasteners that do not span the rail evenly
+    /// (stored shapes).
     #[test]
     fn damping_operator_matches_the_dense_matrix() {
         let s = Scenario::default();
+        let (uniform, sys) = damping_check(&s);
+        assert!(uniform, "the default fasteners are equally spaced");
+        drop(sys);
+        let mut uneven = Scenario::default();
+        uneven.track.fastener_spacing = 0.6;
+        let (uniform, _) = damping_check(&uneven);
+        assert!(!uniform, "0.6 m spacing does not fill the slab pitch");
+    }
+
+    fn damping_check(s: &Scenario) -> (bool, System) {
         let track = TrackModel::new(&s.track, &s.settlement, &s.numerics);
-        let sys = System::new(
+        let mut sys = System::new(
             track,
             Some(s.vehicle.clone()),
             s.track.contact_stiffness,
@@ -1007,5 +1138,7 @@ mod tests {
         for i in 0..n {
             assert!((op[i] - dense[(i, 0)]).abs() < 1e-12 * scale, "row {i}");
         }
+        let uniform = matches!(sys.damping.rail, FastenerShapes::Uniform(_));
+        (uniform, sys)
     }
 }
