@@ -45,7 +45,7 @@ struct Factor {
 }
 
 /// Displacements, velocities, accelerations and the contact sets: everything a restart needs.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SystemState {
     /// Time, s.
     pub time: f64,
@@ -63,6 +63,34 @@ pub struct SystemState {
     pub zone_force: Vec<f64>,
     /// Wheel forces of the last solve, N.
     pub wheel_force: Vec<f64>,
+}
+
+impl Clone for SystemState {
+    fn clone(&self) -> Self {
+        Self {
+            time: self.time,
+            q: self.q.clone(),
+            v: self.v.clone(),
+            a: self.a.clone(),
+            zone_active: self.zone_active.clone(),
+            wheel_active: self.wheel_active.clone(),
+            zone_force: self.zone_force.clone(),
+            wheel_force: self.wheel_force.clone(),
+        }
+    }
+
+    /// Field by field, reusing the vectors' storage: saving the state before a step allocates
+    /// nothing.
+    fn clone_from(&mut self, source: &Self) {
+        self.time = source.time;
+        self.q.clone_from(&source.q);
+        self.v.clone_from(&source.v);
+        self.a.clone_from(&source.a);
+        self.zone_active.clone_from(&source.zone_active);
+        self.wheel_active.clone_from(&source.wheel_active);
+        self.zone_force.clone_from(&source.zone_force);
+        self.wheel_force.clone_from(&source.wheel_force);
+    }
 }
 
 /// The track, with or without a vehicle, ready to step.

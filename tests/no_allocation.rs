@@ -1,0 +1,101 @@
+//! The time step allocates nothing: the monolithic step and the track's advance (what the
+//! SlabTrack FMU's doStep runs) are counted by a global allocator after a warm-up step (the first
+//! step of a step size factors the matrix, which allocates once).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use slabtrack::{Coupled, Scenario, TrackSim, VehicleSim, WheelInput};
+
+struct Counting;
+
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: every call is forwarded to the system allocator; the counter is a const-initialised
+// thread-local that allocates nothing itself.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNT.with(|c| c.set(c.get() + 1));
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        COUNT.with(|c| c.set(c.get() + 1));
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn allocations() -> usize {
+    COUNT.with(Cell::get)
+}
+
+/// 200 monolithic steps of the default (partial) case, 200 track advances with prescribed
+/// wheels and 200 vehicle advances with prescribed forces: no allocation in any.
+#[test]
+fn steps_do_not_allocate() {
+    let s = Scenario::default();
+    let mut coupled = Coupled::new(&s).expect("default scenario");
+    coupled.equilibrate().expect("static start");
+    coupled.step().expect("warm-up step");
+    let before = allocations();
+    for _ in 0..200 {
+        coupled.step().expect("step");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 monolithic steps"
+    );
+
+    let n = s.vehicle.n_wheels();
+    let mut track = TrackSim::new(&s, n).expect("default scenario");
+    let mut wheels: Vec<WheelInput> = (0..n)
+        .map(|k| WheelInput {
+            x: s.vehicle.x0 - s.vehicle.wheel_offset(k),
+            z: 1e-3,
+            vz: 0.0,
+        })
+        .collect();
+    track.equilibrate(&wheels).expect("static start");
+    let vx = vec![s.vehicle.speed; n];
+    let dt = s.numerics.dt;
+    track.advance(&wheels, &vx, dt).expect("warm-up step");
+    let before = allocations();
+    for _ in 0..200 {
+        for w in &mut wheels {
+            w.x += s.vehicle.speed * dt;
+        }
+        track.advance(&wheels, &vx, dt).expect("advance");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 track advances"
+    );
+
+    let mut vehicle = VehicleSim::new(&s).expect("default scenario");
+    vehicle.equilibrate(&vec![1e-3; n]);
+    let forces = vec![s.vehicle.static_wheel_load(); n];
+    vehicle.advance(&forces, dt).expect("warm-up step");
+    let before = allocations();
+    for _ in 0..200 {
+        vehicle.advance(&forces, dt).expect("advance");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 vehicle advances"
+    );
+}
