@@ -718,6 +718,17 @@ mod tests {
     use super::*;
     use faer::{Mat, Side};
 
+    /// The kernels this processor dispatches to and, on x86-64, the scalar fallback that a
+    /// processor without AVX2 runs: every test below runs with both.
+    fn variants() -> Vec<Kernels> {
+        let mut v = vec![Kernels::default()];
+        #[cfg(target_arch = "x86_64")]
+        v.push(Kernels {
+            arch: pulp::Arch::Scalar,
+        });
+        v
+    }
+
     fn random(seed: &mut u64) -> f64 {
         *seed ^= *seed << 13;
         *seed ^= *seed >> 7;
@@ -797,20 +808,32 @@ mod tests {
     /// the declared zero blocks are dropped.
     #[test]
     fn panel_factor_solves_like_the_dense_factor() {
-        use faer::linalg::triangular_solve::{
-            solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-        };
         let mut seed = 0x2545_F491_4F6C_DD1D_u64;
         let (a, patterns, _) = patterned(&mut seed);
-        let n = a.nrows();
         let l = a
             .llt(Side::Lower)
             .expect("positive definite")
             .L()
             .to_owned();
-        let f = PanelFactor::new(l.as_ref(), &patterns);
+        for kernels in variants() {
+            let mut f = PanelFactor::new(l.as_ref(), &patterns);
+            f.kernels = kernels;
+            check_panel_factor(&f, l.as_ref(), &patterns, &mut seed);
+        }
+    }
+
+    fn check_panel_factor(
+        f: &PanelFactor,
+        l: MatRef<'_, f64>,
+        patterns: &[ColumnPattern],
+        seed: &mut u64,
+    ) {
+        use faer::linalg::triangular_solve::{
+            solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+        };
+        let n = l.nrows();
         assert!(f.stored() < n * (n + 1) / 2, "zero blocks are not stored");
-        let b: Vec<f64> = (0..n).map(|_| random(&mut seed)).collect();
+        let b: Vec<f64> = (0..n).map(|_| random(seed)).collect();
         let check = |got: &[f64], want: MatRef<'_, f64>| {
             let scale = (0..want.nrows())
                 .map(|i| want[(i, 0)].abs())
@@ -833,7 +856,7 @@ mod tests {
 
         let first = patterns.last().expect("rail block").c0;
         let m = n - first;
-        let mut x: Vec<f64> = (0..3 * m).map(|_| random(&mut seed)).collect();
+        let mut x: Vec<f64> = (0..3 * m).map(|_| random(seed)).collect();
         let mut want = Mat::from_fn(m, 3, |i, k| x[k * m + i]);
         f.solve_lower_trailing(first, &mut x, 3);
         solve_lower_triangular_in_place(
@@ -896,15 +919,22 @@ mod tests {
     fn block_symmetric_product_matches_the_dense_one() {
         let mut seed = 0xD1B5_4A32_D192_ED03_u64;
         let (a, _, bounds) = patterned(&mut seed);
-        let n = a.nrows();
         let r0 = bounds[bounds.len() - 2];
         // The part before the rail, as the damping operator uses it.
         let a0 = a.as_ref().submatrix(0, 0, r0, r0);
         let mut b0 = bounds.clone();
         b0.pop();
-        let m = BlockSymmetric::new(a0, &b0);
+        let mut m = BlockSymmetric::new(a0, &b0);
+        for kernels in variants() {
+            m.kernels = kernels;
+            check_block_product(&m, a0, &mut seed);
+        }
+    }
+
+    fn check_block_product(m: &BlockSymmetric, a0: MatRef<'_, f64>, seed: &mut u64) {
+        let r0 = a0.nrows();
         assert!(m.stored() < r0 * r0, "zero blocks are not stored");
-        let x: Vec<f64> = (0..r0).map(|_| random(&mut seed)).collect();
+        let x: Vec<f64> = (0..r0).map(|_| random(seed)).collect();
         let mut y = vec![1.0; r0];
         m.apply_add(&x, &mut y);
         let scale = (0..r0)
@@ -914,7 +944,6 @@ mod tests {
             let want = 1.0 + (0..r0).map(|j| a0[(i, j)] * x[j]).sum::<f64>();
             assert!((y[i] - want).abs() < 1e-14 * scale, "row {i}");
         }
-        let _ = n;
     }
 
     /// The column primitives against plain loops, for every column count up to nine and lengths
@@ -922,15 +951,20 @@ mod tests {
     #[test]
     fn column_primitives_match_plain_loops() {
         let mut seed = 0xA076_1D64_78BD_642F_u64;
-        let k = Kernels::default();
+        for k in variants() {
+            check_primitives(&k, &mut seed);
+        }
+    }
+
+    fn check_primitives(k: &Kernels, seed: &mut u64) {
         for len in [1, 3, 4, 7, 17] {
             for ncols in 1..=9 {
                 let cols: Vec<Vec<f64>> = (0..ncols)
-                    .map(|_| (0..len).map(|_| random(&mut seed)).collect())
+                    .map(|_| (0..len).map(|_| random(seed)).collect())
                     .collect();
                 let refs: Vec<&[f64]> = cols.iter().map(|c| &c[..]).collect();
-                let s: Vec<f64> = (0..ncols).map(|_| random(&mut seed)).collect();
-                let x: Vec<f64> = (0..len).map(|_| random(&mut seed)).collect();
+                let s: Vec<f64> = (0..ncols).map(|_| random(seed)).collect();
+                let x: Vec<f64> = (0..len).map(|_| random(seed)).collect();
                 let mut y = x.clone();
                 k.axpy(&mut y, &refs, &s);
                 let mut d = vec![0.0; ncols];
