@@ -3,11 +3,12 @@
 //! by its nonzero blocks ([`BlockSymmetric`]), and the column primitives they share
 //! ([`Kernels`]: y += Σ s_c a_c and the dot products a_c · x).
 //!
-//! A time step reads the factor twice (forward and backward substitution) and the damping
-//! matrix once; it is bound by how fast those entries come from the cache, not by arithmetic.
-//! The kernels read each stored entry once per use, four columns at a time, so that every load of
-//! x or y serves four multiply–adds. pulp picks the widest vector instructions the processor has
-//! (AVX2 with FMA on x86-64) at run time and falls back to scalar code elsewhere.
+//! A time step reads the factor twice (forward and backward substitution), its rail block once
+//! more (the wheels) and the damping blocks once; it is bound by how fast those entries come from
+//! the cache, not by arithmetic. The kernels read each stored entry once per use, several columns
+//! at a time (eight in the factor's panels, four elsewhere), so that every load of x or y serves
+//! several multiply–adds. pulp picks AVX2 with FMA at run time where the processor has it and
+//! falls back to scalar code elsewhere (the tests run both).
 
 use faer::{Mat, MatRef};
 use pulp::{Arch, Simd, WithSimd};
