@@ -97,7 +97,7 @@ pub struct Coupled {
 impl Coupled {
     /// Assembles the system of `scenario`.
     pub fn new(scenario: &Scenario) -> Result<Self, ModelError> {
-        scenario.validate()?;
+        scenario.validate_passage()?;
         let track = TrackModel::new(&scenario.track, &scenario.settlement, &scenario.numerics);
         let nz = track.zone.x.len();
         let (lo, hi) = (

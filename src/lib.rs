@@ -126,6 +126,16 @@ pub enum SolveError {
         /// Its value.
         value: f64,
     },
+    /// A wheel outside the modelled track.
+    #[error("wheel {wheel} at x = {x} m: must be on the track, 0 to {length} m")]
+    OffTrack {
+        /// Wheel number, 1-based.
+        wheel: usize,
+        /// Its position, m.
+        x: f64,
+        /// Track length, m.
+        length: f64,
+    },
     /// A wheel that does not bear on the rail in static equilibrium.
     #[error("wheel {wheel} does not bear on the rail in static equilibrium (force {force} N)")]
     WheelLiftOff {

@@ -695,6 +695,54 @@ impl Scenario {
         Ok(())
     }
 
+    /// [`Scenario::validate`] and, for a passage of the whole train (the monolithic run), every
+    /// wheel on the track from start to stop: the trailing one at the start, the leading one when
+    /// the trailing wheel has run `run.run_out` past the trough. (A co-simulation's track checks
+    /// the wheel positions it is given instead.)
+    pub fn validate_passage(&self) -> Result<(), ParamError> {
+        self.validate()?;
+        let t = &self.track;
+        let spec = |name: &str| &SPECS[Scenario::index_of(name).expect("known parameter")];
+        let v = &self.vehicle;
+        let behind = v.wheel_offset(v.n_wheels() - 1);
+        if v.x0 - behind < 0.0 {
+            return Err(spec("vehicle.x0").error(
+                v.x0,
+                format!(
+                    " and at least {behind:.3} m, so that the trailing wheel ({behind:.3} m behind \
+                     the leading one) starts on the track"
+                ),
+            ));
+        }
+        let lead_end = v.x0 + v.speed * self.stop_time();
+        if lead_end > t.length() {
+            let extra = format!(
+                " and small enough for the leading wheel to stay on the {:.3} m track until the \
+                 trailing one is run.run_out = {} m past the trough (it would reach {lead_end:.3} m)",
+                t.length(),
+                self.run.run_out
+            );
+            return Err(if v.x0 > t.length() {
+                spec("vehicle.x0").error(v.x0, extra)
+            } else if v.cars > 1 {
+                spec("vehicle.cars").error(v.cars as f64, extra)
+            } else {
+                spec("run.run_out").error(self.run.run_out, extra)
+            });
+        }
+        Ok(())
+    }
+
+    /// The default scenario with `cars` cars, its start moved forward where the train would
+    /// otherwise begin behind the track (the trailing wheel then starts at x = 0).
+    pub fn with_cars(cars: usize) -> Scenario {
+        let mut s = Scenario::default();
+        s.vehicle.cars = cars;
+        let behind = s.vehicle.wheel_offset(s.vehicle.n_wheels() - 1);
+        s.vehicle.x0 = s.vehicle.x0.max(behind);
+        s
+    }
+
     /// Reads a scenario from TOML text; absent fields keep their defaults.
     pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
         let scenario: Scenario = toml::from_str(text)?;
@@ -800,7 +848,30 @@ mod tests {
         let mut s = Scenario::default();
         s.settlement.pattern = Pattern::Gapped;
         s.vehicle.cars = 2;
+        s.vehicle.x0 = 45.0;
         let back = Scenario::from_toml_str(&s.to_toml_string()).unwrap();
         assert_eq!(back, s);
+    }
+
+    /// Every wheel stays on the track for the whole run: a second car behind the default start
+    /// would begin off the track's left end, a third would run off its right end.
+    #[test]
+    fn the_train_must_stay_on_the_track() {
+        let mut s = Scenario::default();
+        s.vehicle.cars = 2;
+        s.validate().expect("the parameters themselves are valid");
+        let e = s.validate_passage().unwrap_err();
+        assert_eq!(e.name, "vehicle.x0");
+        let behind = s.vehicle.wheel_offset(7);
+        assert!(e.extra.contains(&format!("at least {behind:.3} m")), "{e}");
+        s.vehicle.x0 = behind;
+        s.validate_passage().expect("the trailing wheel at x = 0");
+        assert_eq!(Scenario::with_cars(2), s);
+        let mut s = Scenario::with_cars(3);
+        let e = s.validate_passage().unwrap_err();
+        assert_eq!(e.name, "vehicle.cars");
+        assert!(e.extra.contains("120.768 m track"), "{e}");
+        s.run.run_out = 0.0;
+        s.validate_passage().unwrap_err();
     }
 }

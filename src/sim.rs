@@ -117,7 +117,7 @@ impl TrackSim {
         self.last
     }
 
-    fn check(wheels: &[WheelInput]) -> Result<(), SolveError> {
+    fn check(&self, wheels: &[WheelInput]) -> Result<(), SolveError> {
         for w in wheels {
             for (what, value) in [("wheel x", w.x), ("wheel z", w.z), ("wheel vz", w.vz)] {
                 if !value.is_finite() {
@@ -125,7 +125,24 @@ impl TrackSim {
                 }
             }
         }
+        for (k, w) in wheels.iter().enumerate() {
+            self.on_track(k, w.x)?;
+        }
         Ok(())
+    }
+
+    /// The track's modes describe it between its supports only: a wheel must stand there.
+    fn on_track(&self, k: usize, x: f64) -> Result<(), SolveError> {
+        let length = self.system.track.rail.length;
+        if (0.0..=length).contains(&x) {
+            Ok(())
+        } else {
+            Err(SolveError::OffTrack {
+                wheel: k + 1,
+                x,
+                length,
+            })
+        }
     }
 
     /// Static equilibrium under gravity with each wheel a Hertz spring pressed to its `z` at its
@@ -134,7 +151,7 @@ impl TrackSim {
     /// vehicle starts at rest); the time is unchanged.
     pub fn equilibrate(&mut self, wheels: &[WheelInput]) -> Result<StepInfo, SolveError> {
         assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
-        Self::check(wheels)?;
+        self.check(wheels)?;
         for (k, w) in wheels.iter().enumerate() {
             self.x[k] = w.x;
             self.z[k] = w.z;
@@ -160,7 +177,7 @@ impl TrackSim {
         if !(h > 0.0 && h.is_finite()) {
             return Err(SolveError::BadStep(h));
         }
-        Self::check(wheels)?;
+        self.check(wheels)?;
         for &value in vx {
             if !value.is_finite() {
                 return Err(SolveError::BadInput {
@@ -168,6 +185,9 @@ impl TrackSim {
                     value,
                 });
             }
+        }
+        for (k, (w, v)) in wheels.iter().zip(vx).enumerate() {
+            self.on_track(k, w.x + v * h)?;
         }
         let t0 = self.time();
         let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
@@ -305,5 +325,38 @@ pub(crate) fn zone_outputs(
         rail: probe(Block::Rail),
         slab: probe(Block::Slab),
         base: probe(Block::Base),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wheel off the modelled track is refused with its number and the track's extent, at the
+    /// start and when a step would carry it past the end; nothing is lost.
+    #[test]
+    fn wheels_off_the_track_are_refused() {
+        let s = Scenario::default();
+        let mut sim = TrackSim::new(&s, 1).expect("default scenario");
+        let off = [WheelInput {
+            x: -0.5,
+            z: 1e-3,
+            vz: 0.0,
+        }];
+        let e = sim.equilibrate(&off).unwrap_err().to_string();
+        assert!(e.contains("wheel 1 at x = -0.5 m"), "{e}");
+        let length = s.track.length();
+        let near_end = [WheelInput {
+            x: length - 1e-3,
+            z: 1e-3,
+            vz: 0.0,
+        }];
+        sim.equilibrate(&near_end).expect("on the track");
+        let before = sim.state();
+        let e = sim
+            .advance(&near_end, &[s.vehicle.speed], s.numerics.dt)
+            .unwrap_err();
+        assert!(matches!(e, SolveError::OffTrack { wheel: 1, .. }), "{e}");
+        assert_eq!(sim.state(), before, "a refused step changes nothing");
     }
 }

@@ -80,7 +80,7 @@ pub fn scenario(
             .map_err(|_| format!("--set {item}: '{value}' is not a number"))?;
         s.set(index, v);
     }
-    s.validate().map_err(|e| e.to_string())?;
+    s.validate_passage().map_err(|e| e.to_string())?;
     Ok(s)
 }
 

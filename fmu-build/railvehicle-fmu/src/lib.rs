@@ -82,9 +82,7 @@ fn vehicle_params() -> impl Iterator<Item = usize> {
 }
 
 fn default_scenario(config: &Config) -> Scenario {
-    let mut s = Scenario::default();
-    s.vehicle.cars = config.cars();
-    s
+    Scenario::with_cars(config.cars())
 }
 
 fn output(name: String, vr: u32, unit: &str, description: String) -> Variable {

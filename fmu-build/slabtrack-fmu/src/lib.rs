@@ -171,9 +171,10 @@ fn track_params() -> impl Iterator<Item = usize> {
         .map(|(i, _)| i)
 }
 
-/// Start value of `wheel[k].x` (0-based k): the default train's layout behind `vehicle.x0`.
-fn default_wheel_x(k: usize) -> f64 {
-    let d = Scenario::default();
+/// Start value of `wheel[k].x` (0-based k of n): the default train of ⌈n/4⌉ cars behind
+/// `vehicle.x0`, moved forward where its last wheel would stand behind the track.
+fn default_wheel_x(k: usize, n: usize) -> f64 {
+    let d = Scenario::with_cars(n.div_ceil(4));
     d.vehicle.x0 - d.vehicle.wheel_offset(k)
 }
 
@@ -352,7 +353,7 @@ pub fn variables(config: &Config) -> VariableTable {
                 "x",
                 "m",
                 "Longitudinal position of wheel {n} on the track",
-                default_wheel_x(k),
+                default_wheel_x(k, config.wheels),
             ),
             (
                 WheelVar::Z,
@@ -484,7 +485,7 @@ pub struct SlabTrackModel {
 fn start_wheels(n: usize) -> Vec<WheelInput> {
     (0..n)
         .map(|k| WheelInput {
-            x: default_wheel_x(k),
+            x: default_wheel_x(k, n),
             z: default_wheel_z(),
             vz: 0.0,
         })
