@@ -430,11 +430,6 @@ impl PanelFactor {
         }
     }
 
-    /// Dimension n.
-    pub fn dim(&self) -> usize {
-        self.n
-    }
-
     /// Number of stored entries.
     pub fn stored(&self) -> usize {
         self.data.len()
