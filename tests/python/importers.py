@@ -244,13 +244,33 @@ def write_ssd(path, fmu_dir, version, parameters=None):
 # --- ecos -----------------------------------------------------------------------------------
 
 
+def load_tbb():
+    """Loads oneTBB's libtbb.so.12, which ecospy's libecosc.so links against, from the `tbb`
+    package of tests/python/requirements.txt: its wheel puts the library in this environment's
+    lib/, where the loader does not look, so it is loaded first by its path and libecosc.so then
+    finds it by its soname. No system package is needed; without the package a system libtbb12,
+    if there is one, is used."""
+    import ctypes
+    import importlib.metadata
+
+    try:
+        files = importlib.metadata.files("tbb") or []
+    except importlib.metadata.PackageNotFoundError:
+        return
+    for f in files:
+        if f.name == "libtbb.so.12":
+            ctypes.CDLL(str(f.locate()), mode=ctypes.RTLD_GLOBAL)
+            return
+
+
 def run_ecos(fmu_dir, version, h, stop, work, parameters=None):
     """ecos (ecospy 0.7.2): its fixed-step algorithm, outputs read after each step."""
+    load_tbb()
     try:
         from ecospy import EcosSimulation, EcosSimulationStructure
     except OSError as e:
-        raise RuntimeError(f"ecospy's library does not load ({e}): install libtbb12, as "
-                           ".ci/run does") from e
+        raise RuntimeError(f"ecospy's library does not load ({e}): it needs libtbb.so.12, "
+                           "from the tbb package of tests/python/requirements.txt") from e
 
     structure = EcosSimulationStructure()
     for name in ("RailVehicle", "SlabTrack"):
