@@ -11,7 +11,19 @@ echo "== clippy"
 cargo clippy --release --workspace --all-targets -- -D warnings
 
 echo "== cargo doc"
-RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps --quiet
+# rustdoc's warnings are errors by RUSTDOCFLAGS; cargo's own (an output filename collision, …)
+# are not, so its output is kept and any warning fails the step.
+doc_log=$(mktemp)
+trap 'rm -f "$doc_log"' EXIT
+RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps 2>"$doc_log" || {
+    cat "$doc_log" >&2
+    exit 1
+}
+if grep -qi "warning" "$doc_log"; then
+    cat "$doc_log" >&2
+    echo "cargo doc warned (above)" >&2
+    exit 1
+fi
 
 echo "== cargo test"
 cargo test --release --workspace
