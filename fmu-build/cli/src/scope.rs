@@ -451,7 +451,11 @@ pub fn plan(args: &ScopeArgs) -> Result<(Plan, Scenario), String> {
                 None => (item, None),
             };
             let index = Scenario::index_of(name).ok_or_else(|| {
-                format!("--vary {name}: no parameter of that name (see `slabtrack solve --set`)")
+                format!(
+                    "--vary {name}: no parameter of that name (did you mean `{}`? `slabtrack \
+                     params` lists every parameter, as docs/parameters.md does)",
+                    Scenario::nearest_name(name)
+                )
             })?;
             if name != "vehicle.speed" && SWEPT.contains(&name) {
                 return Err(format!("--vary {name}: swept by scope itself"));

@@ -161,7 +161,11 @@ pub fn build(
             continue;
         }
         let index = Scenario::index_of(name).ok_or_else(|| {
-            format!("--set {item}: no parameter named '{name}' (see the README's parameter table)")
+            format!(
+                "--set {item}: no parameter named '{name}' (did you mean `{}`? `slabtrack params` \
+                 lists every parameter with its unit, default and range, as docs/parameters.md does)",
+                Scenario::nearest_name(name)
+            )
         })?;
         let v: f64 = value
             .trim()

@@ -125,6 +125,37 @@ fn scenario_files_are_named_as_written() {
     assert!(err.contains("not a regular file"), "{err}");
 }
 
+/// A misspelt `--set` name was answered with a pointer to a parameter table the README no
+/// longer has, and no nearest name (a scenario file's unknown key had one).
+#[test]
+fn a_misspelt_set_name_gets_the_nearest_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, err, _) = slabtrack(
+        &["solve", "--set", "subgrade.stifness=2e8", "--out", "o"],
+        dir.path(),
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains(
+            "--set subgrade.stifness=2e8: no parameter named 'subgrade.stifness' \
+             (did you mean `subgrade.stiffness`?"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("`slabtrack params`") && err.contains("docs/parameters.md"),
+        "{err}"
+    );
+    assert!(!dir.path().join("o").exists(), "refused before any work");
+    // A text parameter is found as well.
+    let (code, err, _) = slabtrack(
+        &["solve", "--set", "settlement.patern=gapped", "--out", "o"],
+        dir.path(),
+    );
+    assert_eq!(code, 1);
+    assert!(err.contains("did you mean `settlement.pattern`?"), "{err}");
+}
+
 /// An `--out` that is an existing file failed only after the whole run.
 #[test]
 fn an_out_that_is_a_file_is_refused_before_the_run() {
