@@ -1,8 +1,10 @@
 """SSP 2.0: the package of examples/ssp2/ (SystemStructure.ssd with FMI 3.0 typed connectors,
-the parameters bound through .ssv files, the FMUs inside the archive) run by `slabtrack cosim`
-gives the series of the SSP 1.0 system examples/settled.ssd (the same parameters bound inline)
-with the FMI 3 builds, bit for bit; and the parameters do act: the series differs from the
-default system's."""
+the parameters bound through .ssv files, the FMUs under resources/ as links to the builds in
+target/fmu/) run by `slabtrack cosim` as it stands after `slabtrack fmu build`, and packed into
+an archive as its header says, gives the series of the SSP 1.0 system examples/settled.ssd (the
+same parameters bound inline) with the FMI 3 builds, bit for bit; the parameters do act: the
+series differs from the default system's; and an FMU that is not built yet is refused with the
+command that builds it."""
 
 import shutil
 import subprocess
@@ -20,14 +22,13 @@ SETTLED = ROOT / "examples" / "settled.ssd"
 RUN = ["--stop", "0.5", "--step", "5e-4"]
 
 
-def pack(fmu_dir, path):
-    """The archive of examples/ssp2 with the FMI 3 FMUs under resources/."""
+def pack(path):
+    """The archive of examples/ssp2 as it stands, packed as its header says (`zip -r`, which
+    stores the files the links under resources/ point to)."""
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(EXAMPLE / "SystemStructure.ssd", "SystemStructure.ssd")
-        for ssv in sorted((EXAMPLE / "resources").glob("*.ssv")):
-            z.write(ssv, f"resources/{ssv.name}")
-        for model in ["RailVehicle", "SlabTrack"]:
-            z.write(fmu_dir / f"{model}-fmi3.fmu", f"resources/{model}-fmi3.fmu")
+        for f in sorted((EXAMPLE / "resources").iterdir()):
+            z.write(f, f"resources/{f.name}")
     return path
 
 
@@ -45,18 +46,38 @@ def settled(slabtrack_bin, fmu_dir, tmp_path_factory):
 
 def test_the_ssp2_archive_gives_the_series_of_the_ssp1_system(slabtrack_bin, fmu_dir, settled,
                                                                tmp_path):
-    archive = pack(fmu_dir, tmp_path / "settled.ssp")
+    archive = pack(tmp_path / "settled.ssp")
+    with zipfile.ZipFile(archive) as z:
+        assert {f"resources/{m}-fmi3.fmu" for m in ("RailVehicle", "SlabTrack")} <= set(z.namelist())
     two = cosim(slabtrack_bin, archive, tmp_path / "out")
     assert two.dtype.names == settled.dtype.names
     assert_same(two, settled, "SSP 2.0 archive")
 
 
-def test_the_unpacked_ssp2_system_reads_the_same(slabtrack_bin, fmu_dir, settled, tmp_path):
-    shutil.copytree(EXAMPLE, tmp_path / "ssp2")
+def test_the_ssp2_example_runs_as_it_stands(slabtrack_bin, fmu_dir, settled, tmp_path):
+    """`slabtrack cosim examples/ssp2/SystemStructure.ssd` after `slabtrack fmu build`, as
+    docs/master.md documents it: the FMUs under resources/ are the builds in target/fmu/."""
     for model in ["RailVehicle", "SlabTrack"]:
-        shutil.copy(fmu_dir / f"{model}-fmi3.fmu", tmp_path / "ssp2" / "resources")
-    two = cosim(slabtrack_bin, tmp_path / "ssp2" / "SystemStructure.ssd", tmp_path / "out")
+        link = EXAMPLE / "resources" / f"{model}-fmi3.fmu"
+        assert link.is_symlink() and link.resolve() == (fmu_dir / f"{model}-fmi3.fmu").resolve()
+    two = cosim(slabtrack_bin, EXAMPLE / "SystemStructure.ssd", tmp_path / "out")
     assert_same(two, settled, "SSP 2.0 .ssd")
+
+
+def test_an_fmu_not_built_yet_is_refused_with_the_command_that_builds_it(slabtrack_bin,
+                                                                         tmp_path):
+    """A fresh clone before `slabtrack fmu build`: the links under resources/ point nowhere. The
+    message said only "cannot open"; it names the link and the command."""
+    shutil.copytree(EXAMPLE, tmp_path / "ssp2", symlinks=True)  # the links dangle there
+    proc = subprocess.run([slabtrack_bin, "cosim", tmp_path / "ssp2" / "SystemStructure.ssd",
+                           *RUN, "--out", tmp_path / "out"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 1
+    assert "component RailVehicle: FMU " in proc.stderr, proc.stderr
+    assert "resources/RailVehicle-fmi3.fmu: cannot open" in proc.stderr, proc.stderr
+    assert "a link to ../../../target/fmu/RailVehicle-fmi3.fmu" in proc.stderr, proc.stderr
+    assert "target/release/slabtrack fmu build" in proc.stderr, proc.stderr
+    assert not (tmp_path / "out").exists(), "refused before any work"
 
 
 def test_the_bound_parameters_act(slabtrack_bin, fmu_dir, settled, tmp_path):
@@ -66,11 +87,9 @@ def test_the_bound_parameters_act(slabtrack_bin, fmu_dir, settled, tmp_path):
 
 
 def test_a_bad_value_in_an_ssv_file_is_refused_by_name(slabtrack_bin, fmu_dir, tmp_path):
-    shutil.copytree(EXAMPLE, tmp_path / "ssp2")
+    shutil.copytree(EXAMPLE, tmp_path / "ssp2")  # the FMUs copied, the links followed
     ssv = tmp_path / "ssp2" / "resources" / "track.ssv"
     ssv.write_text(ssv.read_text().replace('value="0.02"', 'value="0.5"'))
-    for model in ["RailVehicle", "SlabTrack"]:
-        shutil.copy(fmu_dir / f"{model}-fmi3.fmu", tmp_path / "ssp2" / "resources")
     proc = subprocess.run([slabtrack_bin, "cosim", tmp_path / "ssp2" / "SystemStructure.ssd",
                            *RUN, "--out", tmp_path / "out"], cwd=ROOT, capture_output=True,
                           text=True, timeout=600)

@@ -10,8 +10,10 @@
 //!
 //! The run's length: at most [`slabtrack::params::MAX_STEPS`] communication steps, each step at
 //! least a 10⁻¹⁰ part of the largest time (so that t + h ≠ t); the stop time after the start;
-//! `--tolerance`, `--max-iterations`, `--step-timeout`; `--out` not a file. Then the system file,
-//! every FMU archive, library and model description, and the system as a whole (by the master).
+//! `--tolerance`, `--max-iterations`, `--step-timeout`; every component's FMU file there (a
+//! missing one of ours named with the command that builds it); `--out` not a file. Then the
+//! system file, every FMU archive, library and model description, and the system as a whole (by
+//! the master).
 //!
 //! # Outputs
 //!
@@ -213,6 +215,47 @@ fn check_ssd_target(file: &Path) -> Result<(), CosimError> {
     }
 }
 
+/// The FMU builds of this workspace, as `slabtrack fmu build` names them.
+const OUR_FMUS: [&str; 4] = [
+    "SlabTrack-fmi2.fmu",
+    "SlabTrack-fmi3.fmu",
+    "RailVehicle-fmi2.fmu",
+    "RailVehicle-fmi3.fmu",
+];
+
+/// Every component's FMU file can be opened, checked before any is loaded; the message for
+/// one that cannot says how to get it: a dangling link names its target, one of our FMUs the
+/// command that builds it, a missing file inside an `.ssp` archive the archive.
+fn check_sources(system: &SystemStructure) -> Result<(), CosimError> {
+    for c in &system.components {
+        let Err(e) = std::fs::metadata(&c.source) else {
+            continue;
+        };
+        let mut message = format!(
+            "component {}: FMU {}: cannot open: {e}",
+            c.name,
+            c.source.display()
+        );
+        if let Ok(target) = std::fs::read_link(&c.source) {
+            message += &format!(" (a link to {}, which does not exist)", target.display());
+        }
+        let ours = c
+            .source
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| OUR_FMUS.contains(&n));
+        if system.package.is_some() {
+            message += "; the .ssp archive does not hold it";
+        } else if ours {
+            message += "; build it with `cargo build --release --workspace && target/release/\
+                        slabtrack fmu build`, which packages SlabTrack and RailVehicle into \
+                        target/fmu/ (`--wheels N --out DIR` for N wheels into DIR)";
+        }
+        return Err(CosimError::Settings(message));
+    }
+    Ok(())
+}
+
 /// Runs a co-simulation as the CLI describes.
 pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
     let path = args.system.clone().unwrap_or_else(default_system);
@@ -281,6 +324,7 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
             .into());
         }
     };
+    check_sources(&system)?;
     crate::report::check_out_dir(&args.out)?;
     if let Some(file) = &args.write_ssd {
         check_ssd_target(file)?;
