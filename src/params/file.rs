@@ -46,6 +46,35 @@ pub enum ScenarioError {
     },
 }
 
+/// A scenario file as read ([`Scenario::read_file`]): its scenario and the dotted names it
+/// sets, so that a value the file gives can be told from a default.
+#[derive(Clone, Debug)]
+pub struct ScenarioFile {
+    /// The scenario (the defaults where the file is silent).
+    pub scenario: Scenario,
+    /// The dotted names the file sets, in its order.
+    pub names: Vec<String>,
+}
+
+impl ScenarioFile {
+    /// Whether the file sets the parameter `name`.
+    pub fn sets(&self, name: &str) -> bool {
+        self.names.iter().any(|n| n == name)
+    }
+
+    /// The file sets neither `slab.count` nor `settlement.start`, so the track's length is left
+    /// to the passage ([`Scenario::fit_track`]).
+    pub fn leaves_track_length(&self) -> bool {
+        !self.sets(SLAB_COUNT) && !self.sets(SETTLEMENT_START)
+    }
+}
+
+/// The number of slabs, the parameter that sets the track's length.
+pub const SLAB_COUNT: &str = "slab.count";
+
+/// The first trough's start.
+pub const SETTLEMENT_START: &str = "settlement.start";
+
 /// The name of the settlement pattern in scenario files and on the command line (it is an
 /// enumeration, not a number of the registry).
 pub const PATTERN: &str = "settlement.pattern";
@@ -250,11 +279,14 @@ impl Scenario {
         Ok(())
     }
 
+    /// Sets every value of `table` (its keys under `prefix`), adding the dotted names it sets
+    /// to `names`.
     fn apply_table(
         &mut self,
         table: &toml::Table,
         prefix: &str,
         base: &Path,
+        names: &mut Vec<String>,
     ) -> Result<(), ScenarioError> {
         for (key, value) in table {
             let name = if prefix.is_empty() {
@@ -263,8 +295,11 @@ impl Scenario {
                 format!("{prefix}.{key}")
             };
             match value {
-                toml::Value::Table(inner) => self.apply_table(inner, &name, base)?,
-                _ => self.set_from_toml(&name, value, base)?,
+                toml::Value::Table(inner) => self.apply_table(inner, &name, base, names)?,
+                _ => {
+                    self.set_from_toml(&name, value, base)?;
+                    names.push(name);
+                }
             }
         }
         Ok(())
@@ -281,15 +316,45 @@ impl Scenario {
 
     /// [`Scenario::from_toml_str`] with profile files relative to `base`.
     pub fn from_toml_in(text: &str, base: &Path) -> Result<Scenario, ScenarioError> {
-        let table: toml::Table = text.parse()?;
-        let mut scenario = Scenario::default();
-        scenario.apply_table(&table, "", base)?;
+        let (scenario, _) = Self::parse_toml(text, base)?;
         scenario.validate()?;
         Ok(scenario)
     }
 
+    /// The scenario of a TOML text, each value checked on its own, and the dotted names the
+    /// text sets.
+    fn parse_toml(text: &str, base: &Path) -> Result<(Scenario, Vec<String>), ScenarioError> {
+        let table: toml::Table = text.parse()?;
+        let mut scenario = Scenario::default();
+        let mut names = Vec::new();
+        scenario.apply_table(&table, "", base, &mut names)?;
+        Ok((scenario, names))
+    }
+
     /// Reads a scenario file (a regular file of at most [`MAX_SCENARIO_BYTES`]).
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let text = Self::read_text(path)?;
+        Self::from_toml_in(&text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Reads a scenario file as [`Scenario::from_file`] does, and says which parameters it
+    /// sets. A file that sets neither `slab.count` nor `settlement.start` leaves the track's
+    /// length to the passage ([`Scenario::fit_track`]): its conditions are checked on the track
+    /// fitted to what it gives, and the caller fits the track once the scenario is complete.
+    pub fn read_file(path: &std::path::Path) -> Result<ScenarioFile, ScenarioError> {
+        let text = Self::read_text(path)?;
+        let (scenario, names) = Self::parse_toml(&text, path.parent().unwrap_or(Path::new(".")))?;
+        let file = ScenarioFile { scenario, names };
+        let mut check = file.scenario.clone();
+        if file.leaves_track_length() {
+            check.fit_track();
+        }
+        check.validate()?;
+        Ok(file)
+    }
+
+    /// The text of a scenario file: a regular file of at most [`MAX_SCENARIO_BYTES`].
+    fn read_text(path: &std::path::Path) -> Result<String, ScenarioError> {
         let io = |reason: String| ScenarioError::Io {
             path: path.display().to_string(),
             reason,
@@ -304,8 +369,7 @@ impl Scenario {
                 meta.len()
             )));
         }
-        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
-        Self::from_toml_in(&text, path.parent().unwrap_or(Path::new(".")))
+        std::fs::read_to_string(path).map_err(|e| io(e.to_string()))
     }
 
     /// The scenario as TOML text, every parameter under its dotted name.

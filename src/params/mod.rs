@@ -25,7 +25,7 @@ mod validate;
 
 pub use file::{
     CONTACT_LAW, DISCRETIZATION, IRREGULARITY_FILE, MAX_SCENARIO_BYTES, PATTERN, SETTLEMENT_FILE,
-    SPECTRUM, ScenarioError, TEXT_PARAMETERS,
+    SETTLEMENT_START, SLAB_COUNT, SPECTRUM, ScenarioError, ScenarioFile, TEXT_PARAMETERS,
 };
 pub use registry::{ParamError, ParamKind, ParamSpec, number};
 pub use validate::{sig_down, sig_up};
@@ -1090,9 +1090,39 @@ mod tests {
         assert_eq!(Scenario::with_cars(2), s);
         let mut s = Scenario::with_cars(3);
         let e = s.validate_passage().unwrap_err();
-        assert_eq!(e.name, "vehicle.cars");
+        assert_eq!(e.name, "slab.count");
         assert!(e.extra.contains("120.768 m track"), "{e}");
+        assert!(e.extra.contains("vehicle.cars = 3"), "{e}");
         s.run.run_out = 0.0;
         s.validate_passage().unwrap_err();
+    }
+
+    /// The track grows to hold the passage only where it does not: the default keeps its 24
+    /// slabs; three cars get the fewest slabs that hold them; a passage beyond 200 slabs is
+    /// left for the validation to refuse.
+    #[test]
+    fn the_track_grows_to_hold_the_passage() {
+        let mut s = Scenario::default();
+        assert!(!s.fit_track());
+        assert_eq!(s, Scenario::default());
+        let mut s = Scenario::with_cars(3);
+        assert!(s.fit_track());
+        let n = s.track.slabs;
+        assert!(n > 24);
+        s.validate_passage().expect("held by the grown track");
+        assert!(s.track.length() >= s.track_length_needed());
+        let mut shorter = s.clone();
+        shorter.track.slabs = n - 1;
+        let e = shorter.validate_passage().unwrap_err();
+        assert!(
+            e.extra.contains(&format!("give slab.count = {n} or more")),
+            "{e}"
+        );
+        let mut far = Scenario::default();
+        far.settlement.start = 5000.0;
+        assert!(!far.fit_track());
+        let e = far.validate().unwrap_err();
+        assert_eq!(e.name, "settlement.start");
+        assert!(e.extra.contains("more than 200 slabs"), "{e}");
     }
 }

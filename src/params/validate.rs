@@ -55,8 +55,11 @@ impl Scenario {
                         return Err(spec("settlement.start").error(
                             tr.start,
                             format!(
-                                "{which} with the trough ending inside the {:.3} m track (it ends at {end:.3} m)",
+                                "{which} with the trough ending inside the {:.3} m track of {} \
+                                 slabs (it ends at {end:.3} m): {}",
                                 t.length(),
+                                t.slabs,
+                                self.track_fix(end, "settlement.start or settlement.wavelength"),
                             ),
                         ));
                     }
@@ -182,21 +185,83 @@ impl Scenario {
         }
         let lead_end = v.x0 + v.speed * self.stop_time();
         if lead_end > t.length() {
-            let extra = format!(
-                " and small enough for the leading wheel to stay on the {:.3} m track until the \
-                 trailing one is run.run_out = {} m past the trough (it would reach {lead_end:.3} m)",
-                t.length(),
-                self.run.run_out
-            );
-            return Err(if v.x0 > t.length() {
-                spec("vehicle.x0").error(v.x0, extra)
-            } else if v.cars > 1 {
-                spec("vehicle.cars").error(v.cars as f64, extra)
+            if v.x0 > t.length() {
+                return Err(spec("vehicle.x0")
+                    .error(v.x0, format!(" and on the {:.3} m track", t.length())));
+            }
+            let cars = if v.cars > 1 {
+                format!(", vehicle.cars = {}", v.cars)
             } else {
-                spec("run.run_out").error(self.run.run_out, extra)
-            });
+                String::new()
+            };
+            let extra = format!(
+                " and long enough for the passage: the leading wheel would reach {lead_end:.3} m, \
+                 past the end of the {:.3} m track, when the trailing one ({behind:.3} m behind \
+                 it{cars}) is run.run_out = {} m past the settlement, which ends at {:.3} m{}: {}",
+                t.length(),
+                self.run.run_out,
+                self.settlement.end(),
+                self.settlement_extent(),
+                self.track_fix(
+                    self.track_length_needed(),
+                    "settlement.start, settlement.wavelength or run.run_out"
+                ),
+            );
+            return Err(spec("slab.count").error(t.slabs as f64, extra));
         }
         Ok(())
+    }
+
+    /// The track length the passage needs, m: every trough (or the measured settlement) and
+    /// the probe on the track, and the leading wheel still on it when the trailing one has run
+    /// `run.run_out` past the settlement.
+    pub fn track_length_needed(&self) -> f64 {
+        let v = &self.vehicle;
+        let lead_end = v.x0 + v.speed * self.stop_time();
+        self.settlement.end().max(self.run.probe_x).max(lead_end)
+    }
+
+    /// Grows the track (`slab.count`) to the fewest slabs that hold the passage
+    /// ([`Scenario::track_length_needed`]) when it does not hold it already: a track that does
+    /// is left as it is, so the default scenario keeps its 24 slabs. For a scenario whose user
+    /// set neither `slab.count` nor `settlement.start`; one that would need more slabs than
+    /// `slab.count` may be is left for [`Scenario::validate_passage`] to refuse. Returns whether
+    /// the track grew.
+    pub fn fit_track(&mut self) -> bool {
+        let need = self.track_length_needed();
+        let t = &mut self.track;
+        let (Some(slabs), true) = (slabs_for(need, t.slab_pitch()), need > t.length()) else {
+            return false;
+        };
+        t.slabs = slabs;
+        true
+    }
+
+    /// What to change when the track is shorter than `need`: the slab count that would hold
+    /// it, or, when that is beyond `slab.count`'s range, the other parameters `others`.
+    fn track_fix(&self, need: f64, others: &str) -> String {
+        match slabs_for(need, self.track.slab_pitch()) {
+            Some(n) => format!("give slab.count = {n} or more, or a smaller {others}"),
+            None => format!(
+                "it would take more than {} slabs (the most slab.count may be); give a smaller \
+                 {others}",
+                slab_count_max()
+            ),
+        }
+    }
+
+    /// Where the settlement lies, for a message: the first trough's start and wavelength, the
+    /// number of troughs, or the measured profile.
+    fn settlement_extent(&self) -> String {
+        let s = &self.settlement;
+        match &s.measured {
+            Some(m) => format!(" (the measured settlement {})", m.file),
+            None if s.troughs.is_empty() => format!(
+                " (settlement.start = {} m, settlement.wavelength = {} m)",
+                s.start, s.wavelength
+            ),
+            None => format!(" ({} troughs)", s.troughs.len() + 1),
+        }
     }
 
     /// Distance the train runs in a passage: until the trailing wheel is `run.run_out` past the
@@ -307,6 +372,30 @@ impl Scenario {
             0.0
         }
     }
+}
+
+/// The largest `slab.count`.
+fn slab_count_max() -> usize {
+    SPECS[Scenario::index_of("slab.count").expect("known parameter")].max as usize
+}
+
+/// The fewest slabs of `pitch` that make a track of at least `need` metres, if `slab.count`
+/// may be that many.
+fn slabs_for(need: f64, pitch: f64) -> Option<usize> {
+    let max = slab_count_max();
+    if !(need.is_finite() && pitch > 0.0) || need > max as f64 * pitch {
+        return None;
+    }
+    // The track's length is computed as slabs × pitch: the smallest count whose product
+    // reaches `need`, whatever the rounding of the quotient.
+    let mut n = ((need / pitch).ceil() as usize).max(1);
+    while n > 1 && (n - 1) as f64 * pitch >= need {
+        n -= 1;
+    }
+    while (n as f64) * pitch < need {
+        n += 1;
+    }
+    (n <= max).then_some(n)
 }
 
 /// `x` with four significant digits, for messages.

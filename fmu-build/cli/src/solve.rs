@@ -107,16 +107,31 @@ impl Flags<'_> {
 
 /// Builds the scenario from a file and the command-line overrides, each `--set` value checked
 /// on its own (a number, a whole number for an integer parameter, within its range); the
-/// conditions that tie parameters together are left to [`Scenario::validate_passage`].
+/// conditions that tie parameters together are left to [`Scenario::validate_passage`]. Where
+/// neither the file nor a `--set` item gives `slab.count` or `settlement.start`, the track
+/// grows to hold the passage when the default 24 slabs do not ([`Scenario::fit_track`]).
 pub fn build(
     file: Option<&PathBuf>,
     pattern: Option<Pattern>,
     flags: &Flags<'_>,
 ) -> Result<Scenario, String> {
-    let mut s = match file {
-        Some(path) => Scenario::from_file(path).map_err(|e| e.to_string())?,
-        None => Scenario::default(),
+    let (mut s, mut fit_track) = match file {
+        Some(path) => {
+            let file = Scenario::read_file(path).map_err(|e| e.to_string())?;
+            let fit = file.leaves_track_length();
+            (file.scenario, fit)
+        }
+        None => (Scenario::default(), true),
     };
+    fit_track &= !flags.set.iter().any(|item| {
+        item.split_once('=').is_some_and(|(n, _)| {
+            [
+                slabtrack::params::SLAB_COUNT,
+                slabtrack::params::SETTLEMENT_START,
+            ]
+            .contains(&n)
+        })
+    });
     if let Some(p) = pattern {
         s.set_pattern(p);
     }
@@ -172,6 +187,9 @@ pub fn build(
             .parse()
             .map_err(|_| format!("--set {item}: '{value}' is not a number"))?;
         s.set_checked(index, v).map_err(|e| e.to_string())?;
+    }
+    if fit_track {
+        s.fit_track();
     }
     Ok(s)
 }
