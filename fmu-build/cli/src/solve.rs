@@ -224,7 +224,8 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
         .with_assessment(
             Limits::from(&s.assessment),
             Some(s.vehicle.static_wheel_load()),
-        );
+        )
+        .with_zone(&s.settlement.intervals());
     write_irregularity(&args.out.join("irregularity.csv"), &model, s.track.length())
         .map_err(|e| format!("irregularity.csv: {e}"))?;
     let progress = Progress::new("solve");

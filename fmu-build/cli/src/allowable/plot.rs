@@ -1,6 +1,7 @@
 //! `allowable.png`: the allowable depth (log) against the wavelength, one curve per speed and
 //! pattern — the partial pattern solid with filled circles, the conventional contact pattern
-//! thin with crosses; a depth above the grid is an open triangle at the grid's deepest depth.
+//! thin with crosses; a depth above the grid is a triangle at the grid's deepest depth.
+//! The legend names every colour (the speed), line and marker.
 
 use std::path::Path;
 
@@ -68,6 +69,8 @@ pub fn chart(map: &Map, path: &Path) -> Result<(), String> {
         .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
         .map_err(err)?;
     let mut mesh = chart.configure_mesh();
+    mesh.light_line_style(BLACK.mix(0.04))
+        .bold_line_style(BLACK.mix(0.15));
     if labels {
         mesh.x_desc("wavelength L [m]")
             .y_desc("allowable depth H [mm]");
@@ -101,8 +104,18 @@ pub fn chart(map: &Map, path: &Path) -> Result<(), String> {
                 .draw_series(LineSeries::new(line, c.stroke_width(width)))
                 .map_err(err)?;
             if labels {
-                s.label(format!("{v} km/h, {p}")).legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], c.stroke_width(width))
+                let name = if partial {
+                    "partial (appropriate)"
+                } else {
+                    "contact (conventional)"
+                };
+                s.label(format!("{v} km/h, {name}")).legend(move |(x, y)| {
+                    // The pattern's marker on its line: a circle or a cross.
+                    let (circle, cross) = if partial { (5, 0) } else { (0, 5) };
+                    EmptyElement::at((x + 10, y))
+                        + PathElement::new([(-10, 0), (10, 0)], c.stroke_width(width))
+                        + Circle::new((0, 0), circle, c.filled())
+                        + Cross::new((0, 0), cross, c.stroke_width(2))
                 });
             }
             if partial {
@@ -124,6 +137,15 @@ pub fn chart(map: &Map, path: &Path) -> Result<(), String> {
         }
     }
     if labels {
+        // The triangle's own entry: an empty series carries it.
+        let top_mm = top;
+        chart
+            .draw_series(std::iter::empty::<TriangleMarker<(f64, f64), i32>>())
+            .map_err(err)?
+            .label(format!(
+                "no limit broken up to the grid's deepest depth, {top_mm} mm (speed's colour)"
+            ))
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 8, BLACK.stroke_width(2)));
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))

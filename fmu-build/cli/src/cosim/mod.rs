@@ -256,6 +256,43 @@ fn check_sources(system: &SystemStructure) -> Result<(), CosimError> {
     Ok(())
 }
 
+/// The settlement zone of the system's SlabTrack components, for the plot to shade the time
+/// each wheel spends over it: SlabTrack's defaults (the registry's, its start values) with the
+/// parameters the system binds. Empty when no component is one of our SlabTrack builds, or when
+/// one takes a measured settlement (its profile is not in the system).
+fn settlement_zone(system: &SystemStructure) -> Vec<(f64, f64)> {
+    use slabtrack::Scenario;
+    use slabtrack_cosim::import::Value;
+    use slabtrack_cosim::system_structure::ParameterValue;
+    let mut zone = Vec::new();
+    for c in &system.components {
+        let track = c
+            .source
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with("SlabTrack"));
+        if !track {
+            continue;
+        }
+        let mut s = Scenario::default();
+        for p in &c.parameters {
+            if p.name == slabtrack::params::SETTLEMENT_FILE {
+                return Vec::new();
+            }
+            let x = match (&p.value, p.unit.as_deref()) {
+                (ParameterValue::Plain(Value::Real(x)), None | Some("m")) => *x,
+                (ParameterValue::Plain(Value::Integer(n)), None) => *n as f64,
+                _ => continue,
+            };
+            if let Some(i) = Scenario::index_of(&p.name) {
+                s.set(i, x);
+            }
+        }
+        zone.extend(s.settlement.intervals());
+    }
+    zone
+}
+
 /// Runs a co-simulation as the CLI describes.
 pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
     let path = args.system.clone().unwrap_or_else(default_system);
@@ -376,7 +413,10 @@ fn run_with(
             source,
         })?;
     }
-    sup.set_report(ReportWriter::create(&args.out, master.columns().to_vec())?);
+    sup.set_report(
+        ReportWriter::create(&args.out, master.columns().to_vec())?
+            .with_zone(&settlement_zone(system)),
+    );
     let mut extra = Map::new();
     extra.insert("algorithm".into(), algorithm.as_str().into());
     extra.insert("step".into(), step.into());

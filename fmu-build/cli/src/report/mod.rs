@@ -31,6 +31,8 @@
 //! which may also override a metric. The plot has three panels against time: wheel forces,
 //! carbody acceleration, zone contact ratio; each series is kept as the smallest and largest
 //! value of at most [`PLOT_BUCKETS`] intervals of time, so that peaks survive the decimation.
+//! Every curve is named in a legend; the time each wheel spends over the settlement zone given
+//! by [`ReportWriter::with_zone`] is shaded.
 
 pub mod indices;
 mod metrics;
@@ -166,7 +168,7 @@ impl ReportWriter {
             indices: Indices::new(&columns, None),
             limits: Limits::default(),
             panels,
-            plot: PlotBuffer::new(plot_cols),
+            plot: PlotBuffer::new(plot_cols, &columns),
             columns,
             csv,
             rows: 0,
@@ -176,6 +178,13 @@ impl ReportWriter {
             number: zmij::Buffer::new(),
             failed: None,
         })
+    }
+
+    /// The settlement zone's intervals (from, to) along the track, m, for the plot to shade the
+    /// time each wheel spends over them; before the first row.
+    pub fn with_zone(mut self, zone: &[(f64, f64)]) -> Self {
+        self.plot.set_zone(zone);
+        self
     }
 
     /// The limits the indices are assessed against and the static wheel load P₀ (`None`: each

@@ -1,5 +1,8 @@
 //! The report's plot: the decimated series ([`PlotBuffer`], bounded whatever the run's length,
-//! peaks kept) and the three-panel PNG drawn from it.
+//! peaks kept) and the three-panel PNG drawn from it: every curve named in a legend beside its
+//! panel (by its column in `timeseries.csv`), the time each wheel spends over the settlement
+//! (when the zone is known, [`PlotBuffer::set_zone`]) shaded in the wheel's colour, and a light
+//! grid of major lines only.
 
 use std::path::Path;
 
@@ -12,6 +15,16 @@ pub const PLOT_BUCKETS: usize = 2048;
 #[derive(Debug, Clone)]
 pub(super) struct PlotBuffer {
     cols: Vec<usize>,
+    /// The legend's name of each plotted column: its name in the results.
+    names: Vec<String>,
+    /// For each plotted column that is a wheel force `wheel[k].F`, the column of the wheel's
+    /// position `wheel[k].x`, if the results have one.
+    wheel_x: Vec<Option<usize>>,
+    /// The settlement zone's intervals along the track, m ([`PlotBuffer::set_zone`]).
+    zone: Vec<(f64, f64)>,
+    /// `over[j * zone.len() + i]`: the times the wheel of plotted column `j` reached the start
+    /// and the end of interval `i` (NaN until it does), taken from every row.
+    over: Vec<(f64, f64)>,
     stride: usize,
     /// Rows folded into the last bucket.
     filled: usize,
@@ -22,10 +35,25 @@ pub(super) struct PlotBuffer {
 }
 
 impl PlotBuffer {
-    pub(super) fn new(cols: Vec<usize>) -> Self {
+    /// The buffer of the plotted columns `cols` of results whose columns are `columns`.
+    pub(super) fn new(cols: Vec<usize>, columns: &[String]) -> Self {
         let n = cols.len();
+        let names = cols.iter().map(|&c| columns[c].clone()).collect();
+        let wheel_x = cols
+            .iter()
+            .map(|&c| {
+                let x = columns[c].strip_suffix(".F")?.to_owned() + ".x";
+                columns.iter().position(|name| {
+                    *name == x || name.split_once('.').is_some_and(|(_, rest)| rest == x)
+                })
+            })
+            .collect();
         PlotBuffer {
             cols,
+            names,
+            wheel_x,
+            zone: Vec::new(),
+            over: Vec::new(),
             stride: 1,
             filled: 0,
             time: Vec::with_capacity(PLOT_BUCKETS),
@@ -34,8 +62,33 @@ impl PlotBuffer {
         }
     }
 
+    /// The settlement zone's intervals (from, to) along the track, m, so that the plot shades
+    /// the time each wheel spends over them; before the first row.
+    pub(super) fn set_zone(&mut self, zone: &[(f64, f64)]) {
+        assert!(self.time.is_empty(), "set_zone: before the first row");
+        self.zone = zone.to_vec();
+        self.over = vec![(f64::NAN, f64::NAN); self.cols.len() * zone.len()];
+    }
+
     pub(super) fn push(&mut self, row: &[f64]) {
         let n = self.cols.len();
+        let nz = self.zone.len();
+        if nz > 0 {
+            for (j, x) in self.wheel_x.iter().enumerate() {
+                let Some(x) = x.map(|c| row[c]) else {
+                    continue;
+                };
+                for (i, &(a, b)) in self.zone.iter().enumerate() {
+                    let o = &mut self.over[j * nz + i];
+                    if o.0.is_nan() && x >= a {
+                        o.0 = row[0];
+                    }
+                    if o.1.is_nan() && x >= b {
+                        o.1 = row[0];
+                    }
+                }
+            }
+        }
         if self.time.is_empty() || self.filled == self.stride {
             if self.time.len() == PLOT_BUCKETS {
                 self.halve();
@@ -97,8 +150,24 @@ impl PlotBuffer {
     }
 }
 
+/// A legend entry's sample: a curve's line (over a band of its colour where its wheel's time
+/// over the settlement is shaded), a band alone, or nothing (a line of text).
+enum Swatch {
+    Line(plotters::style::RGBAColor, bool),
+    Band(plotters::style::RGBAColor),
+    Text,
+}
+
+/// Height of a legend row and width of a legend column, px.
+const LEGEND_ROW: i32 = 18;
+const LEGEND_COLUMN: i32 = 190;
+
+/// Opacity of the band that marks a wheel over the settlement.
+const BAND_ALPHA: f64 = 0.13;
+
 /// Draws the three panels (wheel forces, carbody acceleration, zone contact ratio: the plotted
-/// columns `panels` of `plot`) over the run's time span into the PNG `path`.
+/// columns `panels` of `plot`) over the run's time span into the PNG `path`, each with its
+/// legend at its right.
 pub(super) fn draw(
     plot: &PlotBuffer,
     panels: &[Vec<usize>; 3],
@@ -107,7 +176,8 @@ pub(super) fn draw(
 ) -> Result<(), String> {
     use plotters::prelude::*;
     let labels = font_available();
-    let root = BitMapBackend::new(path, (1200, 1000)).into_drawing_area();
+    let (width, height) = (1200u32, 1000u32);
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let areas = root.split_evenly((3, 1));
     let (t0, t1) = if rows > 0 && last_time > first_time {
@@ -122,7 +192,58 @@ pub(super) fn draw(
         ("Carbody acceleration", "a [m/s²]", 1.0),
         ("Zone contact ratio", "ratio [-]", 1.0),
     ];
-    for ((area, (title, ylabel, scale)), cols) in areas.iter().zip(specs).zip(panels) {
+    let colour = |k: usize| Palette99::pick(k).to_rgba();
+    // The bands: each wheel's time over each interval of the zone (to the end of the run if it
+    // is still there).
+    let nz = plot.zone.len();
+    let bands: Vec<(usize, f64, f64)> = panels[0]
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &j)| {
+            (0..nz).filter_map(move |i| {
+                let (a, b) = plot.over[j * nz + i];
+                (a.is_finite() && (b.is_nan() || b > a))
+                    .then(|| (k, a, if b.is_nan() { t1 } else { b }))
+            })
+        })
+        .collect();
+    // The legends: every curve by its column, and what the bands mean.
+    let mut legends: [Vec<(String, Swatch)>; 3] = Default::default();
+    for (p, (legend, cols)) in legends.iter_mut().zip(panels).enumerate() {
+        for (k, &j) in cols.iter().enumerate() {
+            let banded = p == 0 && bands.iter().any(|b| b.0 == k);
+            legend.push((plot.names[j].clone(), Swatch::Line(colour(k), banded)));
+        }
+    }
+    if !bands.is_empty() {
+        let zone = match plot.zone.as_slice() {
+            [(a, b)] => format!("(x = {a}–{b} m)"),
+            many => format!("({} intervals)", many.len()),
+        };
+        legends[0].push((
+            "shaded: the wheel over".into(),
+            Swatch::Band(RGBColor(90, 90, 90).mix(2.0 * BAND_ALPHA)),
+        ));
+        legends[0].push(("the settlement".into(), Swatch::Text));
+        legends[0].push((zone, Swatch::Text));
+    }
+    // One legend width for all panels, so that their time axes line up.
+    let panel_height = (height / 3) as i32;
+    let rows_fit = ((panel_height - 60) / LEGEND_ROW).max(1) as usize;
+    let columns = legends
+        .iter()
+        .map(|l| l.len().div_ceil(rows_fit))
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let legend_width = if labels {
+        columns as i32 * LEGEND_COLUMN
+    } else {
+        0
+    };
+    for (((area, (title, ylabel, scale)), cols), legend) in
+        areas.iter().zip(specs).zip(panels).zip(&legends)
+    {
         let series: Vec<Vec<(f64, f64)>> = cols
             .iter()
             .map(|&j| {
@@ -145,6 +266,7 @@ pub(super) fn draw(
         let mut builder = ChartBuilder::on(area);
         builder
             .margin(12)
+            .margin_right(12 + legend_width)
             .x_label_area_size(if labels { 32 } else { 4 });
         builder.y_label_area_size(if labels { 70 } else { 4 });
         if labels {
@@ -155,24 +277,84 @@ pub(super) fn draw(
             };
             builder.caption(caption, ("sans-serif", 20));
         }
+        let (y0, y1) = (lo - pad, hi + pad);
         let mut chart = builder
-            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+            .build_cartesian_2d(t0..t1, y0..y1)
             .map_err(|e| e.to_string())?;
         let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12));
         if labels {
             mesh.x_desc("time [s]").y_desc(ylabel);
         } else {
             mesh.x_labels(0).y_labels(0);
         }
         mesh.draw().map_err(|e| e.to_string())?;
-        for (k, s) in series.into_iter().enumerate() {
-            let color = Palette99::pick(k).to_rgba();
+        if std::ptr::eq(cols, &panels[0]) {
             chart
-                .draw_series(LineSeries::new(s, color.stroke_width(1)))
+                .draw_series(bands.iter().map(|&(k, a, b)| {
+                    Rectangle::new([(a, y0), (b, y1)], colour(k).mix(BAND_ALPHA).filled())
+                }))
                 .map_err(|e| e.to_string())?;
+        }
+        for (k, s) in series.into_iter().enumerate() {
+            chart
+                .draw_series(LineSeries::new(s, colour(k).stroke_width(1)))
+                .map_err(|e| e.to_string())?;
+        }
+        if labels {
+            let (w, _) = area.dim_in_pixel();
+            draw_legend(area, w as i32 - legend_width, 48, rows_fit, legend)?;
         }
     }
     root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Draws `entries` in columns of at most `rows` from the pixel (`x`, `y`) of `area`.
+fn draw_legend<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    x: i32,
+    y: i32,
+    rows: usize,
+    entries: &[(String, Swatch)],
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    for (n, (label, swatch)) in entries.iter().enumerate() {
+        let ex = x + (n / rows) as i32 * LEGEND_COLUMN;
+        let ey = y + (n % rows) as i32 * LEGEND_ROW;
+        match swatch {
+            Swatch::Line(c, banded) => {
+                if *banded {
+                    area.draw(&Rectangle::new(
+                        [(ex, ey - 6), (ex + 24, ey + 6)],
+                        c.mix(BAND_ALPHA).filled(),
+                    ))
+                    .map_err(e)?;
+                }
+                area.draw(&PathElement::new(
+                    vec![(ex, ey), (ex + 24, ey)],
+                    c.stroke_width(2),
+                ))
+                .map_err(e)?;
+            }
+            Swatch::Band(c) => {
+                area.draw(&Rectangle::new(
+                    [(ex, ey - 6), (ex + 24, ey + 6)],
+                    c.filled(),
+                ))
+                .map_err(e)?;
+            }
+            Swatch::Text => {}
+        }
+        area.draw(&Text::new(
+            label.clone(),
+            (ex + 30, ey - 7),
+            ("sans-serif", 14),
+        ))
+        .map_err(e)?;
+    }
     Ok(())
 }
 
@@ -210,11 +392,33 @@ pub fn font_available() -> bool {
 mod tests {
     use super::*;
 
+    /// The shaded span of a wheel is the time it is over the zone, taken from every row (not
+    /// from the decimated buckets): a wheel at 2 m/s from x = 0, rows every 1 ms, reaches
+    /// x = 10 m at 5 s and 20 m at 10 s, to the row; a wheel without a position column is not
+    /// shaded; the legend names come from the columns.
+    #[test]
+    fn the_time_over_the_zone_is_exact_to_the_row() {
+        let columns: Vec<String> = ["time", "wheel[1].x", "wheel[1].F", "wheel[2].F"]
+            .map(String::from)
+            .to_vec();
+        let mut p = PlotBuffer::new(vec![2, 3], &columns);
+        assert_eq!(p.names, ["wheel[1].F", "wheel[2].F"]);
+        assert_eq!(p.wheel_x, [Some(1), None]);
+        p.set_zone(&[(10.0, 20.0)]);
+        for i in 0..20_000 {
+            let t = f64::from(i) * 1e-3;
+            p.push(&[t, 2.0 * t, 7e4, 7e4]);
+        }
+        let (a, b) = p.over[0];
+        assert!((a - 5.0).abs() < 1e-9 && (b - 10.0).abs() < 1e-9, "{a} {b}");
+        assert!(p.over[1].0.is_nan() && p.over[1].1.is_nan());
+    }
+
     /// The plot keeps at most PLOT_BUCKETS intervals, and an interval's extremes survive: a
     /// single spike among a million rows is in the decimated series.
     #[test]
     fn plot_decimation_is_bounded_and_keeps_peaks() {
-        let mut p = PlotBuffer::new(vec![1]);
+        let mut p = PlotBuffer::new(vec![1], &["time".into(), "y".into()]);
         for i in 0..1_000_000 {
             let y = if i == 654_321 {
                 9.0

@@ -1,5 +1,6 @@
 //! The pictures of `slabtrack scope`: the scope map (depth, log, against wavelength; one panel
 //! per speed) and the sensitivity plot (boundary depth against the factor on each parameter).
+//! Each legend names every colour, line and marker.
 
 use std::path::Path;
 
@@ -99,6 +100,8 @@ pub fn scope_map(sweep: &Sweep, path: &Path) -> Result<(), String> {
             .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
             .map_err(err)?;
         let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(BLACK.mix(0.04))
+            .bold_line_style(BLACK.mix(0.15));
         if labels {
             mesh.x_desc("wavelength L [m]").y_desc("depth H [mm]");
         } else {
@@ -134,8 +137,12 @@ pub fn scope_map(sweep: &Sweep, path: &Path) -> Result<(), String> {
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(err)?;
             if labels {
-                s.label(name)
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c));
+                s.label(format!("{name} (crosses: located depths)"))
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x + 10, y))
+                            + PathElement::new([(-10, 0), (10, 0)], c.stroke_width(2))
+                            + Cross::new((0, 0), 5, c.stroke_width(2))
+                    });
             }
             chart
                 .draw_series(pts.into_iter().map(|p| Cross::new(p, 7, c.stroke_width(2))))
@@ -172,6 +179,17 @@ pub fn scope_map(sweep: &Sweep, path: &Path) -> Result<(), String> {
             }
         }
         if labels {
+            // The two sizes of dot: empty series carry their entries.
+            for (name, radius) in [
+                ("large dot: a grid case", 6),
+                ("small dot: a search case", 3),
+            ] {
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                    .map_err(err)?
+                    .label(name)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), radius, BLACK.filled()));
+            }
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
@@ -241,6 +259,8 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
             .build_cartesian_2d((f0..f1).log_scale(), (y0..y1).log_scale())
             .map_err(err)?;
         let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(BLACK.mix(0.04))
+            .bold_line_style(BLACK.mix(0.15));
         if labels {
             mesh.x_desc("factor on the parameter")
                 .y_desc("boundary depth H [mm]");
@@ -284,8 +304,11 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(err)?;
             if labels {
-                s.label(p.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c));
+                s.label(p.as_str()).legend(move |(x, y)| {
+                    EmptyElement::at((x + 10, y))
+                        + PathElement::new([(-10, 0), (10, 0)], c.stroke_width(2))
+                        + Circle::new((0, 0), 4, c.filled())
+                });
             }
             chart
                 .draw_series(pts.into_iter().map(|q| Circle::new(q, 4, c.filled())))
