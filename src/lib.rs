@@ -44,7 +44,7 @@ pub use params::{
     Spectrum,
 };
 pub use track_sim::{Probe, TrackOutputs, TrackSim, TrackState};
-pub use vehicle::{VehicleOutputs, VehicleSim, VehicleState};
+pub use vehicle::{RailMotion, VehicleOutputs, VehicleSim, VehicleState};
 
 use serde::{Deserialize, Serialize};
 
@@ -143,6 +143,17 @@ pub enum SolveError {
         /// Its value.
         value: f64,
     },
+    /// A wheel–rail force that is not finite.
+    #[error("wheel {wheel}: force F = {value} N: must be finite")]
+    WheelForce {
+        /// Wheel number, 1-based.
+        wheel: usize,
+        /// The force given, N.
+        value: f64,
+    },
+    /// What the chosen discretization does not do.
+    #[error("{0}")]
+    Unsupported(&'static str),
     /// A wheel outside the modelled track.
     #[error("wheel {wheel} at x = {x} m: must be on the track, 0 to {length} m")]
     OffTrack {

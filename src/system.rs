@@ -17,6 +17,10 @@ use crate::params::{Discretization, Scenario};
 use crate::vehicle;
 use crate::{SolveError, StepInfo};
 
+/// Why the modal track refuses given wheel forces.
+pub const MODAL_FORCES: &str = "numerics.discretization = modal: the modal track is driven by wheel \
+    kinematics only; force coupling needs numerics.discretization = fe";
+
 /// Displacements, velocities, accelerations and the contact sets: everything a restart needs.
 #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SystemState {
@@ -419,6 +423,34 @@ impl System {
     /// displacements `z` at its end when the system has no vehicle).
     pub fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
         both!(self, s => s.step(dt, x, z))
+    }
+
+    /// One Newmark step of `dt` under the wheel forces `loads` (N, compression positive) held
+    /// over it, the wheels at `x` at its end (a track without a vehicle; finite elements only).
+    pub fn step_loads(
+        &mut self,
+        dt: f64,
+        x: &[f64],
+        loads: &[f64],
+    ) -> Result<StepInfo, SolveError> {
+        match self {
+            System::Modal(_) => Err(SolveError::Unsupported(MODAL_FORCES)),
+            System::Fe(s) => s.step_loads(dt, x, loads),
+        }
+    }
+
+    /// The track's compliance at the wheels at `x` under loads held over a step of `dt`
+    /// (`None`: static), row-major n × n, m/N ([`crate::fe::FeSystem::load_compliance`]).
+    pub fn load_compliance(
+        &mut self,
+        dt: Option<f64>,
+        x: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), SolveError> {
+        match self {
+            System::Modal(_) => Err(SolveError::Unsupported(MODAL_FORCES)),
+            System::Fe(s) => s.load_compliance(dt, x, out),
+        }
     }
 
     /// ∂u_r(x_i)/∂z_j (row-major n × n) in the static state with the bearing wheels as springs.

@@ -59,6 +59,9 @@ pub struct TrackState {
     pub is_static: bool,
     /// What the last solve did.
     pub last: StepInfo,
+    /// The internal step of the last advance, s (0 before the first).
+    #[serde(default)]
+    pub substep: f64,
 }
 
 /// The track on its subgrade with `n` wheels whose kinematics are given.
@@ -72,6 +75,8 @@ pub struct TrackSim {
     x: Vec<f64>,
     z: Vec<f64>,
     speed: f64,
+    /// The internal step of the last advance, s (0 before the first).
+    substep: f64,
     /// The state at the start of the current advance, restored when it fails.
     saved: SystemState,
 }
@@ -92,6 +97,7 @@ impl TrackSim {
             x: vec![0.0; n_wheels],
             z: vec![0.0; n_wheels],
             speed: scenario.vehicle.speed,
+            substep: 0.0,
             saved: system_state.clone(),
         })
     }
@@ -256,8 +262,107 @@ impl TrackSim {
         }
         self.system.state_mut().time = t0 + h;
         self.is_static = false;
+        self.substep = dt;
         self.last = info;
         Ok(info)
+    }
+
+    /// Advances by `h` under the wheel–rail forces `forces` (N, compression positive; a
+    /// tensile force is applied as given) held over the step, wheel k moving from `x[k]` at
+    /// `vx[k]`: the force coupling, in which the wheel's own contact law is the vehicle's. The
+    /// track takes uniform substeps no longer than Δt, each a Newmark step with the forces in
+    /// its right-hand side and the zone's contact iteration. A force that is not finite is
+    /// refused with the wheel's number; on any error the state is left as it was.
+    pub fn advance_forces(
+        &mut self,
+        x: &[f64],
+        vx: &[f64],
+        forces: &[f64],
+        h: f64,
+    ) -> Result<StepInfo, SolveError> {
+        let n = self.n_wheels();
+        assert!(
+            x.len() == n && vx.len() == n && forces.len() == n,
+            "one position, speed and force per wheel"
+        );
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(SolveError::BadStep(h));
+        }
+        for (what, values) in [("wheel x", x), ("wheel vx", vx)] {
+            if let Some(&value) = values.iter().find(|v| !v.is_finite()) {
+                return Err(SolveError::BadInput { what, value });
+            }
+        }
+        if let Some(k) = forces.iter().position(|f| !f.is_finite()) {
+            return Err(SolveError::WheelForce {
+                wheel: k + 1,
+                value: forces[k],
+            });
+        }
+        for k in 0..n {
+            self.on_track(k, x[k])?;
+            self.on_track(k, x[k] + vx[k] * h)?;
+        }
+        let t0 = self.time();
+        let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
+        let dt = h / substeps as f64;
+        let mut info = StepInfo::default();
+        self.saved.clone_from(self.system.state());
+        for i in 1..=substeps {
+            let tau = dt * i as f64;
+            for k in 0..n {
+                self.x[k] = x[k] + vx[k] * tau;
+            }
+            match self.system.step_loads(dt, &self.x, forces) {
+                Ok(s) => info.merge(&s),
+                Err(e) => {
+                    let saved = std::mem::replace(&mut self.saved, self.system.state().clone());
+                    self.system.restore(&saved);
+                    self.saved = saved;
+                    return Err(e);
+                }
+            }
+        }
+        self.system.state_mut().time = t0 + h;
+        self.is_static = false;
+        self.substep = dt;
+        self.last = info;
+        Ok(info)
+    }
+
+    /// Height of the running surface under wheel `k` at `x`, m (positive downward): the rail
+    /// there, the deflection of its element interior under the wheel's force of the last solve
+    /// (the one held over the last step, or the static load) and the irregularity.
+    pub fn surface_under(&self, k: usize, x: f64) -> f64 {
+        self.system.wheel_rail_displacement(k, x)
+    }
+
+    /// Vertical velocity of the running surface under wheel `k` moving at `vx` through `x`,
+    /// m/s: the rail's velocity there and the convected slope of the surface under the wheel's
+    /// force, vx ∂(surface)/∂x, by a central difference over ±1 mm (one-sided at a track end),
+    /// so that the surface under a wheel at time t + τ is surface + velocity τ to first order.
+    pub fn surface_velocity(&self, k: usize, x: f64, vx: f64) -> f64 {
+        const DX: f64 = 1e-3;
+        let p = self.system.point(x);
+        let s = self.system.state();
+        let rail_v = self.system.field_at(&p, Block::Rail, &s.v);
+        if vx == 0.0 {
+            return rail_v;
+        }
+        let length = self.system.length();
+        let (a, b) = ((x - DX).max(0.0), (x + DX).min(length));
+        let slope = (self.surface_under(k, b) - self.surface_under(k, a)) / (b - a);
+        rail_v + vx * slope
+    }
+
+    /// The track's compliance at the wheels at `x` (row-major n × n, m/N): `out[i n + j]` =
+    /// ∂surface_i/∂F_j, the running surface under wheel i at the end of an internal step under
+    /// the force of wheel j held over it, in the state's zone contact set; after an advance of
+    /// one internal step (h ≤ Δt) the derivative of that advance, in a static state the static
+    /// compliance ([`crate::fe::FeSystem::load_compliance`]).
+    pub fn compliance(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
+        let dt = (!self.is_static && self.substep > 0.0).then_some(self.substep);
+        self.system.load_compliance(dt, x, out)
     }
 
     /// Contact force of a wheel at (x, z) on the current rail, N: K_H (z − rail) while
@@ -341,6 +446,7 @@ impl TrackSim {
             system: self.system.state().clone(),
             is_static: self.is_static,
             last: self.last,
+            substep: self.substep,
         }
     }
 
@@ -354,6 +460,7 @@ impl TrackSim {
         }
         self.is_static = state.is_static;
         self.last = state.last;
+        self.substep = state.substep;
         Ok(())
     }
 }

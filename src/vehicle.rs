@@ -134,7 +134,42 @@ pub struct VehicleSim {
     rhs: Mat<f64>,
     work: Vec<f64>,
     q_old: Vec<f64>,
+    /// A⁻¹ e_w for each wheel with A the effective matrix of `factor` (n × n_w).
+    wheel_cols: Mat<f64>,
+    /// The wheels' Newton workspace: forces, compressions, residuals, Jacobian.
+    contact: ContactWork,
 }
+
+/// Workspace of the wheels' contact problem in [`VehicleSim::advance_on_rail`].
+#[derive(Debug, Clone)]
+struct ContactWork {
+    f: Vec<f64>,
+    delta: Vec<f64>,
+    g: Vec<f64>,
+    kt: Vec<f64>,
+    jac: Vec<f64>,
+}
+
+/// The rail under each wheel over a step: height r₀ + ṙ τ (m, positive downward) at the time
+/// τ into the step.
+#[derive(Debug, Clone, Copy)]
+pub struct RailMotion<'a> {
+    /// Height at the start of the step, m.
+    pub z0: &'a [f64],
+    /// Its rate over the step, m/s.
+    pub rate: &'a [f64],
+}
+
+/// Newton iterations of the wheels' contact problem, at most.
+const CONTACT_ITERATIONS: u32 = 50;
+
+/// The wheels' contact problem has converged when no force changes by more than this, N
+/// (1e-11 of the static wheel load, far below what the step's error leaves).
+const CONTACT_TOLERANCE: f64 = 1e-6;
+
+/// Hertz's tangent is taken no smaller than at this force, N, so that a wheel off the rail
+/// can come back in a linearised iteration.
+const CONTACT_FLOOR: f64 = 1e3;
 
 impl VehicleSim {
     /// The vehicle of `scenario`, at rest with its wheels on an undeflected rail.
@@ -142,6 +177,7 @@ impl VehicleSim {
         scenario.validate()?;
         let p = scenario.vehicle.clone();
         let n = DOF_PER_CAR * p.cars;
+        let nw = p.n_wheels();
         let mut mass = vec![0.0; n];
         let mut k = Mat::zeros(n, n);
         let mut c = Mat::zeros(n, n);
@@ -173,6 +209,14 @@ impl VehicleSim {
             rhs: Mat::zeros(n, 1),
             work: vec![0.0; n],
             q_old: vec![0.0; n],
+            wheel_cols: Mat::zeros(n, nw),
+            contact: ContactWork {
+                f: vec![0.0; nw],
+                delta: vec![0.0; nw],
+                g: vec![0.0; nw],
+                kt: vec![0.0; nw],
+                jac: vec![0.0; nw * nw],
+            },
         };
         let rail = vec![0.0; sim.n_wheels()];
         sim.equilibrate(&rail);
@@ -306,7 +350,138 @@ impl VehicleSim {
         let llt = a
             .llt(Side::Lower)
             .expect("the Newmark effective matrix of the vehicle is positive definite");
+        let n = self.mass.len();
+        let nw = self.n_wheels();
+        let mut cols = Mat::from_fn(n, nw, |i, w| if i == wheel_dof(w) { 1.0 } else { 0.0 });
+        llt.solve_in_place(cols.as_mut());
+        self.wheel_cols = cols;
         self.factor = Some((dt, llt));
+    }
+
+    /// Advances by `h` with each wheel on its own contact law `spring` (no compliance in
+    /// series) over a rail that moves as `rail` prescribes: the force coupling, in which the
+    /// vehicle owns the contact and the track is given its force. In uniform substeps no longer
+    /// than Δt, each an implicit Newmark step with the contact forces F_k = law(z_k − r_k) at its
+    /// end: with q₀ the step's solution without contact forces and Y = A⁻¹ E its columns at
+    /// the wheels, z = q₀_w − Y_ww F, solved for F by a semismooth Newton iteration on
+    /// F − law(q₀_w − Y_ww F − r) = 0 from the uncoupled forces law(q₀_w − r) (a wheel off
+    /// the rail carries nothing). `forces` receives the contact forces at the end of the
+    /// last substep, N.
+    pub fn advance_on_rail(
+        &mut self,
+        rail: RailMotion<'_>,
+        spring: &crate::contact::WheelSpring,
+        h: f64,
+        forces: &mut [f64],
+    ) -> Result<StepInfo, SolveError> {
+        let nw = self.n_wheels();
+        assert!(
+            rail.z0.len() == nw && rail.rate.len() == nw && forces.len() == nw,
+            "one rail height, rate and force per wheel"
+        );
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(SolveError::BadStep(h));
+        }
+        let substeps = (h / self.numerics.dt - 1e-9).ceil().max(1.0) as u32;
+        let dt = h / substeps as f64;
+        let nm = Newmark::new(dt, self.numerics.beta, self.numerics.gamma);
+        self.factorise(dt);
+        let n = self.mass.len();
+        let mut iterations = 0;
+        for i in 1..=substeps {
+            let s = &self.state;
+            for i in 0..n {
+                self.work[i] = nm.a1 * s.q[i] + nm.a4 * s.v[i] + nm.a5 * s.a[i];
+                self.rhs[(i, 0)] = self.gravity[i]
+                    + self.mass[i] * (nm.a0 * s.q[i] + nm.a2 * s.v[i] + nm.a3 * s.a[i]);
+            }
+            for j in 0..n {
+                let wj = self.work[j];
+                for i in 0..n {
+                    self.rhs[(i, 0)] += self.c[(i, j)] * wj;
+                }
+            }
+            let (_, llt) = self.factor.as_ref().expect("factorised above");
+            llt.solve_in_place(self.rhs.as_mut());
+            let tau = dt * i as f64;
+            iterations = iterations.max(self.wheel_forces(rail, tau, spring)?);
+            for i in 0..n {
+                self.q_old[i] = self.state.q[i];
+                let mut q = self.rhs[(i, 0)];
+                for w in 0..nw {
+                    q -= self.wheel_cols[(i, w)] * self.contact.f[w];
+                }
+                self.state.q[i] = q;
+            }
+            nm.update(
+                &self.q_old,
+                &self.state.q,
+                &mut self.state.v,
+                &mut self.state.a,
+            );
+            self.state.time += dt;
+        }
+        forces.copy_from_slice(&self.contact.f);
+        Ok(StepInfo {
+            iterations,
+            residual: 0.0,
+            contact_points: 0,
+            substeps,
+            fallbacks: 0,
+        })
+    }
+
+    /// The wheels' contact forces at the end of a substep whose contact-free solution is in
+    /// `rhs`, the rail at `tau` into the step; the Newton iterations used.
+    fn wheel_forces(
+        &mut self,
+        rail: RailMotion<'_>,
+        tau: f64,
+        spring: &crate::contact::WheelSpring,
+    ) -> Result<u32, SolveError> {
+        let nw = self.n_wheels();
+        let cw = &mut self.contact;
+        for k in 0..nw {
+            let r = rail.z0[k] + rail.rate[k] * tau;
+            cw.f[k] = spring.force(self.rhs[(wheel_dof(k), 0)] - r, 0.0);
+        }
+        for it in 1..=CONTACT_ITERATIONS {
+            for k in 0..nw {
+                let r = rail.z0[k] + rail.rate[k] * tau;
+                let mut z = self.rhs[(wheel_dof(k), 0)];
+                for j in 0..nw {
+                    z -= self.wheel_cols[(wheel_dof(k), j)] * cw.f[j];
+                }
+                cw.delta[k] = z - r;
+                let law = spring.force(cw.delta[k], 0.0);
+                cw.g[k] = law - cw.f[k];
+                cw.kt[k] = if cw.delta[k] > 0.0 {
+                    spring.tangent(law, 0.0, CONTACT_FLOOR)
+                } else {
+                    0.0
+                };
+            }
+            // (I + diag(k_t) Y_ww) ΔF = law − F.
+            for k in 0..nw {
+                for j in 0..nw {
+                    cw.jac[k * nw + j] = cw.kt[k] * self.wheel_cols[(wheel_dof(k), j)]
+                        + if k == j { 1.0 } else { 0.0 };
+                }
+            }
+            gauss_solve(&mut cw.jac, nw, &mut cw.g);
+            let mut change = 0.0f64;
+            for k in 0..nw {
+                cw.f[k] += cw.g[k];
+                change = change.max(cw.g[k].abs());
+            }
+            if change <= CONTACT_TOLERANCE {
+                return Ok(it);
+            }
+        }
+        Err(SolveError::ContactNotConverged {
+            iterations: CONTACT_ITERATIONS,
+            residual: f64::NAN,
+        })
     }
 
     /// Position, displacement and vertical velocity of wheel `k`.
@@ -370,6 +545,39 @@ impl VehicleSim {
         }
         self.state.clone_from(state);
         Ok(())
+    }
+}
+
+/// Solves `a x = b` in place by Gaussian elimination with partial pivoting (`a` n × n
+/// row-major, overwritten; `b` becomes x).
+fn gauss_solve(a: &mut [f64], n: usize, b: &mut [f64]) {
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
+            .expect("a column below the diagonal");
+        if p != c {
+            for j in 0..n {
+                a.swap(p * n + j, c * n + j);
+            }
+            b.swap(p, c);
+        }
+        let d = a[c * n + c];
+        for i in c + 1..n {
+            let m = a[i * n + c] / d;
+            if m != 0.0 {
+                for j in c..n {
+                    a[i * n + j] -= m * a[c * n + j];
+                }
+                b[i] -= m * b[c];
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for j in i + 1..n {
+            v -= a[i * n + j] * b[j];
+        }
+        b[i] = v / a[i * n + i];
     }
 }
 

@@ -5,7 +5,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use slabtrack::{Coupled, Scenario, TrackSim, VehicleSim, WheelInput};
+use slabtrack::contact::WheelSpring;
+use slabtrack::{Coupled, RailMotion, Scenario, TrackSim, VehicleSim, WheelInput};
 
 struct Counting;
 
@@ -97,6 +98,75 @@ fn steps_do_not_allocate() {
         allocations() - before,
         0,
         "allocations in 200 vehicle advances"
+    );
+}
+
+/// The force coupling's steps: 200 track advances under given wheel forces with the outputs
+/// the SlabTrack FMU reads after each (surface, its velocity, the compliance) and 200 vehicle
+/// advances on its own contact law over a moving rail: no allocation in any.
+#[test]
+fn force_coupling_steps_do_not_allocate() {
+    let s = Scenario::default();
+    let n = s.vehicle.n_wheels();
+    let mut track = TrackSim::new(&s, n).expect("default scenario");
+    let mut x: Vec<f64> = (0..n)
+        .map(|k| s.vehicle.x0 - s.vehicle.wheel_offset(k))
+        .collect();
+    let p = vec![s.vehicle.static_wheel_load(); n];
+    let mut z_eq = vec![0.0; n];
+    track
+        .equilibrate_loads(&x, &p, &mut z_eq)
+        .expect("static start");
+    let vx = vec![s.vehicle.speed; n];
+    let dt = s.numerics.dt;
+    let mut c = vec![0.0; n * n];
+    let mut rail = vec![0.0; n];
+    track.advance_forces(&x, &vx, &p, dt).expect("warm-up step");
+    track.compliance(&x, &mut c).expect("compliance");
+    let before = allocations();
+    for _ in 0..200 {
+        for (x, v) in x.iter_mut().zip(&vx) {
+            *x += v * dt;
+        }
+        track.advance_forces(&x, &vx, &p, dt).expect("advance");
+        for k in 0..n {
+            rail[k] = track.surface_under(k, x[k]) + track.surface_velocity(k, x[k], vx[k]);
+        }
+        track.compliance(&x, &mut c).expect("compliance");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 track advances under forces"
+    );
+
+    let mut vehicle = VehicleSim::new(&s).expect("default scenario");
+    let law = WheelSpring::new(
+        s.track.contact_law,
+        s.track.contact_stiffness,
+        s.track.wheel_radius,
+    );
+    let rail = vec![1e-3; n];
+    let rate = vec![1e-3; n];
+    vehicle.equilibrate(&rail);
+    let mut forces = vec![0.0; n];
+    let motion = RailMotion {
+        z0: &rail,
+        rate: &rate,
+    };
+    vehicle
+        .advance_on_rail(motion, &law, dt, &mut forces)
+        .expect("warm-up step");
+    let before = allocations();
+    for _ in 0..200 {
+        vehicle
+            .advance_on_rail(motion, &law, dt, &mut forces)
+            .expect("advance");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 vehicle advances on the rail"
     );
 }
 

@@ -101,6 +101,11 @@ impl FeSystem {
                 let nv = self.nv;
                 self.inertia
                     .apply(&self.gravity, &self.wm[nv..], &self.wc[nv..], &mut self.r);
+                if let Wheels::Loads(p) = wheels {
+                    for (w, &pw) in p.iter().enumerate() {
+                        self.add_rail_load(w, pw);
+                    }
+                }
             }
             None => self.static_rhs(wheels),
         }

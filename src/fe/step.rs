@@ -15,7 +15,29 @@ impl FeSystem {
     pub fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
         let fi = self.factor_index(dt)?;
         let mut eff = self.factors.swap_remove(fi);
-        let out = self.step_with(&mut eff, x, z);
+        let out = self.step_with(&mut eff, x, z, None);
+        self.factors.push(eff);
+        out
+    }
+
+    /// One Newmark step of `dt` under the wheel forces `loads` on the rail (N, compression
+    /// positive), held over the step, the wheels at `x` at its end: the loads enter the
+    /// right-hand side through the rail's shape functions at the wheels, the zone keeps its
+    /// contact iteration. For a track without a vehicle.
+    pub fn step_loads(
+        &mut self,
+        dt: f64,
+        x: &[f64],
+        loads: &[f64],
+    ) -> Result<StepInfo, SolveError> {
+        assert_eq!(
+            self.nv, 0,
+            "given wheel loads drive a track without a vehicle"
+        );
+        assert_eq!(loads.len(), self.nw, "one load per wheel");
+        let fi = self.factor_index(dt)?;
+        let mut eff = self.factors.swap_remove(fi);
+        let out = self.step_with(&mut eff, x, None, Some(loads));
         self.factors.push(eff);
         out
     }
@@ -25,6 +47,7 @@ impl FeSystem {
         eff: &mut Effective,
         x: &[f64],
         z: Option<&[f64]>,
+        loads: Option<&[f64]>,
     ) -> Result<StepInfo, SolveError> {
         let nm = eff.nm.expect("a time step has its Newmark constants");
         let (nv, nz) = (self.nv, self.zone.x.len());
@@ -45,6 +68,12 @@ impl FeSystem {
         // Track right-hand side r = g + M wm + C wc, forward substitution up to the tail.
         self.inertia
             .apply(&self.gravity, &self.wm[nv..], &self.wc[nv..], &mut self.r);
+        if let Some(p) = loads {
+            self.locate_wheels(x);
+            for (w, &pw) in p.iter().enumerate() {
+                self.add_rail_load(w, pw);
+            }
+        }
         let tail = eff.tree.tail_position();
         eff.tree.forward(&mut self.r, 0, tail);
         let (t0, t1) = eff.tree.tail();
@@ -57,7 +86,9 @@ impl FeSystem {
                     + p.subgrade_damping * self.zone.value(j, &self.wc[nv..]));
         }
         // Vehicle: r_v = g + M wm + C wc, z_v = L_v⁻¹ r_v.
-        let wheels = if self.nv > 0 && z.is_none() {
+        let wheels = if let Some(p) = loads {
+            Wheels::Loads(p)
+        } else if self.nv > 0 && z.is_none() {
             for i in 0..nv {
                 self.rv[(i, 0)] = self.gv[i] + self.mv[i] * self.wm[i];
             }
@@ -78,8 +109,10 @@ impl FeSystem {
             let z = z.expect("wheel displacements are prescribed without a vehicle");
             Wheels::Prescribed(z)
         };
-        self.locate_wheels(x);
-        self.wheel_offsets(wheels);
+        if loads.is_none() {
+            self.locate_wheels(x);
+            self.wheel_offsets(wheels);
+        }
         let cold = self.numerics.warm_start == 0;
         let (iterations, residual, fallback) = self.iterate(eff, wheels, cold)?;
 
@@ -115,9 +148,19 @@ impl FeSystem {
         self.history_dt = nm.dt;
         s.time += nm.dt;
         s.zone_active.copy_from_slice(&self.set);
-        s.wheel_active.copy_from_slice(&self.wheel.active);
         s.zone_force.copy_from_slice(&self.fz);
-        s.wheel_force.copy_from_slice(&self.wheel.f);
+        match wheels {
+            Wheels::Loads(p) => {
+                s.wheel_force.copy_from_slice(p);
+                for (a, &pw) in s.wheel_active.iter_mut().zip(p) {
+                    *a = pw > 0.0;
+                }
+            }
+            _ => {
+                s.wheel_active.copy_from_slice(&self.wheel.active);
+                s.wheel_force.copy_from_slice(&self.wheel.f);
+            }
+        }
         let _ = nodes;
         Ok(StepInfo {
             iterations,
@@ -126,5 +169,61 @@ impl FeSystem {
             substeps: 1,
             fallbacks: fallback as u32,
         })
+    }
+
+    /// The track's compliance at the wheels at `x` (row-major n × n, m/N): `out[i n + j]` =
+    /// ∂w_i/∂P_j, w_i the running surface under wheel i (the nodes' interpolation and the
+    /// element interior under the wheel's own load) at the end of a step of `dt` under loads P
+    /// held over it (`None`: the static problem), the zone's contact set of the state held.
+    /// With A the step's effective matrix, P_j enters the right-hand side as P_j N_r(x_j), so
+    /// ∂w_i/∂P_j = N_r(x_i)ᵀ A⁻¹ N_r(x_j) + δ_ij c_i: the wheels' Schur complement G (from
+    /// their columns L⁻¹ b) plus the interior compliance c_i.
+    pub fn load_compliance(
+        &mut self,
+        dt: Option<f64>,
+        x: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), SolveError> {
+        let nw = self.nw;
+        assert!(x.len() == nw && out.len() == nw * nw, "n × n compliance");
+        let (mut eff, slot) = match dt {
+            Some(dt) => {
+                let fi = self.factor_index(dt)?;
+                (self.factors.swap_remove(fi), true)
+            }
+            None => match self.statics.take() {
+                Some(e) => (e, false),
+                None => (self.effective(None)?, false),
+            },
+        };
+        for j in 0..self.zone.x.len() {
+            self.zk[j] = if self.state.zone_active[j] {
+                self.zone.weight[j] * eff.kz
+            } else {
+                0.0
+            };
+        }
+        let result = self.factor_tail(&mut eff).map(|_| {
+            self.locate_wheels(x);
+            self.wheel_columns(&eff, false);
+            for i in 0..nw {
+                for j in 0..=i {
+                    let g = if self.paths[i].overlaps(&self.paths[j]) {
+                        self.paths[i].dot_path(&self.paths[j])
+                    } else {
+                        0.0
+                    };
+                    out[i * nw + j] = g;
+                    out[j * nw + i] = g;
+                }
+                out[i * nw + i] += self.wheel.interior[i];
+            }
+        });
+        if slot {
+            self.factors.push(eff);
+        } else {
+            self.statics = Some(eff);
+        }
+        result
     }
 }
