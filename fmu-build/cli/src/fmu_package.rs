@@ -12,6 +12,10 @@
 //!                              terminalsAndIcons/terminalsAndIcons.xml
 //! ```
 //!
+//! for each library twice: the kinematic coupling (`SlabTrack`, `RailVehicle`) and the force
+//! coupling (`SlabTrackForce`, `RailVehicleForce`: the same library, `coupling = force` in its
+//! `resources/config.toml`, a model description of its own; see docs/fmi.md),
+//!
 //! and beside them (for the default configuration) the compatibility information of each
 //! ([`crate::compatibility`]):
 //! `target/fmu/compatibility/<2.0|3.0>/cs/<platform>/slabtrack/<version>/<Model>/`.
@@ -30,9 +34,9 @@ pub struct FmuArgs {
 
 #[derive(Subcommand)]
 enum FmuCommand {
-    /// Package target/fmu/{SlabTrack,RailVehicle}-fmi{2,3}.fmu from the built shared libraries,
-    /// with the compatibility information of each under target/fmu/compatibility/ (for the
-    /// default --wheels 4).
+    /// Package target/fmu/{SlabTrack,RailVehicle}{,Force}-fmi{2,3}.fmu from the built shared
+    /// libraries (the kinematic and the force coupling), with the compatibility information of
+    /// the kinematic ones under target/fmu/compatibility/ (for the default --wheels 4).
     Build {
         /// Number of wheels N of the interface (4 per car).
         #[arg(long, default_value_t = 4)]
@@ -45,8 +49,8 @@ enum FmuCommand {
         #[arg(long, value_name = "FILE.csv")]
         irregularity: Option<PathBuf>,
     },
-    /// Write the model descriptions of the default configuration (the copies under
-    /// modelDescription/ that a test compares with the code).
+    /// Write the model descriptions of the default configuration of both couplings (the copies
+    /// under modelDescription/ that a test compares with the code).
     Xml {
         /// Output directory.
         #[arg(long, default_value = "modelDescription")]
@@ -59,6 +63,9 @@ const LIBRARIES: [(&str, &str); 2] = [
     ("libslabtrack_fmu.so", "slabtrack-fmu"),
     ("librailvehicle_fmu.so", "railvehicle-fmu"),
 ];
+
+/// The configuration line of the force-coupled variants.
+const FORCE_CONFIG: &str = "coupling = force\n";
 
 type ArtifactFn = unsafe extern "C" fn(*const c_char, *const c_char, *mut u8, usize) -> isize;
 
@@ -182,19 +189,30 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
                         println!("{}", files.dir.display());
                     }
                 }
+                let force = format!("{FORCE_CONFIG}{extra}");
+                for (path, ..) in package_fmus(&lib, wheels, &force, &out)? {
+                    println!("{}", path.display());
+                }
             }
             Ok(())
         }
         FmuCommand::Xml { dir: xml_dir } => {
             std::fs::create_dir_all(&xml_dir).map_err(|e| format!("{}: {e}", xml_dir.display()))?;
+            let force = format!(
+                "wheels = {}\n{FORCE_CONFIG}",
+                crate::compatibility::DEFAULT_WHEELS
+            );
             for (file, package) in LIBRARIES {
                 let lib = FmuLibrary::open(&dir.join(file), package)?;
-                let name = lib.text("model_name", None)?;
-                for v in [2, 3] {
-                    let path = xml_dir.join(format!("{name}-fmi{v}.xml"));
-                    let xml = lib.artifact(&format!("modelDescription-fmi{v}.xml"), None)?;
-                    std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))?;
-                    println!("{}", path.display());
+                for config in [None, Some(force.as_str())] {
+                    let name = lib.text("model_name", config)?;
+                    for v in [2, 3] {
+                        let path = xml_dir.join(format!("{name}-fmi{v}.xml"));
+                        let xml = lib.artifact(&format!("modelDescription-fmi{v}.xml"), config)?;
+                        std::fs::write(&path, xml)
+                            .map_err(|e| format!("{}: {e}", path.display()))?;
+                        println!("{}", path.display());
+                    }
                 }
             }
             Ok(())

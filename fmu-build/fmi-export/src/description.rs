@@ -69,12 +69,12 @@ pub fn display_unit(v: &Variable) -> Option<&'static str> {
 
 /// The model description of `M` for `config`, with its token filled in.
 pub fn model_description<M: Model>(version: FmiVersion, config: &M::Config) -> String {
-    describe(version, &M::info(), &M::variables(config))
+    describe(version, &M::info_for(config), &M::variables(config))
 }
 
 /// The guid / instantiationToken of `M`'s model description for `config`.
 pub fn token<M: Model>(version: FmiVersion, config: &M::Config) -> String {
-    token_of(version, &M::info(), &M::variables(config))
+    token_of(version, &M::info_for(config), &M::variables(config))
 }
 
 /// The model description for an info and a variable table.
@@ -528,7 +528,7 @@ fn split_exponent(factor: &str) -> Option<(&str, i32)> {
 
 /// `documentation/index.html`: the variable table and the model's conventions.
 pub fn documentation<M: Model>(config: &M::Config) -> String {
-    let info = M::info();
+    let info = M::info_for(config);
     let table = M::variables(config);
     let mut h = String::new();
     let _ = write!(

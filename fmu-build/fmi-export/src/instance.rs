@@ -133,8 +133,8 @@ pub fn artifact<M: Model>(name: &str, config: Option<&str>) -> Option<Vec<u8>> {
             names.extend(extra.iter().map(|(n, _)| format!("resources/{n}")));
             names.join("\n")
         }
-        "model_identifier" => M::info().model_identifier.to_string(),
-        "model_name" => M::info().model_name.to_string(),
+        "model_identifier" => M::info_for(&config).model_identifier.to_string(),
+        "model_name" => M::info_for(&config).model_name.to_string(),
         "modelDescription-fmi2.xml" => {
             description::model_description::<M>(FmiVersion::Fmi2, &config)
         }
@@ -309,7 +309,7 @@ impl<M: Model> Instance<M> {
     ) -> FmiResult<Instance<M>> {
         let config = read_config::<M>(resources)?;
         let table = M::variables(&config);
-        let expected = description::token_of(version, &M::info(), &table);
+        let expected = description::token_of(version, &M::info_for(&config), &table);
         let what = match version {
             FmiVersion::Fmi2 => "guid",
             FmiVersion::Fmi3 => "instantiationToken",

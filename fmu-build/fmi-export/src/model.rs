@@ -36,6 +36,13 @@ pub trait Model: Sized + Send + 'static {
     /// Static facts for the model description.
     fn info() -> ModelInfo;
 
+    /// The facts for a configuration: [`Model::info`] unless a configuration packages a
+    /// variant of the model under its own name (one shared library, several FMUs).
+    fn info_for(config: &Self::Config) -> ModelInfo {
+        let _ = config;
+        Self::info()
+    }
+
     /// The configuration used when the FMU has no `resources/config.toml`.
     fn default_config() -> Self::Config;
 

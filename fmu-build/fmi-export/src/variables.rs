@@ -282,4 +282,55 @@ pub mod wheels {
         let rel = vr.checked_sub(VR0)?;
         Some(((rel / STRIDE) as usize, rel % STRIDE))
     }
+
+    /// Value reference of the compliance entry (i, j) (0-based wheels) of a force-coupled
+    /// track: outside the wheel layout ([`split`] gives no wheel whose name it carries), room
+    /// for [`MAX_WHEELS`] wheels.
+    pub fn compliance_vr(i: usize, j: usize) -> u32 {
+        COMPLIANCE0 + (MAX_WHEELS * i + j) as u32
+    }
+
+    /// The compliance entry (i, j) of a value reference, if it is one.
+    pub fn split_compliance(vr: u32) -> Option<(usize, usize)> {
+        let rel = vr.checked_sub(COMPLIANCE0)? as usize;
+        (rel < MAX_WHEELS * MAX_WHEELS).then_some((rel / MAX_WHEELS, rel % MAX_WHEELS))
+    }
+
+    /// First value reference of the compliance entries.
+    pub const COMPLIANCE0: u32 = 100_000;
+
+    /// Most wheels an FMU's interface has.
+    pub const MAX_WHEELS: usize = 400;
+
+    /// How the wheel–rail contact is split between vehicle and track (`coupling = …` in an
+    /// FMU's `resources/config.toml`, fixed when it is packaged: it decides the causality of
+    /// the interface variables).
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+    pub enum Coupling {
+        /// The track owns the contact: wheel kinematics to the track, the contact force back.
+        #[default]
+        Kinematics,
+        /// The vehicle owns the contact: the contact force to the track, the running surface's
+        /// height and velocity under each wheel back.
+        Force,
+    }
+
+    impl Coupling {
+        /// The word in the configuration file.
+        pub fn as_str(self) -> &'static str {
+            match self {
+                Coupling::Kinematics => "kinematics",
+                Coupling::Force => "force",
+            }
+        }
+
+        /// Parses the configuration file's word.
+        pub fn parse(s: &str) -> Option<Coupling> {
+            match s {
+                "kinematics" => Some(Coupling::Kinematics),
+                "force" => Some(Coupling::Force),
+                _ => None,
+            }
+        }
+    }
 }

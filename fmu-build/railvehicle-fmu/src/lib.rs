@@ -21,7 +21,7 @@
 //! feedthrough): a step responds to the forces held over it.
 
 use serde::{Deserialize, Serialize};
-use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX};
+use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX, VELOCITY_MAX};
 use slabtrack::{
     ContactLaw, ParamKind, Scenario, VehicleOutputs, VehicleSim, VehicleState, nominal,
 };
@@ -31,10 +31,30 @@ use slabtrack::{
 /// Newmark coefficient 1/(β h²) of its effective matrix toward overflow (at 1e-300 s it was no
 /// longer positive definite).
 pub const MIN_STEP: f64 = 1e-9;
+use slabtrack::RailMotion;
+use slabtrack::contact::WheelSpring;
+use slabtrack_fmi_export::wheels::Coupling;
 use slabtrack_fmi_export::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
 };
+
+/// Value reference of `input.timing` (SlabTrack's too).
+pub const VR_TIMING: u32 = 98;
+/// Value reference of wheel k's z (j = 3) and vz (j = 4) under the force coupling:
+/// `30 000 + 10 k + j`, outside the wheel layout, so that the wheel–rail terminal of the
+/// force coupling holds what the track exchanges only.
+pub const VR_FORCE_KINEMATICS0: u32 = 30_000;
+
+/// When the rail inputs set before a `doStep(t, h)` hold (the force coupling).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Timing {
+    /// At the communication point t: the rail is extrapolated with `wheel[k].rail_vz`.
+    Start = 1,
+    /// At the end of the step: the rail moves linearly from where the last step ended to the
+    /// inputs; `wheel[k].rail_vz` is not used.
+    End = 2,
+}
 
 /// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
 pub const VR_PARAM0: u32 = 100;
@@ -78,6 +98,8 @@ pub enum WheelVar {
     Z = 3,
     /// `wheel[k].vz` (output).
     Vz = 4,
+    /// `wheel[k].rail_vz` (input of the force coupling).
+    RailVz = 5,
 }
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
@@ -93,20 +115,34 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::X,
         WheelVar::Z,
         WheelVar::Vz,
+        WheelVar::RailVz,
     ]
     .get(j as usize)
     .copied()?;
     Some((k, q))
 }
 
-/// The structural configuration: how many wheels (4 per car).
+/// The structural configuration: how many wheels (4 per car), and which side owns the
+/// wheel–rail contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Config {
     /// Number of wheels N = 4 × cars.
     pub wheels: usize,
+    /// `kinematics` (RailVehicle: the track's contact force in, wheel kinematics out) or
+    /// `force` (RailVehicleForce: the rail's height and velocity in, the vehicle's own
+    /// contact force out).
+    pub coupling: Coupling,
 }
 
 impl Config {
+    /// `wheels` wheels, kinematic coupling.
+    pub fn with_wheels(wheels: usize) -> Self {
+        Config {
+            wheels,
+            coupling: Coupling::Kinematics,
+        }
+    }
+
     fn cars(&self) -> usize {
         self.wheels / 4
     }
@@ -170,40 +206,76 @@ pub fn variables(config: &Config) -> VariableTable {
             .into(),
     ));
     t.depends(VR_STATIC_LOAD, Vec::new());
-    t.push(Variable {
-        name: "initialization".into(),
-        vr: VR_INITIALIZATION,
-        ty: VarType::Enumeration {
-            type_name: "Initialization".into(),
-            items: vec![
-                (
-                    "static_load".into(),
-                    "Wheels seated on a rigid rail; wheel[k].rail_z not used".into(),
-                ),
-                (
-                    "coupled".into(),
-                    "Wheels seated on wheel[k].rail_z (iterating masters)".into(),
-                ),
-            ],
-            start: Initialization::StaticLoad as i32,
-        },
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        description: "Seating in Initialization Mode: static_load (default; on a rigid rail, \
-            for SlabTrack's initialization = static_load in any importer) or coupled (on \
-            wheel[k].rail_z, for a master that iterates the coupled initialization; slabtrack \
-            cosim sets it)"
-            .into(),
-    });
+    let kinematic = config.coupling == Coupling::Kinematics;
+    if !kinematic {
+        t.push(Variable {
+            name: "input.timing".into(),
+            vr: VR_TIMING,
+            ty: VarType::Enumeration {
+                type_name: "InputTiming".into(),
+                items: vec![
+                    (
+                        "start".into(),
+                        "Rail inputs hold at the communication point; extrapolated with rail_vz"
+                            .into(),
+                    ),
+                    (
+                        "end".into(),
+                        "Rail inputs are the rail under the wheels at the end of the step".into(),
+                    ),
+                ],
+                start: Timing::Start as i32,
+            },
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: "When the rail inputs set before a step hold: start (the FMI reading, \
+                default; for Jacobi coupling) or end (end-of-step values, as a Gauss-Seidel or \
+                iterative master passes them after stepping the track)"
+                .into(),
+        });
+    }
+    if kinematic {
+        t.push(Variable {
+            name: "initialization".into(),
+            vr: VR_INITIALIZATION,
+            ty: VarType::Enumeration {
+                type_name: "Initialization".into(),
+                items: vec![
+                    (
+                        "static_load".into(),
+                        "Wheels seated on a rigid rail; wheel[k].rail_z not used".into(),
+                    ),
+                    (
+                        "coupled".into(),
+                        "Wheels seated on wheel[k].rail_z (iterating masters)".into(),
+                    ),
+                ],
+                start: Initialization::StaticLoad as i32,
+            },
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: "Seating in Initialization Mode: static_load (default; on a rigid rail, \
+                for SlabTrack's initialization = static_load in any importer) or coupled (on \
+                wheel[k].rail_z, for a master that iterates the coupled initialization; slabtrack \
+                cosim sets it)"
+                .into(),
+        });
+    }
     t.push(Variable::enumeration_parameter(
         "contact.law",
         VR_CONTACT_LAW,
         "ContactLaw",
         ContactLaw::items(),
         ContactLaw::Linear.position() as i32 + 1,
-        "Wheel-rail contact law the wheels are seated with in Initialization Mode (set it as \
-         on SlabTrack): linear / hertz-conical / hertz-worn",
+        if kinematic {
+            "Wheel-rail contact law the wheels are seated with in Initialization Mode (set it as \
+             on SlabTrack): linear / hertz-conical / hertz-worn"
+        } else {
+            "Wheel-rail contact law the vehicle computes wheel[k].F with from the wheel and rail \
+             heights: linear (contact.stiffness) / hertz-conical / hertz-worn (contact.wheel_radius)"
+        },
     ));
     let cars = config.cars();
     for c in 0..cars {
@@ -273,7 +345,10 @@ pub fn variables(config: &Config) -> VariableTable {
         });
     }
     let p = d.vehicle.static_wheel_load();
-    for k in 0..config.wheels {
+    if !kinematic {
+        force_wheels(&mut t, config.wheels);
+    }
+    for k in (0..config.wheels).filter(|_| kinematic) {
         let n = k + 1;
         let input = |q, suffix: &str, unit: &str, description: String, start: f64| Variable {
             name: format!("wheel[{n}].{suffix}"),
@@ -348,6 +423,123 @@ pub fn variables(config: &Config) -> VariableTable {
     t.finish()
 }
 
+/// Value reference of wheel k's z or vz under the force coupling.
+fn force_kinematics_vr(k: usize, q: WheelVar) -> u32 {
+    VR_FORCE_KINEMATICS0 + 10 * k as u32 + q as u32
+}
+
+/// Wheel k's z or vz of a force-coupling value reference.
+fn decode_force_kinematics(vr: u32) -> Option<(usize, WheelVar)> {
+    let rel = vr.checked_sub(VR_FORCE_KINEMATICS0)?;
+    let q = match rel % 10 {
+        3 => WheelVar::Z,
+        4 => WheelVar::Vz,
+        _ => return None,
+    };
+    Some(((rel / 10) as usize, q))
+}
+
+/// The wheel interface of the force coupling: the rail's height and vertical velocity under
+/// wheel k in, the contact force of the vehicle's own law and the wheel's kinematics out.
+fn force_wheels(t: &mut VariableTable, wheels: usize) {
+    for k in 0..wheels {
+        let n = k + 1;
+        let input = |vr, suffix: &str, unit: &str, description: String| Variable {
+            name: format!("wheel[{n}].{suffix}"),
+            vr,
+            ty: VarType::Real {
+                unit: unit.into(),
+                start: Some(0.0),
+                min: None,
+                max: None,
+                nominal: None,
+            },
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            description,
+        };
+        t.push(
+            input(
+                wheel_vr(k, WheelVar::RailZ),
+                "rail_z",
+                "m",
+                format!(
+                    "Height of the running surface under wheel {n} (positive downward, at most \
+                     1 m either way); the wheel is seated on it at the first step"
+                ),
+            )
+            .with_nominal(nominal::DISPLACEMENT)
+            .with_bounds(Some(-DISPLACEMENT_MAX), Some(DISPLACEMENT_MAX)),
+        );
+        t.push(
+            input(
+                wheel_vr(k, WheelVar::RailVz),
+                "rail_vz",
+                "m/s",
+                format!(
+                    "Vertical velocity of the running surface under wheel {n} (extrapolates \
+                     rail_z inside a step with input.timing = start)"
+                ),
+            )
+            .with_nominal(nominal::VELOCITY)
+            .with_bounds(Some(-VELOCITY_MAX), Some(VELOCITY_MAX)),
+        );
+        t.push(
+            output(
+                format!("wheel[{n}].F"),
+                wheel_vr(k, WheelVar::F),
+                "N",
+                format!(
+                    "Contact force of wheel {n} on the rail by the vehicle's contact law \
+                     (contact.law) for wheel z - rail_z (positive in compression, 0 off the \
+                     rail); the static wheel load until the first step"
+                ),
+            )
+            .with_nominal(nominal::FORCE),
+        );
+        t.depends(wheel_vr(k, WheelVar::F), vec![wheel_vr(k, WheelVar::RailZ)]);
+        t.push(
+            output(
+                format!("wheel[{n}].x"),
+                wheel_vr(k, WheelVar::X),
+                "m",
+                format!("Longitudinal position of wheel {n}"),
+            )
+            .with_nominal(nominal::POSITION),
+        );
+        t.depends(wheel_vr(k, WheelVar::X), Vec::new());
+        for (q, suffix, unit, what, scale) in [
+            (
+                WheelVar::Z,
+                "z",
+                "m",
+                "Vertical displacement (positive downward)",
+                nominal::DISPLACEMENT,
+            ),
+            (
+                WheelVar::Vz,
+                "vz",
+                "m/s",
+                "Vertical velocity",
+                nominal::VELOCITY,
+            ),
+        ] {
+            let vr = force_kinematics_vr(k, q);
+            t.push(
+                output(
+                    format!("wheel[{n}].{suffix}"),
+                    vr,
+                    unit,
+                    format!("{what} of wheel {n}"),
+                )
+                .with_nominal(scale),
+            );
+            t.depends(vr, Vec::new());
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 enum Phase {
     Configuring,
@@ -368,6 +560,16 @@ pub struct RailVehicleState {
     initialization: Initialization,
     contact_law: i32,
     started: bool,
+    #[serde(default)]
+    rail_vz: Vec<f64>,
+    #[serde(default)]
+    rail_from: Vec<f64>,
+    #[serde(default = "start_timing")]
+    timing: Timing,
+}
+
+fn start_timing() -> Timing {
+    Timing::Start
 }
 
 /// The RailVehicle model behind the FMI boundary.
@@ -384,6 +586,18 @@ pub struct RailVehicleModel {
     initialization: Initialization,
     /// Whether the first step was taken (the start check is made once).
     started: bool,
+    /// `wheel[k].rail_vz` (force coupling), m/s.
+    rail_vz: Vec<f64>,
+    /// The rail under each wheel where the last step ended (force coupling,
+    /// `input.timing = end`), m.
+    rail_from: Vec<f64>,
+    /// When the rail inputs hold (force coupling).
+    timing: Timing,
+    /// The rail's height at the start of a step and its rate over it (force coupling).
+    rail_z0: Vec<f64>,
+    rail_rate: Vec<f64>,
+    /// Forces at the end of the last substep (force coupling), N.
+    inner: Vec<f64>,
 }
 
 fn scenario_values(s: &Scenario) -> Vec<f64> {
@@ -449,6 +663,59 @@ impl RailVehicleModel {
     fn sim(&self) -> Option<&VehicleSim> {
         self.built.as_ref().map(|b| &b.0)
     }
+
+    /// The vehicle's own contact law (force coupling).
+    fn spring(&self) -> WheelSpring {
+        let t = &self.scenario.track;
+        WheelSpring::new(t.contact_law, t.contact_stiffness, t.wheel_radius)
+    }
+
+    /// `wheel[k].F` of the force coupling: the static wheel load until the first step (the
+    /// wheels are seated then), the contact law's force for z − rail_z after it.
+    fn contact_force(&self, k: usize) -> f64 {
+        match self.sim() {
+            Some(sim) if self.started => self.spring().force(sim.wheel(k).z - self.rail_z[k], 0.0),
+            _ => self.scenario.vehicle.static_wheel_load(),
+        }
+    }
+
+    /// A step of the force coupling: at the first, the wheels are seated on the rail the step
+    /// starts from (each bearing its static load); the vehicle then steps on its contact law
+    /// over the rail moving as `input.timing` says.
+    fn do_force_step(&mut self, t: f64, h: f64) -> FmiResult {
+        let spring = self.spring();
+        let n = self.config.wheels;
+        for k in 0..n {
+            match self.timing {
+                Timing::Start => {
+                    self.rail_z0[k] = self.rail_z[k];
+                    self.rail_rate[k] = self.rail_vz[k];
+                }
+                Timing::End => {
+                    self.rail_z0[k] = self.rail_from[k];
+                    self.rail_rate[k] = (self.rail_z[k] - self.rail_from[k]) / h;
+                }
+            }
+        }
+        let sim = &mut self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the vehicle is not assembled"))?
+            .0;
+        if !self.started {
+            sim.equilibrate(&self.rail_z0);
+        }
+        let motion = RailMotion {
+            z0: &self.rail_z0,
+            rate: &self.rail_rate,
+        };
+        sim.advance_on_rail(motion, &spring, h, &mut self.inner)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        self.outputs = sim.outputs();
+        self.started = true;
+        self.rail_from.copy_from_slice(&self.rail_z);
+        Ok(Outcome::Ok)
+    }
 }
 
 impl Model for RailVehicleModel {
@@ -469,11 +736,25 @@ impl Model for RailVehicleModel {
         }
     }
 
+    fn info_for(config: &Config) -> ModelInfo {
+        match config.coupling {
+            Coupling::Kinematics => Self::info(),
+            Coupling::Force => ModelInfo {
+                model_name: "RailVehicleForce",
+                description: "Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed \
+                              that computes its own wheel-rail contact force from the rail's height and velocity",
+                ..Self::info()
+            },
+        }
+    }
+
     fn default_config() -> Config {
-        Config { wheels: 4 }
+        Config::with_wheels(4)
     }
 
     fn parse_config(text: &str) -> FmiResult<Config> {
+        let mut wheels = None;
+        let mut coupling = Coupling::Kinematics;
         for line in text
             .lines()
             .map(str::trim)
@@ -488,17 +769,28 @@ impl Model for RailVehicleModel {
                         "wheels = {n}: must be 4 × cars with 1 to 8 cars"
                     )));
                 }
-                return Ok(Config { wheels: n });
+                wheels = Some(n);
+            } else if let Some(("coupling", v)) =
+                line.split_once('=').map(|(k, v)| (k.trim(), v.trim()))
+            {
+                coupling = Coupling::parse(v).ok_or_else(|| {
+                    Failure::error(format!("coupling = {v}: expected `kinematics` or `force`"))
+                })?;
             }
         }
-        Err(Failure::error("no `wheels = N` line"))
+        let wheels = wheels.ok_or_else(|| Failure::error("no `wheels = N` line"))?;
+        Ok(Config { wheels, coupling })
     }
 
     fn config_text(config: &Config) -> String {
-        format!(
+        let mut text = format!(
             "# Structural configuration of this FMU (fixed when packaged).\nwheels = {}\n",
             config.wheels
-        )
+        );
+        if config.coupling != Coupling::Kinematics {
+            text.push_str(&format!("coupling = {}\n", config.coupling.as_str()));
+        }
+        text
     }
 
     fn variables(config: &Config) -> VariableTable {
@@ -546,6 +838,12 @@ impl Model for RailVehicleModel {
             outputs: VehicleOutputs::default(),
             initialization: Initialization::StaticLoad,
             started: false,
+            rail_vz: vec![0.0; n],
+            rail_from: vec![0.0; n],
+            timing: Timing::Start,
+            rail_z0: vec![0.0; n],
+            rail_rate: vec![0.0; n],
+            inner: vec![0.0; n],
         })
     }
 
@@ -564,6 +862,7 @@ impl Model for RailVehicleModel {
 
     fn exit_initialization(&mut self) -> FmiResult {
         self.ensure_seated()?;
+        self.rail_from.copy_from_slice(&self.rail_z);
         self.phase = Phase::Stepping;
         self.started = false;
         Ok(Outcome::Ok)
@@ -593,10 +892,20 @@ impl Model for RailVehicleModel {
                 let (i, j) = (((vr - VR_BOGIE0) / 10) as usize, (vr - VR_BOGIE0) % 10);
                 pick([&o.bogie_z, &o.bogie_a][j as usize], i)
             }
+            VR_FORCE_KINEMATICS0.. => {
+                let (k, q) = decode_force_kinematics(vr).expect("checked by the boundary");
+                let w = self.sim().map(|s| s.wheel(k));
+                match q {
+                    WheelVar::Z => w.map_or(f64::NAN, |w| w.z),
+                    _ => w.map_or(f64::NAN, |w| w.vz),
+                }
+            }
             slabtrack_fmi_export::wheels::VR0.. => {
                 let (k, q) = decode_wheel(vr).expect("checked by the boundary");
                 let w = self.sim().map(|s| s.wheel(k));
                 match q {
+                    WheelVar::F if self.config.coupling == Coupling::Force => self.contact_force(k),
+                    WheelVar::RailVz => self.rail_vz[k],
                     WheelVar::F => self.forces[k],
                     WheelVar::RailZ => self.rail_z[k],
                     WheelVar::X => w.map_or(f64::NAN, |w| w.x),
@@ -612,6 +921,7 @@ impl Model for RailVehicleModel {
         match decode_wheel(vr) {
             Some((k, WheelVar::F)) => self.forces[k] = value,
             Some((k, WheelVar::RailZ)) => self.rail_z[k] = value,
+            Some((k, WheelVar::RailVz)) => self.rail_vz[k] = value,
             Some(_) => unreachable!("outputs are rejected by the boundary"),
             None => {
                 self.scenario.set((vr - VR_PARAM0) as usize, value);
@@ -622,6 +932,9 @@ impl Model for RailVehicleModel {
     }
 
     fn get_integer(&self, vr: u32) -> i32 {
+        if vr == VR_TIMING {
+            return self.timing as i32;
+        }
         if vr == VR_INITIALIZATION {
             return self.initialization as i32;
         }
@@ -632,6 +945,14 @@ impl Model for RailVehicleModel {
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        if vr == VR_TIMING {
+            self.timing = if value == 2 {
+                Timing::End
+            } else {
+                Timing::Start
+            };
+            return Ok(Outcome::Ok);
+        }
         if vr == VR_INITIALIZATION {
             self.initialization = if value == 2 {
                 Initialization::Coupled
@@ -657,6 +978,9 @@ impl Model for RailVehicleModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        if self.config.coupling == Coupling::Force {
+            return self.do_force_step(t, h);
+        }
         let sim = &mut self
             .built
             .as_mut()
@@ -684,11 +1008,20 @@ impl Model for RailVehicleModel {
             initialization: self.initialization,
             contact_law: self.scenario.track.contact_law.position() as i32 + 1,
             started: self.started,
+            rail_vz: self.rail_vz.clone(),
+            rail_from: self.rail_from.clone(),
+            timing: self.timing,
         })
     }
 
     fn restore(&mut self, s: &RailVehicleState) -> FmiResult {
-        if s.forces.len() != self.config.wheels || s.params.len() != Scenario::specs().len() {
+        let force = self.config.coupling == Coupling::Force;
+        if s.forces.len() != self.config.wheels
+            || s.params.len() != Scenario::specs().len()
+            || (force
+                && (s.rail_vz.len() != self.config.wheels
+                    || s.rail_from.len() != self.config.wheels))
+        {
             return Err(Failure::error(format!(
                 "the state is of an FMU with {} wheels, this one has {}",
                 s.forces.len(),
@@ -724,6 +1057,11 @@ impl Model for RailVehicleModel {
         self.seated_on = s.seated_on.clone();
         self.initialization = s.initialization;
         self.started = s.started;
+        if force {
+            self.rail_vz.clone_from(&s.rail_vz);
+            self.rail_from.clone_from(&s.rail_from);
+            self.timing = s.timing;
+        }
         Ok(Outcome::Ok)
     }
 
@@ -739,6 +1077,31 @@ impl Model for RailVehicleModel {
         // seated on the rail displacements, so ∂wheel[k].z/∂wheel[j].rail_z is the seating
         // sensitivity of the vehicle.
         out.fill(0.0);
+        if self.config.coupling == Coupling::Force {
+            // ∂F_k/∂rail_z_k = −dF/dδ, the law's tangent at the force (after the first step;
+            // before it F is the static load whatever the rail).
+            if !self.started {
+                return Ok(Outcome::Ok);
+            }
+            let spring = self.spring();
+            for (i, &u) in unknowns.iter().enumerate() {
+                let Some((k, WheelVar::F)) = decode_wheel(u) else {
+                    continue;
+                };
+                let f = self.contact_force(k);
+                let tangent = if f > 0.0 {
+                    spring.contact_tangent(f)
+                } else {
+                    0.0
+                };
+                for (j, &kn) in knowns.iter().enumerate() {
+                    if decode_wheel(kn) == Some((k, WheelVar::RailZ)) {
+                        out[i] -= tangent * seed[j];
+                    }
+                }
+            }
+            return Ok(Outcome::Ok);
+        }
         if self.phase != Phase::Initializing || self.initialization == Initialization::StaticLoad {
             return Ok(Outcome::Ok);
         }

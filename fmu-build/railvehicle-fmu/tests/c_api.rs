@@ -14,7 +14,7 @@ use std::ptr::{null, null_mut};
 fn instantiate() -> fmi3Instance {
     let token = CString::new(description::token::<RailVehicleModel>(
         FmiVersion::Fmi3,
-        &Config { wheels: 4 },
+        &Config::with_wheels(4),
     ))
     .unwrap();
     let c = unsafe {
@@ -182,12 +182,18 @@ fn seats_on_a_rigid_rail_reports_its_load_and_checks_the_first_forces() {
 fn committed_model_descriptions_match_the_code() {
     // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
-    let config = Config { wheels: 4 };
-    for (v, file) in [
-        (FmiVersion::Fmi2, "RailVehicle-fmi2.xml"),
-        (FmiVersion::Fmi3, "RailVehicle-fmi3.xml"),
+    let kinematic = Config::with_wheels(4);
+    let force = Config {
+        coupling: slabtrack_fmi_export::wheels::Coupling::Force,
+        ..Config::with_wheels(4)
+    };
+    for (v, file, config) in [
+        (FmiVersion::Fmi2, "RailVehicle-fmi2.xml", &kinematic),
+        (FmiVersion::Fmi3, "RailVehicle-fmi3.xml", &kinematic),
+        (FmiVersion::Fmi2, "RailVehicleForce-fmi2.xml", &force),
+        (FmiVersion::Fmi3, "RailVehicleForce-fmi3.xml", &force),
     ] {
-        let generated = description::model_description::<RailVehicleModel>(v, &config);
+        let generated = description::model_description::<RailVehicleModel>(v, config);
         let path = dir.join(file);
         if std::env::var_os("SLABTRACK_BLESS").is_some() {
             std::fs::write(&path, &generated).unwrap();

@@ -58,11 +58,12 @@
 //! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
 
 use serde::{Deserialize, Serialize};
-use slabtrack::params::interface::{DISPLACEMENT_MAX, VELOCITY_MAX};
+use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX, VELOCITY_MAX};
 use slabtrack::{
     ContactLaw, Discretization, ParamKind, Pattern, Scenario, Spectrum, TrackOutputs, TrackSim,
     TrackState, WheelInput, nominal,
 };
+use slabtrack_fmi_export::wheels::{Coupling, compliance_vr, split_compliance};
 use slabtrack_fmi_export::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
@@ -142,6 +143,8 @@ pub enum WheelVar {
     RailZ = 4,
     /// `wheel[k].static_load` (parameter).
     StaticLoad = 5,
+    /// `wheel[k].rail_vz` (output of the force coupling).
+    RailVz = 6,
 }
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
@@ -158,6 +161,7 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::F,
         WheelVar::RailZ,
         WheelVar::StaticLoad,
+        WheelVar::RailVz,
     ]
     .get(j as usize)
     .copied()?;
@@ -250,14 +254,26 @@ pub struct Config {
     /// A measured irregularity (x, z in m, x increasing) for `irregularity.spectrum = file`
     /// (`slabtrack fmu build --irregularity FILE.csv`).
     pub irregularity: Option<Vec<(f64, f64)>>,
+    /// Which side owns the wheel–rail contact: the track (`kinematics`, SlabTrack) or the
+    /// vehicle (`force`, SlabTrackForce).
+    pub coupling: Coupling,
 }
 
 impl Config {
-    /// `wheels` wheels, no packaged irregularity.
+    /// `wheels` wheels, no packaged irregularity, kinematic coupling.
     pub fn with_wheels(wheels: usize) -> Self {
         Self {
             wheels,
             irregularity: None,
+            coupling: Coupling::Kinematics,
+        }
+    }
+
+    /// `wheels` wheels, no packaged irregularity, force coupling.
+    pub fn force(wheels: usize) -> Self {
+        Self {
+            coupling: Coupling::Force,
+            ..Self::with_wheels(wheels)
         }
     }
 }
@@ -389,35 +405,38 @@ pub fn variables(config: &Config) -> VariableTable {
             iterative master passes them after stepping the vehicle)"
             .into(),
     });
-    t.push(Variable {
-        name: "initialization".into(),
-        vr: VR_INITIALIZATION,
-        ty: VarType::Enumeration {
-            type_name: "Initialization".into(),
-            items: vec![
-                (
-                    "static_load".into(),
-                    "Static equilibrium under wheel[k].static_load; F(0) = static load in one pass"
-                        .into(),
-                ),
-                (
-                    "coupled".into(),
-                    "Static equilibrium with the wheels pressed to their z (iterating masters)"
-                        .into(),
-                ),
-            ],
-            start: Initialization::StaticLoad as i32,
-        },
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        description: "Start state: static_load (default; the static equilibrium under \
-            wheel[k].static_load at the given wheel x, each wheel's z offset taken at the first \
-            step so that F(0) is the static load in any importer) or coupled (the equilibrium \
-            with the wheels pressed to their z inputs, for a master that iterates the coupled \
-            initialization; slabtrack cosim sets it)"
-            .into(),
-    });
+    let kinematic = config.coupling == Coupling::Kinematics;
+    if kinematic {
+        t.push(Variable {
+            name: "initialization".into(),
+            vr: VR_INITIALIZATION,
+            ty: VarType::Enumeration {
+                type_name: "Initialization".into(),
+                items: vec![
+                    (
+                        "static_load".into(),
+                        "Static equilibrium under wheel[k].static_load; F(0) = static load in one pass"
+                            .into(),
+                    ),
+                    (
+                        "coupled".into(),
+                        "Static equilibrium with the wheels pressed to their z (iterating masters)"
+                            .into(),
+                    ),
+                ],
+                start: Initialization::StaticLoad as i32,
+            },
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: "Start state: static_load (default; the static equilibrium under \
+                wheel[k].static_load at the given wheel x, each wheel's z offset taken at the first \
+                step so that F(0) is the static load in any importer) or coupled (the equilibrium \
+                with the wheels pressed to their z inputs, for a master that iterates the coupled \
+                initialization; slabtrack cosim sets it)"
+                .into(),
+        });
+    }
     t.push(Variable {
         name: "settlement.pattern".into(),
         vr: VR_PATTERN,
@@ -543,7 +562,10 @@ pub fn variables(config: &Config) -> VariableTable {
             description: s.description.to_string(),
         });
     }
-    for k in 0..config.wheels {
+    if !kinematic {
+        force_wheels(&mut t, config.wheels);
+    }
+    for k in (0..config.wheels).filter(|_| kinematic) {
         let n = k + 1;
         let inputs = [
             (
@@ -646,6 +668,106 @@ pub fn variables(config: &Config) -> VariableTable {
     t.finish()
 }
 
+/// The wheel interface of the force coupling: wheel k's position and the contact force it puts
+/// on the rail in, the running surface's height and vertical velocity under it and the
+/// track's compliance at the contacts out.
+fn force_wheels(t: &mut VariableTable, wheels: usize) {
+    let p = Scenario::default().vehicle.static_wheel_load();
+    for k in 0..wheels {
+        let n = k + 1;
+        t.push(
+            real_var(
+                format!("wheel[{n}].x"),
+                wheel_vr(k, WheelVar::X),
+                "m",
+                Causality::Input,
+                format!(
+                    "Longitudinal position of wheel {n} on the track (0 to its length, \
+                     slab.count x (slab.length + slab.joint))"
+                ),
+                Some(default_wheel_x(k, wheels)),
+            )
+            .with_nominal(nominal::POSITION)
+            .with_bounds(Some(0.0), None),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].F"),
+                wheel_vr(k, WheelVar::F),
+                "N",
+                Causality::Input,
+                format!(
+                    "Contact force wheel {n} puts on the rail (positive in compression; \
+                     computed by the vehicle's own contact law, 0 off the rail), held over a \
+                     communication step; in Initialization Mode the static load of the static \
+                     equilibrium"
+                ),
+                Some(p),
+            )
+            .with_nominal(nominal::FORCE)
+            .with_bounds(Some(-FORCE_MAX), Some(FORCE_MAX)),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].rail_z"),
+                wheel_vr(k, WheelVar::RailZ),
+                "m",
+                Causality::Output,
+                format!(
+                    "Height of the running surface under wheel {n} (positive downward) where the \
+                     last step ended: rail deflection under the force held over the step, plus \
+                     the irregularity (in Initialization Mode: of the static equilibrium at \
+                     wheel[{n}].x)"
+                ),
+                None,
+            )
+            .with_nominal(nominal::DISPLACEMENT),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].rail_vz"),
+                wheel_vr(k, WheelVar::RailVz),
+                "m/s",
+                Causality::Output,
+                format!(
+                    "Vertical velocity of the running surface under wheel {n} as the wheel \
+                     moves (positive downward): rail_z + rail_vz t is its height t later to \
+                     first order"
+                ),
+                None,
+            )
+            .with_nominal(nominal::VELOCITY),
+        );
+        // Outputs of the state: the surface where the last step ended (no direct feedthrough,
+        // so the pair's exchange has no loop: track, then the vehicle's force from rail_z).
+        t.depends(wheel_vr(k, WheelVar::RailZ), Vec::new());
+        t.depends(wheel_vr(k, WheelVar::RailVz), Vec::new());
+    }
+    for i in 0..wheels {
+        for j in 0..wheels {
+            let vr = compliance_vr(i, j);
+            t.push(real_var(
+                format!("wheel[{}].compliance[{}]", i + 1, j + 1),
+                vr,
+                "m/N",
+                Causality::Output,
+                format!(
+                    "Track compliance d wheel[{}].rail_z / d wheel[{}].F: the running surface \
+                     under wheel {} at the end of the last communication step per newton of \
+                     wheel {}'s force held over it (in Initialization Mode the static \
+                     compliance); exact for a step of one internal step (h <= numerics.dt)",
+                    i + 1,
+                    j + 1,
+                    i + 1,
+                    j + 1
+                ),
+                None,
+            ));
+            t.depends(vr, Vec::new());
+        }
+    }
+}
+
 fn discretization_number(d: Discretization) -> i32 {
     Discretization::ALL
         .iter()
@@ -699,6 +821,14 @@ pub struct SlabTrackState {
     z_eq: Vec<f64>,
     offsets: Vec<f64>,
     started: bool,
+    #[serde(default)]
+    forces: Vec<f64>,
+    #[serde(default)]
+    force_key: Option<Vec<f64>>,
+    #[serde(default)]
+    compliance: Vec<f64>,
+    #[serde(default)]
+    warned: Vec<bool>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -737,6 +867,17 @@ pub struct SlabTrackModel {
     shifted: Vec<WheelInput>,
     /// Wheel positions of the static solve.
     xs: Vec<f64>,
+    /// Which side owns the contact (fixed when packaged).
+    coupling: Coupling,
+    /// `wheel[k].F` of the force coupling, N.
+    forces: Vec<f64>,
+    /// The wheel x and forces the static equilibrium of the force coupling was solved for.
+    force_key: Option<Vec<f64>>,
+    /// The compliance at the contacts (row-major n × n, m/N) of the last step or the static
+    /// equilibrium.
+    compliance: Vec<f64>,
+    /// Whether a tensile force of each wheel has been reported.
+    warned: Vec<bool>,
 }
 
 fn start_wheels(n: usize) -> Vec<WheelInput> {
@@ -829,6 +970,11 @@ impl SlabTrackModel {
             return Ok(());
         }
         self.scenario.validate()?;
+        if self.coupling == Coupling::Force
+            && self.scenario.numerics.discretization == Discretization::Modal
+        {
+            return Err(Failure::error(slabtrack::system::MODAL_FORCES));
+        }
         let sim = TrackSim::new(&self.scenario, self.n)?;
         let pristine = sim.state();
         self.built = Some(Built {
@@ -837,6 +983,7 @@ impl SlabTrackModel {
             pristine,
         });
         self.equilibrium_for = None;
+        self.force_key = None;
         Ok(())
     }
 
@@ -873,6 +1020,9 @@ impl SlabTrackModel {
 
     /// Static equilibrium for the current wheel inputs (cached).
     fn ensure_equilibrium(&mut self) -> FmiResult<()> {
+        if self.coupling == Coupling::Force {
+            return self.ensure_force_equilibrium();
+        }
         self.ensure_built()?;
         if self.equilibrium_current() {
             return Ok(());
@@ -894,6 +1044,154 @@ impl SlabTrackModel {
         self.outputs = b.sim.outputs();
         self.equilibrium_for = Some(key);
         Ok(())
+    }
+
+    /// The force coupling's start: the static equilibrium under gravity with wheel k pressing
+    /// on the rail at `wheel[k].x` with `wheel[k].F` (cached on both), set moving at
+    /// `vehicle.speed`, and its static compliance.
+    fn ensure_force_equilibrium(&mut self) -> FmiResult<()> {
+        self.ensure_built()?;
+        let current = self.force_key.as_ref().is_some_and(|key| {
+            key.len() == 2 * self.n
+                && key[..self.n]
+                    .iter()
+                    .zip(&self.wheels)
+                    .all(|(x, w)| *x == w.x)
+                && key[self.n..] == self.forces[..]
+        });
+        if current {
+            return Ok(());
+        }
+        let b = self.built.as_mut().expect("just built");
+        b.sim.restore(&b.pristine)?;
+        self.xs.clear();
+        self.xs.extend(self.wheels.iter().map(|w| w.x));
+        let info = b
+            .sim
+            .equilibrate_loads(&self.xs, &self.forces, &mut self.z_eq)
+            .map_err(|e| Failure::error(format!("static equilibrium: {e}")))?;
+        b.sim
+            .compliance(&self.xs, &mut self.compliance)
+            .map_err(|e| Failure::error(format!("static compliance: {e}")))?;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        let mut key = self.xs.clone();
+        key.extend_from_slice(&self.forces);
+        self.force_key = Some(key);
+        self.reached.clone_from(&self.wheels);
+        self.vx.fill(self.scenario.vehicle.speed);
+        Ok(())
+    }
+
+    /// A step of the force coupling: the track under `wheel[k].F` held over the step, the
+    /// wheels moving as the kinematic coupling moves them (`input.timing`). A tensile force is
+    /// applied as given and reported once per wheel.
+    fn do_force_step(&mut self, t: f64, h: f64) -> FmiResult {
+        let speed = self.scenario.vehicle.speed;
+        self.xs.clear();
+        match self.timing {
+            Timing::End => {
+                for k in 0..self.n {
+                    self.vx[k] = (self.wheels[k].x - self.reached[k].x) / h;
+                }
+                self.xs.extend(self.reached.iter().map(|w| w.x));
+            }
+            Timing::Start => {
+                match &self.previous {
+                    Some((tp, xp)) if t > *tp => {
+                        for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
+                            *v = (w.x - x) / (t - tp);
+                        }
+                    }
+                    _ => self.vx.iter_mut().for_each(|v| *v = speed),
+                }
+                self.xs.extend(self.wheels.iter().map(|w| w.x));
+            }
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        let info = b
+            .sim
+            .advance_forces(&self.xs, &self.vx, &self.forces, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        if self.timing == Timing::Start {
+            let previous_x = self.previous.get_or_insert_with(|| (t, Vec::new()));
+            previous_x.0 = t;
+            previous_x.1.clear();
+            previous_x.1.extend(self.wheels.iter().map(|w| w.x));
+            for (w, v) in self.wheels.iter_mut().zip(&self.vx) {
+                w.x += v * h;
+            }
+        }
+        for k in 0..self.n {
+            self.xs[k] = self.wheels[k].x;
+        }
+        b.sim
+            .compliance(&self.xs, &mut self.compliance)
+            .map_err(|e| Failure::discard(format!("t = {t}: compliance: {e}")))?;
+        self.time = t + h;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        self.reached.clone_from(&self.wheels);
+        let mut outcome = Outcome::Ok;
+        for k in 0..self.n {
+            if self.forces[k] < 0.0 && !self.warned[k] {
+                self.warned[k] = true;
+                outcome = Outcome::Warning(format!(
+                    "t = {t}: wheel[{}].F = {} N is tensile (the wheel pulls the rail up); \
+                     applied as given (reported once per wheel)",
+                    k + 1,
+                    self.forces[k]
+                ));
+            }
+        }
+        Ok(outcome)
+    }
+
+    /// The force coupling's directional derivatives: ∂rail_z_i/∂F_j is the compliance (of the
+    /// last step: the derivative of the step map; in Initialization Mode the static one), the
+    /// rest zero (the outputs are the state's where the last step ended).
+    fn force_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> FmiResult {
+        if self.phase == Phase::Initializing {
+            self.ensure_force_equilibrium()?;
+        }
+        let n = self.n;
+        self.sim()?;
+        for (o, u) in out.iter_mut().zip(unknowns) {
+            *o = 0.0;
+            let Some((i, WheelVar::RailZ)) = decode_wheel(*u) else {
+                continue;
+            };
+            for (kn, sd) in knowns.iter().zip(seed) {
+                if let Some((j, WheelVar::F)) = decode_wheel(*kn) {
+                    *o += self.compliance[i * n + j] * sd;
+                }
+            }
+        }
+        Ok(Outcome::Ok)
+    }
+
+    /// A force-coupling value of wheel `k`: the surface outputs where the last step ended
+    /// (or where the static equilibrium was solved).
+    fn force_wheel_value(&self, k: usize, q: WheelVar) -> f64 {
+        let at = self.reached[k].x;
+        match q {
+            WheelVar::X => self.wheels[k].x,
+            WheelVar::F => self.forces[k],
+            WheelVar::RailZ => self.sim().map_or(f64::NAN, |s| s.surface_under(k, at)),
+            WheelVar::RailVz => self
+                .sim()
+                .map_or(f64::NAN, |s| s.surface_velocity(k, at, self.vx[k])),
+            _ => f64::NAN,
+        }
     }
 
     /// Fixes the wheel offsets at the first step. Under `static_load` δ_k = z_k − z_eq,k with
@@ -947,6 +1245,7 @@ impl SlabTrackModel {
                 s.wheel_contact(k, w.x, w.z - self.offsets[k]).1
             }),
             WheelVar::StaticLoad => self.static_load[k],
+            WheelVar::RailVz => f64::NAN,
         }
     }
 }
@@ -969,12 +1268,26 @@ impl Model for SlabTrackModel {
         }
     }
 
+    fn info_for(config: &Config) -> ModelInfo {
+        match config.coupling {
+            Coupling::Kinematics => Self::info(),
+            Coupling::Force => ModelInfo {
+                model_name: "SlabTrackForce",
+                description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
+                              taking the wheel-rail forces of a vehicle that owns the contact and returning the running \
+                              surface's height, velocity and compliance under each wheel",
+                ..Self::info()
+            },
+        }
+    }
+
     fn default_config() -> Config {
         Config::with_wheels(4)
     }
 
     fn parse_config(text: &str) -> FmiResult<Config> {
         let mut config = None;
+        let mut coupling = None;
         let mut points = Vec::new();
         for line in text
             .lines()
@@ -991,6 +1304,11 @@ impl Model for SlabTrackModel {
                     }
                     config = Some(Config::with_wheels(n));
                 }
+                Some(("coupling", v)) => {
+                    coupling = Some(Coupling::parse(v).ok_or_else(|| {
+                        Failure::error(format!("coupling = {v}: expected `kinematics` or `force`"))
+                    })?);
+                }
                 Some(("irregularity", v)) => {
                     let point = v.split_once(',').and_then(|(x, z)| {
                         Some((x.trim().parse::<f64>().ok()?, z.trim().parse::<f64>().ok()?))
@@ -1003,12 +1321,14 @@ impl Model for SlabTrackModel {
                 }
                 _ => {
                     return Err(Failure::error(format!(
-                        "unexpected line `{line}`, expected `wheels = N` or `irregularity = x, z`"
+                        "unexpected line `{line}`, expected `wheels = N`, `coupling = kinematics|force` \
+                         or `irregularity = x, z`"
                     )));
                 }
             }
         }
-        let mut config = config.ok_or_else(|| Failure::error("no `wheels = N` line"))?;
+        let mut config: Config = config.ok_or_else(|| Failure::error("no `wheels = N` line"))?;
+        config.coupling = coupling.unwrap_or_default();
         if !points.is_empty() {
             slabtrack::params::MeasuredProfile::from_points(PACKAGED_PROFILE, points.clone())
                 .map_err(Failure::error)?;
@@ -1022,6 +1342,9 @@ impl Model for SlabTrackModel {
             "# Structural configuration of this FMU (fixed when packaged).\nwheels = {}\n",
             config.wheels
         );
+        if config.coupling != Coupling::Kinematics {
+            text.push_str(&format!("coupling = {}\n", config.coupling.as_str()));
+        }
         if let Some(points) = &config.irregularity {
             text.push_str(
                 "# The measured rail irregularity of irregularity.spectrum = file: x, z in m.\n",
@@ -1102,6 +1425,11 @@ impl Model for SlabTrackModel {
             started: false,
             shifted: start_wheels(n),
             xs: Vec::with_capacity(n),
+            coupling: config.coupling,
+            forces: vec![Scenario::default().vehicle.static_wheel_load(); n],
+            force_key: None,
+            compliance: vec![0.0; n * n],
+            warned: vec![false; n],
         })
     }
 
@@ -1120,6 +1448,10 @@ impl Model for SlabTrackModel {
             .fill(Scenario::default().vehicle.static_wheel_load());
         self.offsets.fill(0.0);
         self.started = false;
+        self.forces
+            .fill(Scenario::default().vehicle.static_wheel_load());
+        self.force_key = None;
+        self.warned.fill(false);
         Ok(Outcome::Ok)
     }
 
@@ -1167,9 +1499,17 @@ impl Model for SlabTrackModel {
             16 => o.rail_z_max,
             17 => o.slab_z_max,
             18 => o.base_z_max,
+            _ if split_compliance(vr).is_some() => {
+                let (i, j) = split_compliance(vr).expect("matched");
+                self.compliance[i * self.n + j]
+            }
             slabtrack_fmi_export::wheels::VR0.. => {
                 let (k, q) = decode_wheel(vr).expect("checked by the boundary");
-                self.wheel_value(k, q)
+                if self.coupling == Coupling::Force {
+                    self.force_wheel_value(k, q)
+                } else {
+                    self.wheel_value(k, q)
+                }
             }
             _ => self.scenario.get(Self::param_index(vr)),
         }
@@ -1186,7 +1526,8 @@ impl Model for SlabTrackModel {
                     self.static_load[k] = value;
                     self.equilibrium_for = None;
                 }
-                WheelVar::F | WheelVar::RailZ => {
+                WheelVar::F if self.coupling == Coupling::Force => self.forces[k] = value,
+                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz => {
                     unreachable!("outputs are rejected by the boundary")
                 }
             }
@@ -1270,6 +1611,9 @@ impl Model for SlabTrackModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        if self.coupling == Coupling::Force {
+            return self.do_force_step(t, h);
+        }
         if !self.started {
             self.start_run()?;
         }
@@ -1349,6 +1693,10 @@ impl Model for SlabTrackModel {
             z_eq: self.z_eq.clone(),
             offsets: self.offsets.clone(),
             started: self.started,
+            forces: self.forces.clone(),
+            force_key: self.force_key.clone(),
+            compliance: self.compliance.clone(),
+            warned: self.warned.clone(),
         })
     }
 
@@ -1359,6 +1707,10 @@ impl Model for SlabTrackModel {
             || s.z_eq.len() != self.n
             || s.offsets.len() != self.n
             || s.params.len() != Scenario::specs().len()
+            || (self.coupling == Coupling::Force
+                && (s.forces.len() != self.n
+                    || s.compliance.len() != self.n * self.n
+                    || s.warned.len() != self.n))
         {
             return Err(Failure::error(format!(
                 "the state is of an FMU with {} wheels and {} parameters, this one has {} and {}",
@@ -1413,6 +1765,12 @@ impl Model for SlabTrackModel {
         self.z_eq.clone_from(&s.z_eq);
         self.offsets.clone_from(&s.offsets);
         self.started = s.started;
+        if self.coupling == Coupling::Force {
+            self.forces.clone_from(&s.forces);
+            self.force_key.clone_from(&s.force_key);
+            self.compliance.clone_from(&s.compliance);
+            self.warned.clone_from(&s.warned);
+        }
         Ok(Outcome::Ok)
     }
 
@@ -1423,6 +1781,9 @@ impl Model for SlabTrackModel {
         seed: &[f64],
         out: &mut [f64],
     ) -> FmiResult {
+        if self.coupling == Coupling::Force {
+            return self.force_derivative(unknowns, knowns, seed, out);
+        }
         let n = self.n;
         let fixed_loads = self.holds_static_loads();
         let sim = self

@@ -386,12 +386,15 @@ fn instances_on_several_threads_agree_with_one() {
 fn committed_model_descriptions_match_the_code() {
     // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
-    let config = Config::with_wheels(4);
-    for (v, file) in [
-        (FmiVersion::Fmi2, "SlabTrack-fmi2.xml"),
-        (FmiVersion::Fmi3, "SlabTrack-fmi3.xml"),
+    let kinematic = Config::with_wheels(4);
+    let force = Config::force(4);
+    for (v, file, config) in [
+        (FmiVersion::Fmi2, "SlabTrack-fmi2.xml", &kinematic),
+        (FmiVersion::Fmi3, "SlabTrack-fmi3.xml", &kinematic),
+        (FmiVersion::Fmi2, "SlabTrackForce-fmi2.xml", &force),
+        (FmiVersion::Fmi3, "SlabTrackForce-fmi3.xml", &force),
     ] {
-        let generated = description::model_description::<SlabTrackModel>(v, &config);
+        let generated = description::model_description::<SlabTrackModel>(v, config);
         let path = dir.join(file);
         if std::env::var_os("SLABTRACK_BLESS").is_some() {
             std::fs::write(&path, &generated).unwrap();

@@ -1,0 +1,166 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="RailVehicleForce" instantiationToken="{af787650-5738-54e7-beaa-212b6d3007fc}" description="Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed that computes its own wheel-rail contact force from the rail's height and velocity" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="RailVehicle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="ContactLaw">
+      <Item name="linear" value="1" description="The linear spring contact.stiffness (the paper's)"/>
+      <Item name="hertz-conical" value="2" description="Hertz, P = (d/G)^1.5, G = 4.57 R^-0.149 1e-8 m/N^(2/3) (conical tread)"/>
+      <Item name="hertz-worn" value="3" description="Hertz, P = (d/G)^1.5, G = 3.86 R^-0.115 1e-8 m/N^(2/3) (worn tread)"/>
+    </EnumerationType>
+    <EnumerationType name="InputTiming">
+      <Item name="start" value="1" description="Rail inputs hold at the communication point; extrapolated with rail_vz"/>
+      <Item name="end" value="2" description="Rail inputs are the rail under the wheels at the end of the step"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes and informational messages"/>
+    <Category name="logStatusWarning" description="Calls that returned Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned Discard"/>
+    <Category name="logStatusError" description="Calls that returned Error"/>
+    <Category name="logStatusFatal" description="Calls that returned Fatal"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.8445" stepSize="0.0005"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="vehicle.static_wheel_load" valueReference="90" description="Static load of each wheel for the vehicle's parameters (set SlabTrack's wheel[k].static_load to it)" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Enumeration name="contact.law" valueReference="94" description="Wheel-rail contact law the vehicle computes wheel[k].F with from the wheel and rail heights: linear (contact.stiffness) / hertz-conical / hertz-worn (contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactLaw" start="1"/>
+    <Enumeration name="input.timing" valueReference="98" description="When the rail inputs set before a step hold: start (the FMI reading, default; for Jacobi coupling) or end (end-of-step values, as a Gauss-Seidel or iterative master passes them after stepping the track)" causality="parameter" variability="fixed" initial="exact" declaredType="InputTiming" start="1"/>
+    <Float64 name="vehicle.carbody.mass" valueReference="101" description="Carbody mass, half car. Default 23900 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="kg" start="23900.0" min="1000.0" max="100000.0"/>
+    <Float64 name="vehicle.carbody.inertia" valueReference="102" description="Carbody pitch inertia, half car. Default 978944 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="978944.0" min="10000.0" max="100000000.0"/>
+    <Float64 name="vehicle.bogie.mass" valueReference="103" description="Bogie frame mass, half. Default 1750 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="kg" start="1750.0" min="100.0" max="10000.0"/>
+    <Float64 name="vehicle.bogie.inertia" valueReference="104" description="Bogie pitch inertia, half. Default 857.5 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="857.5" min="10.0" max="100000.0"/>
+    <Float64 name="vehicle.wheelset.mass" valueReference="105" description="Wheelset mass, half. Default 900 (ICE3/Velaro E, Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="kg" start="900.0" min="100.0" max="5000.0"/>
+    <Float64 name="vehicle.primary.stiffness" valueReference="106" description="Primary suspension stiffness per wheel. Default 1.2e6 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="N/m" start="1200000.0" min="10000.0" max="1000000000.0"/>
+    <Float64 name="vehicle.primary.damping" valueReference="107" description="Primary suspension damping per wheel. Default 1.0e4 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m" start="10000.0" min="0.0" max="10000000.0"/>
+    <Float64 name="vehicle.secondary.stiffness" valueReference="108" description="Secondary suspension stiffness per bogie side. Default 3.5e5 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="N/m" start="350000.0" min="1000.0" max="1000000000.0"/>
+    <Float64 name="vehicle.secondary.damping" valueReference="109" description="Secondary suspension damping per bogie side. Default 2.0e4 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m" start="20000.0" min="0.0" max="10000000.0"/>
+    <Float64 name="vehicle.bogie_half_distance" valueReference="110" description="Half distance between bogie centres l_c. Default 8.6875 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="m" start="8.6875" min="0.5" max="20.0"/>
+    <Float64 name="vehicle.half_wheelbase" valueReference="111" description="Half wheelbase of a bogie l_t. Default 1.25 (Goicolea 2014)." causality="parameter" variability="fixed" initial="exact" unit="m" start="1.25" min="0.3" max="5.0"/>
+    <Float64 name="vehicle.car_spacing" valueReference="112" description="Distance between the centres of successive cars. Default 24.775 (estimate, Velaro)." causality="parameter" variability="fixed" initial="exact" unit="m" start="24.775" min="5.0" max="50.0"/>
+    <Float64 name="vehicle.speed" valueReference="113" description="Constant running speed. Default 83.333 (300 km/h); the track uses it to advance the wheels within a first step." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="83.33333333333333" min="0.0" max="150.0"/>
+    <Float64 name="vehicle.x0" valueReference="114" description="Position of the leading wheel at t = 0. Default 22." causality="parameter" variability="fixed" initial="exact" unit="m" start="22.0" min="-10000.0" max="10000.0"/>
+    <Float64 name="contact.stiffness" valueReference="117" description="Linear Hertz wheel-rail stiffness K_H. Default 1.2e9 (Zhai, R = 0.46 m, P0 = 70-76 kN)." causality="parameter" variability="fixed" initial="exact" unit="N/m" start="1200000000.0" min="10000000.0" max="100000000000.0"/>
+    <Float64 name="numerics.dt" valueReference="140" description="Internal time step. Default 5e-4 (converged to 0.5 % in the peak wheel force)." causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0005" min="1e-6" max="0.01"/>
+    <Float64 name="numerics.beta" valueReference="141" description="Newmark beta. Default 0.25 (average acceleration)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.25" min="0.0" max="0.5"/>
+    <Float64 name="numerics.gamma" valueReference="142" description="Newmark gamma. Default 0.5." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.5" min="0.5" max="1.0"/>
+    <Float64 name="contact.wheel_radius" valueReference="152" description="Wheel radius R of the Hertz contact laws, G = 4.57 R^-0.149 x 1e-8 (conical) or 3.86 R^-0.115 x 1e-8 m/N^(2/3) (worn; Zhai). Default 0.46 (CRH3)." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.46" min="0.2" max="1.0"/>
+    <Float64 name="carbody.z" valueReference="1000" description="Carbody bounce of car 1" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="carbody.a" valueReference="1001" description="Carbody vertical acceleration of car 1" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="carbody.pitch" valueReference="1002" description="Carbody pitch of car 1" causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="bogie[1].z" valueReference="2000" description="Bogie 1 bounce (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="bogie[1].a" valueReference="2001" description="Bogie 1 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="bogie[2].z" valueReference="2010" description="Bogie 2 bounce (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="bogie[2].a" valueReference="2011" description="Bogie 2 vertical acceleration (front, rear per car)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="wheel[1].F" valueReference="10000" description="Contact force of wheel 1 on the rail by the vehicle's contact law (contact.law) for wheel z - rail_z (positive in compression, 0 off the rail); the static wheel load until the first step" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN" nominal="100000.0"/>
+    <Float64 name="wheel[1].rail_z" valueReference="10001" description="Height of the running surface under wheel 1 (positive downward, at most 1 m either way); the wheel is seated on it at the first step" causality="input" variability="continuous" unit="m" displayUnit="mm" start="0.0" min="-1.0" max="1.0" nominal="0.001"/>
+    <Float64 name="wheel[1].x" valueReference="10002" description="Longitudinal position of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[1].rail_vz" valueReference="10005" description="Vertical velocity of the running surface under wheel 1 (extrapolates rail_z inside a step with input.timing = start)" causality="input" variability="continuous" unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
+    <Float64 name="wheel[2].F" valueReference="10010" description="Contact force of wheel 2 on the rail by the vehicle's contact law (contact.law) for wheel z - rail_z (positive in compression, 0 off the rail); the static wheel load until the first step" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN" nominal="100000.0"/>
+    <Float64 name="wheel[2].rail_z" valueReference="10011" description="Height of the running surface under wheel 2 (positive downward, at most 1 m either way); the wheel is seated on it at the first step" causality="input" variability="continuous" unit="m" displayUnit="mm" start="0.0" min="-1.0" max="1.0" nominal="0.001"/>
+    <Float64 name="wheel[2].x" valueReference="10012" description="Longitudinal position of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[2].rail_vz" valueReference="10015" description="Vertical velocity of the running surface under wheel 2 (extrapolates rail_z inside a step with input.timing = start)" causality="input" variability="continuous" unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
+    <Float64 name="wheel[3].F" valueReference="10020" description="Contact force of wheel 3 on the rail by the vehicle's contact law (contact.law) for wheel z - rail_z (positive in compression, 0 off the rail); the static wheel load until the first step" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN" nominal="100000.0"/>
+    <Float64 name="wheel[3].rail_z" valueReference="10021" description="Height of the running surface under wheel 3 (positive downward, at most 1 m either way); the wheel is seated on it at the first step" causality="input" variability="continuous" unit="m" displayUnit="mm" start="0.0" min="-1.0" max="1.0" nominal="0.001"/>
+    <Float64 name="wheel[3].x" valueReference="10022" description="Longitudinal position of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[3].rail_vz" valueReference="10025" description="Vertical velocity of the running surface under wheel 3 (extrapolates rail_z inside a step with input.timing = start)" causality="input" variability="continuous" unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
+    <Float64 name="wheel[4].F" valueReference="10030" description="Contact force of wheel 4 on the rail by the vehicle's contact law (contact.law) for wheel z - rail_z (positive in compression, 0 off the rail); the static wheel load until the first step" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN" nominal="100000.0"/>
+    <Float64 name="wheel[4].rail_z" valueReference="10031" description="Height of the running surface under wheel 4 (positive downward, at most 1 m either way); the wheel is seated on it at the first step" causality="input" variability="continuous" unit="m" displayUnit="mm" start="0.0" min="-1.0" max="1.0" nominal="0.001"/>
+    <Float64 name="wheel[4].x" valueReference="10032" description="Longitudinal position of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m" nominal="10.0"/>
+    <Float64 name="wheel[4].rail_vz" valueReference="10035" description="Vertical velocity of the running surface under wheel 4 (extrapolates rail_z inside a step with input.timing = start)" causality="input" variability="continuous" unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
+    <Float64 name="wheel[1].z" valueReference="30003" description="Vertical displacement (positive downward) of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" nominal="0.001"/>
+    <Float64 name="wheel[1].vz" valueReference="30004" description="Vertical velocity of wheel 1" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[2].z" valueReference="30013" description="Vertical displacement (positive downward) of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" nominal="0.001"/>
+    <Float64 name="wheel[2].vz" valueReference="30014" description="Vertical velocity of wheel 2" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[3].z" valueReference="30023" description="Vertical displacement (positive downward) of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" nominal="0.001"/>
+    <Float64 name="wheel[3].vz" valueReference="30024" description="Vertical velocity of wheel 3" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="wheel[4].z" valueReference="30033" description="Vertical displacement (positive downward) of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" nominal="0.001"/>
+    <Float64 name="wheel[4].vz" valueReference="30034" description="Vertical velocity of wheel 4" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="90" dependencies=""/>
+    <Output valueReference="1000" dependencies=""/>
+    <Output valueReference="1001" dependencies=""/>
+    <Output valueReference="1002" dependencies=""/>
+    <Output valueReference="2000" dependencies=""/>
+    <Output valueReference="2001" dependencies=""/>
+    <Output valueReference="2010" dependencies=""/>
+    <Output valueReference="2011" dependencies=""/>
+    <Output valueReference="10000" dependencies="10001"/>
+    <Output valueReference="10002" dependencies=""/>
+    <Output valueReference="10010" dependencies="10011"/>
+    <Output valueReference="10012" dependencies=""/>
+    <Output valueReference="10020" dependencies="10021"/>
+    <Output valueReference="10022" dependencies=""/>
+    <Output valueReference="10030" dependencies="10031"/>
+    <Output valueReference="10032" dependencies=""/>
+    <Output valueReference="30003" dependencies=""/>
+    <Output valueReference="30004" dependencies=""/>
+    <Output valueReference="30013" dependencies=""/>
+    <Output valueReference="30014" dependencies=""/>
+    <Output valueReference="30023" dependencies=""/>
+    <Output valueReference="30024" dependencies=""/>
+    <Output valueReference="30033" dependencies=""/>
+    <Output valueReference="30034" dependencies=""/>
+    <InitialUnknown valueReference="90"/>
+    <InitialUnknown valueReference="1000"/>
+    <InitialUnknown valueReference="1001"/>
+    <InitialUnknown valueReference="1002"/>
+    <InitialUnknown valueReference="2000"/>
+    <InitialUnknown valueReference="2001"/>
+    <InitialUnknown valueReference="2010"/>
+    <InitialUnknown valueReference="2011"/>
+    <InitialUnknown valueReference="10000"/>
+    <InitialUnknown valueReference="10002"/>
+    <InitialUnknown valueReference="10010"/>
+    <InitialUnknown valueReference="10012"/>
+    <InitialUnknown valueReference="10020"/>
+    <InitialUnknown valueReference="10022"/>
+    <InitialUnknown valueReference="10030"/>
+    <InitialUnknown valueReference="10032"/>
+    <InitialUnknown valueReference="30003"/>
+    <InitialUnknown valueReference="30004"/>
+    <InitialUnknown valueReference="30013"/>
+    <InitialUnknown valueReference="30014"/>
+    <InitialUnknown valueReference="30023"/>
+    <InitialUnknown valueReference="30024"/>
+    <InitialUnknown valueReference="30033"/>
+    <InitialUnknown valueReference="30034"/>
+  </ModelStructure>
+</fmiModelDescription>
