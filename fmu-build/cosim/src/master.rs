@@ -34,6 +34,11 @@ pub struct Settings {
     /// Instantiate with `loggingOn = true` (otherwise only the FMUs' problem categories are
     /// enabled).
     pub logging_on: bool,
+    /// Under `iterative`: the interface iteration of each step starts with a Newton step
+    /// built from the FMUs' directional derivatives after its first evaluation (for FMUs whose
+    /// derivatives are those of the step map, as the force-coupled SlabTrack's compliance
+    /// is); otherwise the multi-secant updates start from a fixed-point step.
+    pub interface_jacobian: bool,
 }
 
 /// The interface residual tolerance of `slabtrack cosim` (`--tolerance`).
@@ -53,6 +58,7 @@ impl Settings {
             tolerance: DEFAULT_TOLERANCE,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             logging_on: false,
+            interface_jacobian: false,
         }
     }
 }
@@ -333,11 +339,13 @@ impl Master {
         for node in &mut self.nodes {
             node.inst.save_state()?;
         }
-        // No Jacobian preconditioner here: the directional derivatives an FMU gives at a
+        // No Jacobian preconditioner by default: the directional derivatives an FMU gives at a
         // communication point (SlabTrack's ∂F/∂z = K_H with the rail frozen, zero for a
         // component without feedthrough) are not the derivatives of the step map this
         // iteration solves (at 1e-3 s ∂F/∂z is 1.7e8 and ∂z/∂F −5e-10), and preconditioning
         // with them makes the iteration diverge; the scaled secant (IQN-ILS) updates converge.
+        // With `interface_jacobian` (for FMUs whose derivatives are the step map's, such as the
+        // force-coupled track's compliance) J is assembled after the first evaluation.
         self.solver.reset();
         self.solver.clear_jacobian();
         // Linear extrapolation of the interface as the first guess.
@@ -383,6 +391,10 @@ impl Master {
             }
             if k >= cap {
                 break false;
+            }
+            if k == 1 && self.settings.interface_jacobian {
+                self.assemble_jacobian(false)?;
+                self.solver.set_jacobian(&self.jac, &self.u);
             }
             self.solver.update(&mut self.u, &self.g);
         };

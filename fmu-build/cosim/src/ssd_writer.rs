@@ -180,13 +180,18 @@ impl Master {
             "    </ssd:Connections>\n  </ssd:System>\n  \
              <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\">\n    \
              <ssd:Annotations>\n      <ssc:Annotation type=\"{ANNOTATION_TYPE}\">\n        \
-             <CoSimulation stepSize=\"{:?}\" algorithm=\"{}\"/>\n      </ssc:Annotation>\n    \
+             <CoSimulation stepSize=\"{:?}\" algorithm=\"{}\"{}/>\n      </ssc:Annotation>\n    \
              </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
              </ssd:SystemStructureDescription>\n",
             s.start,
             s.stop,
             s.step,
-            s.algorithm.as_str()
+            s.algorithm.as_str(),
+            if s.interface_jacobian {
+                " interfaceJacobian=\"true\""
+            } else {
+                ""
+            }
         );
         x
     }

@@ -17,7 +17,7 @@
 //!       <TerminalConnection startElement=… [startTerminal=…] endElement=… [endTerminal=…]/>
 //!   ssd:DefaultExperiment startTime stopTime
 //!     ssd:Annotations/ssc:Annotation type="org.slabtrack.cosim"
-//!       <CoSimulation stepSize=… algorithm=…/>   (this master's extension)
+//!       <CoSimulation stepSize=… algorithm=… [interfaceJacobian="true"]/>   (this master's extension)
 //! ```
 //!
 //! SSP 2.0 keeps the namespaces of SSP 1.0 (`http://ssp-standard.org/SSP1/…`) and tells itself
@@ -234,6 +234,9 @@ pub struct SystemStructure {
     pub step: Option<f64>,
     /// Algorithm name from this master's annotation.
     pub algorithm: Option<String>,
+    /// `interfaceJacobian` of this master's annotation (the iterative algorithm's Newton
+    /// step from the FMUs' directional derivatives).
+    pub interface_jacobian: Option<String>,
     /// The folder an .ssp archive was unpacked into, removed when the last clone is dropped.
     pub package: Option<Arc<tempfile::TempDir>>,
 }
@@ -409,6 +412,9 @@ impl SystemStructure {
             stop_time,
             step,
             algorithm: ours.and_then(|o| o.attr("algorithm")).map(str::to_owned),
+            interface_jacobian: ours
+                .and_then(|o| o.attr("interfaceJacobian"))
+                .map(str::to_owned),
             package: None,
         })
     }

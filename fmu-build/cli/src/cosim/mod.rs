@@ -112,6 +112,12 @@ pub struct CosimArgs {
     /// Instantiate the FMUs with loggingOn = true (default: only their error and warning categories)
     #[arg(long)]
     pub log: bool,
+    /// Under --algorithm iterative, start each step's interface iteration with a Newton step
+    /// from the FMUs' directional derivatives (for step-map derivatives such as the
+    /// force-coupled track's compliance) [default: from the .ssd annotation interfaceJacobian,
+    /// else false]
+    #[arg(long, value_name = "true|false")]
+    pub interface_jacobian: Option<bool>,
     /// Longest an FMU call may take, s; a component that does not return in time ends the run
     /// with an error naming it and the time (results written) [default: wait]
     #[arg(long, value_name = "SECONDS")]
@@ -285,6 +291,23 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
     if let Some(file) = &args.write_ssd {
         check_ssd_target(file)?;
     }
+    let interface_jacobian = match (
+        args.interface_jacobian,
+        system.interface_jacobian.as_deref(),
+    ) {
+        (Some(on), _) => on,
+        (None, None | Some("false")) => false,
+        (None, Some("true")) => true,
+        (None, Some(other)) => {
+            return Err(CosimError::Ssd {
+                path: path.clone(),
+                message: format!(
+                    "annotation interfaceJacobian=\"{other}\": expected true or false"
+                ),
+            }
+            .into());
+        }
+    };
     let settings = Settings {
         start,
         stop,
@@ -293,6 +316,7 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
         logging_on: args.log,
+        interface_jacobian,
     };
     let sup = Supervisor::new(interrupt.clone(), step_timeout);
     if let Some(package) = &system.package {
