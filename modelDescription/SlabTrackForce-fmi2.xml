@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{ba65dbb7-15df-0114-ef4e-3d38b5b04085}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{525bb1b5-2499-c385-e7a4-efd6b52a7f44}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -52,6 +52,12 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="RailReference">
+      <Enumeration>
+        <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
+        <Item name="absolute" value="2" description="rail_z the running surface's height itself"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="ContactLaw">
       <Enumeration>
         <Item name="linear" value="1" description="The linear spring contact.stiffness (the paper's)"/>
@@ -153,6 +159,9 @@
     </ScalarVariable>
     <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="RailReference" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ContactLaw" start="1"/>
@@ -415,13 +424,12 @@
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
-      <Unknown index="70" dependencies=""/>
       <Unknown index="71" dependencies=""/>
-      <Unknown index="74" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
       <Unknown index="75" dependencies=""/>
-      <Unknown index="78" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
       <Unknown index="79" dependencies=""/>
-      <Unknown index="82" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
       <Unknown index="83" dependencies=""/>
       <Unknown index="84" dependencies=""/>
       <Unknown index="85" dependencies=""/>
@@ -439,6 +447,7 @@
       <Unknown index="97" dependencies=""/>
       <Unknown index="98" dependencies=""/>
       <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -459,13 +468,12 @@
       <Unknown index="17"/>
       <Unknown index="18"/>
       <Unknown index="19"/>
-      <Unknown index="70"/>
       <Unknown index="71"/>
-      <Unknown index="74"/>
+      <Unknown index="72"/>
       <Unknown index="75"/>
-      <Unknown index="78"/>
+      <Unknown index="76"/>
       <Unknown index="79"/>
-      <Unknown index="82"/>
+      <Unknown index="80"/>
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
@@ -483,6 +491,7 @@
       <Unknown index="97"/>
       <Unknown index="98"/>
       <Unknown index="99"/>
+      <Unknown index="100"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

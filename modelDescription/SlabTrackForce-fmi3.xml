@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForce" instantiationToken="{68c7a481-b343-acc6-2d45-01e7aed9759d}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForce" instantiationToken="{3b5b1c64-27e7-a9d1-6239-0ec320ca51ee}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -52,6 +52,10 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <EnumerationType name="RailReference">
+      <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
+      <Item name="absolute" value="2" description="rail_z the running surface's height itself"/>
+    </EnumerationType>
     <EnumerationType name="ContactLaw">
       <Item name="linear" value="1" description="The linear spring contact.stiffness (the paper's)"/>
       <Item name="hertz-conical" value="2" description="Hertz, P = (d/G)^1.5, G = 4.57 R^-0.149 1e-8 m/N^(2/3) (conical tread)"/>
@@ -106,6 +110,7 @@
     <Float64 name="zone.rail_z_max" valueReference="16" description="Largest rail displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.slab_z_max" valueReference="17" description="Largest slab displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Enumeration name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact" declaredType="RailReference" start="1"/>
     <Enumeration name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactLaw" start="1"/>
     <Enumeration name="irregularity.spectrum" valueReference="95" description="The rail's vertical irregularity, sampled with irregularity.seed over irregularity.lambda_min to lambda_max: none / cn-hsr / de-low / de-high" causality="parameter" variability="fixed" initial="exact" declaredType="Spectrum" start="1"/>
     <Enumeration name="numerics.discretization" valueReference="96" description="How rail, slabs and base are discretized: fe / modal (default fe)" causality="parameter" variability="fixed" initial="exact" declaredType="Discretization" start="1"/>

@@ -13,6 +13,11 @@ importer records them.
 * `run_jacobi`: the loop a user writes on fmpy's FMU classes: instantiate, enter and exit
   Initialization Mode with no exchange, then at every communication point read the vehicle's
   outputs, set them on the track, read the track's, set them on the vehicle, record, step both.
+
+Every runner takes `coupling`: "kinematics" (the above) or "force", the force-coupled variants
+(RailVehicleForce.wheel[k].x/F -> SlabTrackForce, SlabTrackForce.wheel[k].rail_z/rail_vz ->
+RailVehicleForce, as examples/force.ssd), the instances still named RailVehicle and SlabTrack;
+the forces recorded are then the vehicle's `wheel[k].F`.
 """
 
 import copy
@@ -25,6 +30,25 @@ import numpy as np
 WHEELS = range(1, 5)
 TO_TRACK = ("x", "z", "vz")
 TO_VEHICLE = ("F", "rail_z")
+
+
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """What a coupling exchanges and which FMUs it takes."""
+
+    to_track: tuple
+    to_vehicle: tuple
+    vehicle: str
+    track: str
+    #: The instance whose `wheel[k].F` is recorded.
+    force_from: str
+
+
+LAYOUTS = {
+    "kinematics": Layout(TO_TRACK, TO_VEHICLE, "RailVehicle", "SlabTrack", "SlabTrack"),
+    "force": Layout(("x", "F"), ("rail_z", "rail_vz"), "RailVehicleForce", "SlabTrackForce",
+                    "RailVehicle"),
+}
 
 
 @dataclasses.dataclass
@@ -52,7 +76,7 @@ def fmu_path(fmu_dir: pathlib.Path, name: str, version: int) -> pathlib.Path:
 # --- fmpy container -------------------------------------------------------------------------
 
 
-def run_container(fmu_dir, version, h, stop, work, parameters=None):
+def run_container(fmu_dir, version, h, stop, work, parameters=None, coupling="kinematics"):
     """fmpy 0.3.32's container FMU (default parameters only). Its container library rejects the
     connection type "Real" that `container_fmu` writes for FMI 2 variables, so the connectors
     are handed over as copies typed "Float64"."""
@@ -73,21 +97,23 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None):
         v.type = "Float64"
         return v
 
-    def component(name):
-        path = fmu_path(fmu_dir, name, version)
+    lay = LAYOUTS[coupling]
+
+    def component(name, file):
+        path = fmu_path(fmu_dir, file, version)
         md = read_model_description(path)
         return Component(name=name, filename=path, modelDescription=md), {
             v.name: v for v in md.modelVariables
         }
 
-    vehicle, vv = component("RailVehicle")
-    track, tv = component("SlabTrack")
+    vehicle, vv = component("RailVehicle", lay.vehicle)
+    track, tv = component("SlabTrack", lay.track)
     connections = []
     for k in WHEELS:
-        for q in TO_TRACK:
+        for q in lay.to_track:
             name = f"wheel[{k}].{q}"
             connections.append(Connection(vehicle, [float64(vv[name])], track, [float64(tv[name])]))
-        for q in TO_VEHICLE:
+        for q in lay.to_vehicle:
             name = f"wheel[{k}].{q}"
             connections.append(Connection(track, [float64(tv[name])], vehicle, [float64(vv[name])]))
     real = "Real" if version == 2 else "Float64"
@@ -99,7 +125,8 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None):
         exposed = ModelVariable(type=real, variability="continuous", causality="output",
                                 initial="calculated", name=name)
         variables.append(exposed)
-        mappings[exposed] = [(track, tv[name])]
+        mappings[exposed] = [(track, tv[name]) if lay.force_from == "SlabTrack"
+                             else (vehicle, vv[name])]
     for i, v in enumerate(variables):
         v.valueReference = i
     md = ModelDescription(
@@ -127,7 +154,8 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None):
 # --- libcosim -------------------------------------------------------------------------------
 
 
-def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api"):
+def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api",
+                 coupling="kinematics"):
     """libcosim (libcosimpy 0.0.6; FMI 2 only). libcosim's observer records a component's
     outputs after its step and before the connections are passed on, so the force recorded at
     t_(n+1) is the track's at the wheel kinematics it extrapolated over the step, not yet at the
@@ -139,28 +167,29 @@ def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api")
 
     if version != 2:
         raise ValueError("libcosim imports FMI 2 only")
+    lay = LAYOUTS[coupling]
     nanos = round(h * 1e9)
     if source == "ssp":
         ssd = work / f"libcosim-{h:g}" / "SystemStructure.ssd"
         ssd.parent.mkdir(parents=True, exist_ok=True)
-        write_ssd(ssd, fmu_dir, version, parameters)
+        write_ssd(ssd, fmu_dir, version, parameters, coupling=coupling)
         ex = CosimExecution.from_ssp_file(str(ssd), step_size=nanos)
         vehicle = ex.slave_index_from_instance_name("RailVehicle")
         track = ex.slave_index_from_instance_name("SlabTrack")
     else:
         ex = CosimExecution.from_step_size(step_size=nanos)
-        vehicle = ex.add_local_slave(CosimLocalSlave(str(fmu_path(fmu_dir, "RailVehicle", 2)),
+        vehicle = ex.add_local_slave(CosimLocalSlave(str(fmu_path(fmu_dir, lay.vehicle, 2)),
                                                      "RailVehicle"))
-        track = ex.add_local_slave(CosimLocalSlave(str(fmu_path(fmu_dir, "SlabTrack", 2)),
+        track = ex.add_local_slave(CosimLocalSlave(str(fmu_path(fmu_dir, lay.track, 2)),
                                                    "SlabTrack"))
     vr = {i: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
           for i in (vehicle, track)}
     if source != "ssp":
         for k in WHEELS:
-            for q in TO_TRACK:
+            for q in lay.to_track:
                 name = f"wheel[{k}].{q}"
                 ex.connect_real_variables(vehicle, vr[vehicle][name], track, vr[track][name])
-            for q in TO_VEHICLE:
+            for q in lay.to_vehicle:
                 name = f"wheel[{k}].{q}"
                 ex.connect_real_variables(track, vr[track][name], vehicle, vr[vehicle][name])
         for (component, name), value in (parameters or {}).items():
@@ -174,30 +203,33 @@ def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api")
                 ex.real_initial_value(i, vr[i][name], value)
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
-    forces = [vr[track][f"wheel[{k}].F"] for k in WHEELS]
+    source_of_force = track if lay.force_from == "SlabTrack" else vehicle
+    forces = [vr[source_of_force][f"wheel[{k}].F"] for k in WHEELS]
     steps = round(stop / h)
     time = np.arange(1, steps + 1) * h
     values = np.empty((steps, len(forces)))
     for n in range(steps):
         assert ex.step(), f"libcosim step {n} failed"
-        values[n] = observer.last_real_values(track, forces)
+        values[n] = observer.last_real_values(source_of_force, forces)
     return Run(time, {k: values[:, i] for i, k in enumerate(WHEELS)})
 
 
-def write_ssd(path, fmu_dir, version, parameters=None):
+def write_ssd(path, fmu_dir, version, parameters=None, coupling="kinematics"):
     """An SSP 1.0 .ssd of the pair with absolute FMU sources (every wheel connected)."""
+    lay = LAYOUTS[coupling]
+    files = {"RailVehicle": lay.vehicle, "SlabTrack": lay.track}
     connections = []
     for k in WHEELS:
-        for q in TO_TRACK:
+        for q in lay.to_track:
             connections.append(("RailVehicle", "SlabTrack", f"wheel[{k}].{q}"))
-        for q in TO_VEHICLE:
+        for q in lay.to_vehicle:
             connections.append(("SlabTrack", "RailVehicle", f"wheel[{k}].{q}"))
 
     def connectors(name):
         rows = []
         for k in WHEELS:
-            for q in TO_TRACK + TO_VEHICLE:
-                out = (q in TO_TRACK) == (name == "RailVehicle")
+            for q in lay.to_track + lay.to_vehicle:
+                out = (q in lay.to_track) == (name == "RailVehicle")
                 rows.append(f'          <ssd:Connector name="wheel[{k}].{q}" '
                             f'kind="{"output" if out else "input"}"><ssc:Real/></ssd:Connector>')
         return "\n".join(rows)
@@ -219,7 +251,7 @@ def write_ssd(path, fmu_dir, version, parameters=None):
 
     components = "".join(
         f'      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" '
-        f'source="{fmu_path(fmu_dir, name, version).resolve().as_uri()}">\n'
+        f'source="{fmu_path(fmu_dir, files[name], version).resolve().as_uri()}">\n'
         f'        <ssd:Connectors>\n{connectors(name)}\n        </ssd:Connectors>\n'
         f'{bindings(name)}      </ssd:Component>\n'
         for name in ("RailVehicle", "SlabTrack")
@@ -244,7 +276,7 @@ def write_ssd(path, fmu_dir, version, parameters=None):
 # --- ecos -----------------------------------------------------------------------------------
 
 
-def run_ecos(fmu_dir, version, h, stop, work, parameters=None):
+def run_ecos(fmu_dir, version, h, stop, work, parameters=None, coupling="kinematics"):
     """ecos (ecospy 0.7.2): its fixed-step algorithm, outputs read after each step."""
     try:
         from ecospy import EcosSimulation, EcosSimulationStructure
@@ -252,21 +284,22 @@ def run_ecos(fmu_dir, version, h, stop, work, parameters=None):
         raise RuntimeError(f"ecospy's library does not load ({e}): install libtbb12, as "
                            ".ci/run does") from e
 
+    lay = LAYOUTS[coupling]
     structure = EcosSimulationStructure()
-    for name in ("RailVehicle", "SlabTrack"):
-        structure.add_model(name, fmu_path(fmu_dir, name, version))
+    for name, file in (("RailVehicle", lay.vehicle), ("SlabTrack", lay.track)):
+        structure.add_model(name, fmu_path(fmu_dir, file, version))
     for k in WHEELS:
-        for q in TO_TRACK:
+        for q in lay.to_track:
             structure.make_real_connection(f"RailVehicle::wheel[{k}].{q}",
                                            f"SlabTrack::wheel[{k}].{q}")
-        for q in TO_VEHICLE:
+        for q in lay.to_vehicle:
             structure.make_real_connection(f"SlabTrack::wheel[{k}].{q}",
                                            f"RailVehicle::wheel[{k}].{q}")
     if parameters:
         structure.add_parameter_set("start", {f"{c}::{n}": v for (c, n), v in parameters.items()})
     sim = EcosSimulation(structure=structure, step_size=h)
     sim.init(parameter_set="start" if parameters else None)
-    names = [f"SlabTrack::wheel[{k}].F" for k in WHEELS]
+    names = [f"{lay.force_from}::wheel[{k}].F" for k in WHEELS]
     steps = round(stop / h)
     time = np.arange(0, steps + 1) * h
     values = np.empty((steps + 1, len(names)))
@@ -282,7 +315,8 @@ def run_ecos(fmu_dir, version, h, stop, work, parameters=None):
 # --- a plain Jacobi loop on fmpy's FMU classes ---------------------------------------------
 
 
-def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=None, log=None):
+def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=None, log=None,
+               coupling="kinematics"):
     """The loop a user writes on fmpy's FMU classes (no exchange in Initialization Mode).
 
     `vehicle_fmu`: another vehicle FMU in place of RailVehicle (same wheel variable names).
@@ -312,8 +346,9 @@ def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=Non
             fmu.instantiate(logMessage=message)
         return fmu, {v.name: v.valueReference for v in md.modelVariables}
 
-    vehicle, vv = open_fmu("RailVehicle", vehicle_fmu or fmu_path(fmu_dir, "RailVehicle", version))
-    track, tv = open_fmu("SlabTrack", fmu_path(fmu_dir, "SlabTrack", version))
+    lay = LAYOUTS[coupling]
+    vehicle, vv = open_fmu("RailVehicle", vehicle_fmu or fmu_path(fmu_dir, lay.vehicle, version))
+    track, tv = open_fmu("SlabTrack", fmu_path(fmu_dir, lay.track, version))
     get = "getReal" if version == 2 else "getFloat64"
     put = "setReal" if version == 2 else "setFloat64"
     for fmu in (vehicle, track):
@@ -330,18 +365,30 @@ def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=Non
             getattr(fmu, put)([table[name]], [value])
     for fmu in (vehicle, track):
         fmu.exitInitializationMode()
-    to_track = [f"wheel[{k}].{q}" for k in WHEELS for q in TO_TRACK]
-    to_vehicle = [f"wheel[{k}].{q}" for k in WHEELS for q in TO_VEHICLE]
-    forces = [to_vehicle.index(f"wheel[{k}].F") for k in WHEELS]
+    to_track = [f"wheel[{k}].{q}" for k in WHEELS for q in lay.to_track]
+    to_vehicle = [f"wheel[{k}].{q}" for k in WHEELS for q in lay.to_vehicle]
+    if lay.force_from == "SlabTrack":
+        forces = [to_vehicle.index(f"wheel[{k}].F") for k in WHEELS]
+    else:
+        forces = [to_track.index(f"wheel[{k}].F") for k in WHEELS]
     steps = round(stop / h)
     time = np.arange(0, steps + 1) * h
     values = np.empty((steps + 1, len(forces)))
     for n in range(steps + 1):
-        kin = getattr(vehicle, get)([vv[v] for v in to_track])
-        getattr(track, put)([tv[v] for v in to_track], kin)
-        out = getattr(track, get)([tv[v] for v in to_vehicle])
-        getattr(vehicle, put)([vv[v] for v in to_vehicle], out)
-        values[n] = [out[i] for i in forces]
+        if lay.force_from == "SlabTrack":
+            kin = getattr(vehicle, get)([vv[v] for v in to_track])
+            getattr(track, put)([tv[v] for v in to_track], kin)
+            out = getattr(track, get)([tv[v] for v in to_vehicle])
+            getattr(vehicle, put)([vv[v] for v in to_vehicle], out)
+            values[n] = [out[i] for i in forces]
+        else:
+            # The track's outputs are of its state: read them first, then the vehicle's force
+            # (which depends on the rail it is given) for the track.
+            out = getattr(track, get)([tv[v] for v in to_vehicle])
+            getattr(vehicle, put)([vv[v] for v in to_vehicle], out)
+            kin = getattr(vehicle, get)([vv[v] for v in to_track])
+            getattr(track, put)([tv[v] for v in to_track], kin)
+            values[n] = [kin[i] for i in forces]
         if n < steps:
             for fmu in (vehicle, track):
                 fmu.doStep(currentCommunicationPoint=n * h, communicationStepSize=h)

@@ -81,6 +81,8 @@ pub const VR_DISCRETIZATION: u32 = 96;
 pub const VR_SPECTRUM: u32 = 95;
 /// Value reference of `contact.law`.
 pub const VR_CONTACT_LAW: u32 = 94;
+/// Value reference of `rail_z.reference` (force coupling).
+pub const VR_RAIL_REFERENCE: u32 = 93;
 
 /// The spectra an importer chooses by number (1, 2, …); the last, a measured profile, is the
 /// one the FMU was packaged with ([`Config::irregularity`]).
@@ -563,6 +565,28 @@ pub fn variables(config: &Config) -> VariableTable {
         });
     }
     if !kinematic {
+        t.push(Variable::enumeration_parameter(
+            "rail_z.reference",
+            VR_RAIL_REFERENCE,
+            "RailReference",
+            vec![
+                (
+                    "start".into(),
+                    "rail_z less each wheel's running surface in the static start: 0 at t = 0"
+                        .into(),
+                ),
+                (
+                    "absolute".into(),
+                    "rail_z the running surface's height itself".into(),
+                ),
+            ],
+            1,
+            "What wheel[k].rail_z is measured from: start (default; the running surface less its \
+             height under wheel k in the static equilibrium the run starts from, so a vehicle \
+             seated on a rigid rail with its static loads is in equilibrium with the track in \
+             one pass of any importer) or absolute (the height itself, for a vehicle that seats \
+             itself on rail_z in an iterated initialization)",
+        ));
         force_wheels(&mut t, config.wheels);
     }
     for k in (0..config.wheels).filter(|_| kinematic) {
@@ -829,6 +853,8 @@ pub struct SlabTrackState {
     compliance: Vec<f64>,
     #[serde(default)]
     warned: Vec<bool>,
+    #[serde(default)]
+    relative: bool,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -878,6 +904,9 @@ pub struct SlabTrackModel {
     compliance: Vec<f64>,
     /// Whether a tensile force of each wheel has been reported.
     warned: Vec<bool>,
+    /// Whether `wheel[k].rail_z` is measured from the static start (`offsets` then hold each
+    /// wheel's running surface there).
+    relative: bool,
 }
 
 fn start_wheels(n: usize) -> Vec<WheelInput> {
@@ -1079,6 +1108,13 @@ impl SlabTrackModel {
         key.extend_from_slice(&self.forces);
         self.force_key = Some(key);
         self.reached.clone_from(&self.wheels);
+        for k in 0..self.n {
+            self.offsets[k] = if self.relative {
+                b.sim.surface_under(k, self.xs[k])
+            } else {
+                0.0
+            };
+        }
         self.vx.fill(self.scenario.vehicle.speed);
         Ok(())
     }
@@ -1186,7 +1222,9 @@ impl SlabTrackModel {
         match q {
             WheelVar::X => self.wheels[k].x,
             WheelVar::F => self.forces[k],
-            WheelVar::RailZ => self.sim().map_or(f64::NAN, |s| s.surface_under(k, at)),
+            WheelVar::RailZ => self
+                .sim()
+                .map_or(f64::NAN, |s| s.surface_under(k, at) - self.offsets[k]),
             WheelVar::RailVz => self
                 .sim()
                 .map_or(f64::NAN, |s| s.surface_velocity(k, at, self.vx[k])),
@@ -1430,6 +1468,7 @@ impl Model for SlabTrackModel {
             force_key: None,
             compliance: vec![0.0; n * n],
             warned: vec![false; n],
+            relative: true,
         })
     }
 
@@ -1452,6 +1491,7 @@ impl Model for SlabTrackModel {
             .fill(Scenario::default().vehicle.static_wheel_load());
         self.force_key = None;
         self.warned.fill(false);
+        self.relative = true;
         Ok(Outcome::Ok)
     }
 
@@ -1466,7 +1506,9 @@ impl Model for SlabTrackModel {
         self.phase = Phase::Stepping;
         self.previous = None;
         self.reached.clone_from(&self.wheels);
-        self.offsets.fill(0.0);
+        if self.coupling == Coupling::Kinematics {
+            self.offsets.fill(0.0);
+        }
         self.started = false;
         Ok(Outcome::Ok)
     }
@@ -1547,6 +1589,13 @@ impl Model for SlabTrackModel {
             VR_DISCRETIZATION => discretization_number(self.scenario.numerics.discretization),
             VR_SPECTRUM => spectrum_number(self.scenario.irregularity.spectrum),
             VR_CONTACT_LAW => self.scenario.track.contact_law.position() as i32 + 1,
+            VR_RAIL_REFERENCE => {
+                if self.relative {
+                    1
+                } else {
+                    2
+                }
+            }
             _ => self.scenario.get(Self::param_index(vr)) as i32,
         }
     }
@@ -1584,6 +1633,10 @@ impl Model for SlabTrackModel {
             let spectrum = FMU_SPECTRA[(value - 1) as usize];
             self.scenario.irregularity.measured = self.measured_for(spectrum)?;
             self.scenario.irregularity.spectrum = spectrum;
+        } else if vr == VR_RAIL_REFERENCE {
+            self.relative = value == 1;
+            self.force_key = None;
+            return Ok(Outcome::Ok);
         } else if vr == VR_CONTACT_LAW {
             self.scenario.track.contact_law = ContactLaw::ALL[(value - 1) as usize];
         } else if vr == VR_TIMING {
@@ -1697,6 +1750,7 @@ impl Model for SlabTrackModel {
             force_key: self.force_key.clone(),
             compliance: self.compliance.clone(),
             warned: self.warned.clone(),
+            relative: self.relative,
         })
     }
 
@@ -1770,6 +1824,7 @@ impl Model for SlabTrackModel {
             self.force_key.clone_from(&s.force_key);
             self.compliance.clone_from(&s.compliance);
             self.warned.clone_from(&s.warned);
+            self.relative = s.relative;
         }
         Ok(Outcome::Ok)
     }
