@@ -19,6 +19,12 @@
 //! FMU is packaged (`slabtrack fmu build --wheels N`, N = 4 × cars) and is therefore not a
 //! parameter of the FMU. The outputs depend on the inputs only through the state (no direct
 //! feedthrough): a step responds to the forces held over it.
+//!
+//! Packaged with `coupling = force` (RailVehicleForce) the vehicle owns the contact: inputs the
+//! running surface `wheel[k].rail_z` and its velocity `wheel[k].rail_vz`, output its own contact
+//! force `wheel[k].F` = law(z − rail_z) (`contact.law`, the track model's `WheelSpring`; 0 off
+//! the rail; direct feedthrough from rail_z), the static wheel load until the first step, where
+//! the wheels are seated on the rail given; steps by `VehicleSim::advance_on_rail`.
 
 use serde::{Deserialize, Serialize};
 use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX, VELOCITY_MAX};
@@ -805,6 +811,20 @@ impl Model for RailVehicleModel {
     }
 
     fn documentation(config: &Config) -> String {
+        if config.coupling == Coupling::Force {
+            return format!(
+                "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units. {} car(s), \
+                 N = {} wheels. This is the force coupling: the vehicle owns the wheel-rail contact. It takes the running \
+                 surface's height <code>wheel[k].rail_z</code> and velocity <code>wheel[k].rail_vz</code> under each wheel and \
+                 outputs <code>wheel[k].F</code>, its contact law (<code>contact.law</code>: linear or Hertz) for wheel z - \
+                 rail_z, 0 off the rail (direct feedthrough from rail_z). Inside a step the rail moves as rail_z + rail_vz t \
+                 (<code>input.timing = start</code>) or linearly to the inputs (<code>end</code>), the wheels integrated on \
+                 their contact implicitly. Until the first step <code>wheel[k].F</code> is the static wheel load; at the first \
+                 step the wheels are seated on the rail they are given.</p>\n",
+                config.cars(),
+                config.wheels
+            );
+        }
         format!(
             "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units. {} car(s), \
              N = {} wheels (fixed when packaged). The forces <code>wheel[k].F</code> are held constant over a communication \

@@ -52,6 +52,17 @@
 //!   `slabtrack cosim` does, which sets this) reaches the coupled static equilibrium with it; an
 //!   importer that makes one pass does not.
 //!
+//! # Force coupling (`coupling = force`: SlabTrackForce)
+//!
+//! The same library packaged with `coupling = force` in `resources/config.toml` is the track of
+//! a vehicle that owns the contact: inputs `wheel[k].x` and the contact force `wheel[k].F` (held
+//! over a step, `TrackSim::advance_forces`), outputs the running surface `wheel[k].rail_z` and
+//! its velocity `wheel[k].rail_vz` where the last step ended (of the state) and the compliance
+//! `wheel[i].compliance[j]` = ∂rail_z_i/∂F_j of the last step (`TrackSim::compliance`), also the
+//! directional derivatives. Its start is the static equilibrium under the forces given in
+//! Initialization Mode; `rail_z.reference = start` (default) subtracts each wheel's surface
+//! there. A tensile force is applied and reported once per wheel as a Warning.
+//!
 //! The FMU state is the core's `TrackState` plus the boundary's own (time, current wheel
 //! kinematics, the previous communication point for the secant speed, parameters, mode, the
 //! wheel offsets and whether they are fixed), so a
@@ -1403,6 +1414,23 @@ impl Model for SlabTrackModel {
     }
 
     fn documentation(config: &Config) -> String {
+        if config.coupling == Coupling::Force {
+            return format!(
+                "<h2>Conventions</h2>\n<p>Displacements and velocities positive downward, forces positive in compression, SI \
+                 units, x along the track. N = {} wheels. This is the force coupling: the vehicle owns the wheel-rail contact. \
+                 <code>wheel[k].F</code> (input) is the force wheel k puts on the rail, held over a communication step; the \
+                 outputs <code>wheel[k].rail_z</code> and <code>wheel[k].rail_vz</code> are the running surface's height and \
+                 velocity under the wheel where the last step ended (of the state: no direct feedthrough), measured from the \
+                 static start under <code>rail_z.reference = start</code> (default). <code>wheel[i].compliance[j]</code> is \
+                 d rail_z<sub>i</sub> / d F<sub>j</sub> of the last step (exact for a step of one internal step), also given by \
+                 the directional derivatives; in Initialization Mode the static compliance.</p>\n\
+                 <h2>Start state</h2>\n<p>In Initialization Mode the track solves its static equilibrium under the forces it \
+                 is given at the wheel positions it is given and sets it moving at <code>vehicle.speed</code>. A tensile force \
+                 is applied as given and reported once per wheel as a Warning. <code>numerics.discretization = modal</code> is \
+                 refused.</p>\n",
+                config.wheels
+            );
+        }
         format!(
             "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units, x along \
              the track. This FMU has N = {} wheels (<code>slabtrack fmu build --wheels N</code>).</p>\n\
