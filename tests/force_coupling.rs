@@ -294,6 +294,15 @@ fn force_coupling_agrees_on_the_impact() {
     );
 }
 
+/// The default passage with Hertz's law (conical profile, R = 0.46 m) on both sides, the
+/// vehicle's `WheelSpring` the track's: as the default passage, 1 %.
+#[test]
+fn force_coupling_agrees_under_hertz() {
+    let mut s = scenario(None);
+    s.track.contact_law = slabtrack::ContactLaw::HertzConical;
+    check(&run_case(&s), "hertz");
+}
+
 /// Largest |F − P₀| / P₀ of a series.
 fn worst(f: &[Vec<f64>], p: f64) -> f64 {
     f.iter()
