@@ -299,3 +299,68 @@ def test_a_third_party_vehicle_with_its_own_hertz_contact(slabtrack_bin, fmu_dir
     assert master_transient < 0.02
     assert difference < 1e-9
     assert abs(mean) < 5e-3
+
+
+def test_the_interface_jacobian_gives_a_longer_stable_step(slabtrack_bin, fmu_dir, tmp_path):
+    """examples/force.ssd under the master: explicit (`jacobi`) it diverges at its 1e-4 s
+    (largest |F − P0| / P0 beyond 1; its limit is 7e-5 s), iterated with the interface Jacobian
+    from the compliance it holds at 2e-3 s (the passage's own swing, about 0.06, bounded by
+    0.2, every step converged), and at 1e-4 s the Jacobian takes fewer coupling iterations than
+    the secant updates alone (measured 5.0 against 8.0 on average)."""
+    p0 = STATIC_WHEEL_LOAD
+
+    def swing(series):
+        return max(float(np.max(np.abs(series[f"wheel[{k}].F"] - p0))) / p0 for k in WHEELS)
+
+    explicit, _ = cosim(slabtrack_bin, FORCE_SSD, tmp_path / "jacobi", "--algorithm", "jacobi",
+                        "--stop", "0.3")
+    long_step, summary = cosim(slabtrack_bin, FORCE_SSD, tmp_path / "long", "--step", "2e-3")
+    print(f"jacobi at 1e-4 s: {swing(explicit):.2f}; iterative at 2e-3 s: "
+          f"{swing(long_step):.3f}")
+    assert swing(explicit) > 1.0
+    assert swing(long_step) < 0.2
+    assert summary["unconverged_steps"] == 0
+    mean = {}
+    for on in ("true", "false"):
+        series, summary = cosim(slabtrack_bin, FORCE_SSD, tmp_path / f"j-{on}", "--stop", "0.1",
+                                "--interface-jacobian", on)
+        assert summary["unconverged_steps"] == 0
+        mean[on] = float(np.mean(series["cosim.iterations"][1:]))
+    print(f"coupling iterations per step: {mean['true']:.2f} with the Jacobian, "
+          f"{mean['false']:.2f} without")
+    assert mean["true"] < mean["false"]
+
+
+def test_a_restored_state_repeats_the_step_bit_for_bit(fmu_dir, tmp_path):
+    """SlabTrackForce: a step, its state saved, two more steps; restored, the same two steps
+    give the same outputs bit for bit (compliance included)."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    path = fmu_dir / "SlabTrackForce-fmi2.fmu"
+    md = fmpy.read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = [vr[f"wheel[{k}].{q}"] for k in WHEELS for q in ("rail_z", "rail_vz")]
+    outputs += [vr[f"wheel[{k}].compliance[{j}]"] for k in WHEELS for j in WHEELS]
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=tmp_path / "t"),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="t")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=DT)
+    state = fmu.getFMUstate()
+
+    def two_steps():
+        for n in (1, 2):
+            fmu.setReal([vr["wheel[1].F"]], [STATIC_WHEEL_LOAD + 1e3 * n])
+            fmu.doStep(currentCommunicationPoint=n * DT, communicationStepSize=DT)
+        return fmu.getReal(outputs)
+
+    first = two_steps()
+    fmu.setFMUstate(state)
+    again = two_steps()
+    assert first == again
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
