@@ -364,3 +364,27 @@ def test_a_restored_state_repeats_the_step_bit_for_bit(fmu_dir, tmp_path):
     fmu.freeFMUstate(state)
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_modal_track_is_refused_in_force_coupling(fmu_dir, tmp_path):
+    """numerics.discretization = modal has no step under given forces: refused in
+    Initialization Mode with the reason and the setting that works."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    path = fmu_dir / "SlabTrackForce-fmi2.fmu"
+    md = fmpy.read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log = []
+    callbacks = importers._fmi2_callbacks("SlabTrack", log)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=tmp_path / "t"),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="SlabTrack")
+    fmu.instantiate(callbacks=callbacks)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["numerics.discretization"]], [2])
+    with pytest.raises(Exception):
+        fmu.exitInitializationMode()
+    assert any("force coupling needs numerics.discretization = fe" in m
+               for _, status, m in log if status >= 3), log
+    fmu.freeInstance()
