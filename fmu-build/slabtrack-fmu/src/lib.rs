@@ -866,6 +866,8 @@ pub struct SlabTrackState {
     warned: Vec<bool>,
     #[serde(default)]
     relative: bool,
+    #[serde(default)]
+    vx: Vec<f64>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -1779,6 +1781,7 @@ impl Model for SlabTrackModel {
             compliance: self.compliance.clone(),
             warned: self.warned.clone(),
             relative: self.relative,
+            vx: self.vx.clone(),
         })
     }
 
@@ -1853,6 +1856,9 @@ impl Model for SlabTrackModel {
             self.compliance.clone_from(&s.compliance);
             self.warned.clone_from(&s.warned);
             self.relative = s.relative;
+        }
+        if s.vx.len() == self.n {
+            self.vx.clone_from(&s.vx);
         }
         Ok(Outcome::Ok)
     }
