@@ -5,6 +5,15 @@
 //! z(τ) = z + v_z τ, and the track takes uniform substeps no longer than Δt, each with the same
 //! contact iteration as the monolithic solver. With the same wheel displacements at the end of
 //! each step, the rail sees exactly the equations of the coupled solve.
+//!
+//! In the force coupling ([`TrackSim::advance_forces`]) the vehicle owns the contact: the wheel
+//! forces F_k (compression positive) are given and held over the advance, entering each
+//! substep's right-hand side as F_k N_r(x_k(τ)) on the rail. The track reports the running
+//! surface under each wheel, w_k = N_r(x_k)ᵀ q + c_k F_k + η(x_k) (c_k the rail element's
+//! interior compliance there, η the irregularity), its velocity along the wheel's path
+//! ẇ_k = N_r(x_k)ᵀ q̇ + v_x ∂w_k/∂x, and its compliance ∂w_i/∂F_j = N_r(x_i)ᵀ A⁻¹ N_r(x_j) + δ_ij c_i
+//! (A the Newmark effective matrix of the last internal step, the zone's contact set held;
+//! the stiffness K in a static state).
 
 use serde::{Deserialize, Serialize};
 

@@ -25,6 +25,11 @@
 //! Schur complement (diag(1/κ) + G) f = u₀ − d/κ with G = (L⁻¹B)ᵀ(L⁻¹B), each wheel's column
 //! L⁻¹ b a short path of the tree ([`chain::Path`]).
 //!
+//! Given wheel loads (the force coupling, [`FeSystem::step_loads`]) are no springs: they enter
+//! the right-hand side through the rail's shape functions at the wheels and need no wheel
+//! Schur complement; the wheels' columns then give the track's compliance at the contacts
+//! ([`FeSystem::load_compliance`]).
+//!
 //! A wheel between two nodes sees, besides the cubic interpolation of the rail's nodal
 //! deflections, the rail's deflection inside the element clamped at its nodes under its own
 //! load, a³b³/(3 EI l³) per newton ([`hermite::interior_compliance`]): the Hertz spring and
