@@ -67,12 +67,19 @@ pub fn terminals_and_icons(table: &VariableTable) -> Option<String> {
          <Terminals>\n",
     );
     for (name, members) in &terminals {
+        // The force coupling exchanges the force one way and the rail's motion the other.
+        let force = members.iter().any(|(m, _)| m == "rail_vz");
+        let what = if force {
+            "wheel position and wheel-rail force; height and velocity of the running surface \
+             under the wheel"
+        } else {
+            "wheel position, displacement and velocity; wheel-rail force and rail displacement \
+             under the wheel"
+        };
         let _ = writeln!(
             x,
             "    <Terminal name=\"{}\" matchingRule=\"{MATCHING_RULE}\" \
-             terminalKind=\"{TERMINAL_KIND}\" description=\"Wheel-rail contact of {}: wheel \
-             position, displacement and velocity; wheel-rail force and rail displacement under \
-             the wheel\">",
+             terminalKind=\"{TERMINAL_KIND}\" description=\"Wheel-rail contact of {}: {what}\">",
             escape(name),
             escape(name)
         );
