@@ -52,17 +52,29 @@
 //!   `slabtrack cosim` does, which sets this) reaches the coupled static equilibrium with it; an
 //!   importer that makes one pass does not.
 //!
+//! # Force coupling (`coupling = force`: SlabTrackForce)
+//!
+//! The same library packaged with `coupling = force` in `resources/config.toml` is the track of
+//! a vehicle that owns the contact: inputs `wheel[k].x` and the contact force `wheel[k].F` (held
+//! over a step, `TrackSim::advance_forces`), outputs the running surface `wheel[k].rail_z` and
+//! its velocity `wheel[k].rail_vz` where the last step ended (of the state) and the compliance
+//! `wheel[i].compliance[j]` = ∂rail_z_i/∂F_j of the last step (`TrackSim::compliance`), also the
+//! directional derivatives. Its start is the static equilibrium under the forces given in
+//! Initialization Mode; `rail_z.reference = start` (default) subtracts each wheel's surface
+//! there. A tensile force is applied and reported once per wheel as a Warning.
+//!
 //! The FMU state is the core's `TrackState` plus the boundary's own (time, current wheel
 //! kinematics, the previous communication point for the secant speed, parameters, mode, the
 //! wheel offsets and whether they are fixed), so a
 //! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
 
 use serde::{Deserialize, Serialize};
-use slabtrack::params::interface::{DISPLACEMENT_MAX, VELOCITY_MAX};
+use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX, VELOCITY_MAX};
 use slabtrack::{
     ContactLaw, Discretization, ParamKind, Pattern, Scenario, Spectrum, TrackOutputs, TrackSim,
     TrackState, WheelInput, nominal,
 };
+use slabtrack_fmi_export::wheels::{Coupling, compliance_vr, split_compliance};
 use slabtrack_fmi_export::{
     Causality, Failure, FmiResult, Initial, Model, ModelInfo, Outcome, VarType, Variability,
     Variable, VariableTable,
@@ -80,6 +92,8 @@ pub const VR_DISCRETIZATION: u32 = 96;
 pub const VR_SPECTRUM: u32 = 95;
 /// Value reference of `contact.law`.
 pub const VR_CONTACT_LAW: u32 = 94;
+/// Value reference of `rail_z.reference` (force coupling).
+pub const VR_RAIL_REFERENCE: u32 = 93;
 
 /// The spectra an importer chooses by number (1, 2, …); the last, a measured profile, is the
 /// one the FMU was packaged with ([`Config::irregularity`]).
@@ -142,6 +156,8 @@ pub enum WheelVar {
     RailZ = 4,
     /// `wheel[k].static_load` (parameter).
     StaticLoad = 5,
+    /// `wheel[k].rail_vz` (output of the force coupling).
+    RailVz = 6,
 }
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
@@ -158,6 +174,7 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::F,
         WheelVar::RailZ,
         WheelVar::StaticLoad,
+        WheelVar::RailVz,
     ]
     .get(j as usize)
     .copied()?;
@@ -250,14 +267,26 @@ pub struct Config {
     /// A measured irregularity (x, z in m, x increasing) for `irregularity.spectrum = file`
     /// (`slabtrack fmu build --irregularity FILE.csv`).
     pub irregularity: Option<Vec<(f64, f64)>>,
+    /// Which side owns the wheel–rail contact: the track (`kinematics`, SlabTrack) or the
+    /// vehicle (`force`, SlabTrackForce).
+    pub coupling: Coupling,
 }
 
 impl Config {
-    /// `wheels` wheels, no packaged irregularity.
+    /// `wheels` wheels, no packaged irregularity, kinematic coupling.
     pub fn with_wheels(wheels: usize) -> Self {
         Self {
             wheels,
             irregularity: None,
+            coupling: Coupling::Kinematics,
+        }
+    }
+
+    /// `wheels` wheels, no packaged irregularity, force coupling.
+    pub fn force(wheels: usize) -> Self {
+        Self {
+            coupling: Coupling::Force,
+            ..Self::with_wheels(wheels)
         }
     }
 }
@@ -389,35 +418,38 @@ pub fn variables(config: &Config) -> VariableTable {
             iterative master passes them after stepping the vehicle)"
             .into(),
     });
-    t.push(Variable {
-        name: "initialization".into(),
-        vr: VR_INITIALIZATION,
-        ty: VarType::Enumeration {
-            type_name: "Initialization".into(),
-            items: vec![
-                (
-                    "static_load".into(),
-                    "Static equilibrium under wheel[k].static_load; F(0) = static load in one pass"
-                        .into(),
-                ),
-                (
-                    "coupled".into(),
-                    "Static equilibrium with the wheels pressed to their z (iterating masters)"
-                        .into(),
-                ),
-            ],
-            start: Initialization::StaticLoad as i32,
-        },
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        description: "Start state: static_load (default; the static equilibrium under \
-            wheel[k].static_load at the given wheel x, each wheel's z offset taken at the first \
-            step so that F(0) is the static load in any importer) or coupled (the equilibrium \
-            with the wheels pressed to their z inputs, for a master that iterates the coupled \
-            initialization; slabtrack cosim sets it)"
-            .into(),
-    });
+    let kinematic = config.coupling == Coupling::Kinematics;
+    if kinematic {
+        t.push(Variable {
+            name: "initialization".into(),
+            vr: VR_INITIALIZATION,
+            ty: VarType::Enumeration {
+                type_name: "Initialization".into(),
+                items: vec![
+                    (
+                        "static_load".into(),
+                        "Static equilibrium under wheel[k].static_load; F(0) = static load in one pass"
+                            .into(),
+                    ),
+                    (
+                        "coupled".into(),
+                        "Static equilibrium with the wheels pressed to their z (iterating masters)"
+                            .into(),
+                    ),
+                ],
+                start: Initialization::StaticLoad as i32,
+            },
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            description: "Start state: static_load (default; the static equilibrium under \
+                wheel[k].static_load at the given wheel x, each wheel's z offset taken at the first \
+                step so that F(0) is the static load in any importer) or coupled (the equilibrium \
+                with the wheels pressed to their z inputs, for a master that iterates the coupled \
+                initialization; slabtrack cosim sets it)"
+                .into(),
+        });
+    }
     t.push(Variable {
         name: "settlement.pattern".into(),
         vr: VR_PATTERN,
@@ -543,7 +575,32 @@ pub fn variables(config: &Config) -> VariableTable {
             description: s.description.to_string(),
         });
     }
-    for k in 0..config.wheels {
+    if !kinematic {
+        t.push(Variable::enumeration_parameter(
+            "rail_z.reference",
+            VR_RAIL_REFERENCE,
+            "RailReference",
+            vec![
+                (
+                    "start".into(),
+                    "rail_z less each wheel's running surface in the static start: 0 at t = 0"
+                        .into(),
+                ),
+                (
+                    "absolute".into(),
+                    "rail_z the running surface's height itself".into(),
+                ),
+            ],
+            1,
+            "What wheel[k].rail_z is measured from: start (default; the running surface less its \
+             height under wheel k in the static equilibrium the run starts from, so a vehicle \
+             seated on a rigid rail with its static loads is in equilibrium with the track in \
+             one pass of any importer) or absolute (the height itself, for a vehicle that seats \
+             itself on rail_z in an iterated initialization)",
+        ));
+        force_wheels(&mut t, config.wheels);
+    }
+    for k in (0..config.wheels).filter(|_| kinematic) {
         let n = k + 1;
         let inputs = [
             (
@@ -646,6 +703,106 @@ pub fn variables(config: &Config) -> VariableTable {
     t.finish()
 }
 
+/// The wheel interface of the force coupling: wheel k's position and the contact force it puts
+/// on the rail in, the running surface's height and vertical velocity under it and the
+/// track's compliance at the contacts out.
+fn force_wheels(t: &mut VariableTable, wheels: usize) {
+    let p = Scenario::default().vehicle.static_wheel_load();
+    for k in 0..wheels {
+        let n = k + 1;
+        t.push(
+            real_var(
+                format!("wheel[{n}].x"),
+                wheel_vr(k, WheelVar::X),
+                "m",
+                Causality::Input,
+                format!(
+                    "Longitudinal position of wheel {n} on the track (0 to its length, \
+                     slab.count x (slab.length + slab.joint))"
+                ),
+                Some(default_wheel_x(k, wheels)),
+            )
+            .with_nominal(nominal::POSITION)
+            .with_bounds(Some(0.0), None),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].F"),
+                wheel_vr(k, WheelVar::F),
+                "N",
+                Causality::Input,
+                format!(
+                    "Contact force wheel {n} puts on the rail (positive in compression; \
+                     computed by the vehicle's own contact law, 0 off the rail), held over a \
+                     communication step; in Initialization Mode the static load of the static \
+                     equilibrium"
+                ),
+                Some(p),
+            )
+            .with_nominal(nominal::FORCE)
+            .with_bounds(Some(-FORCE_MAX), Some(FORCE_MAX)),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].rail_z"),
+                wheel_vr(k, WheelVar::RailZ),
+                "m",
+                Causality::Output,
+                format!(
+                    "Height of the running surface under wheel {n} (positive downward) where the \
+                     last step ended: rail deflection under the force held over the step, plus \
+                     the irregularity (in Initialization Mode: of the static equilibrium at \
+                     wheel[{n}].x)"
+                ),
+                None,
+            )
+            .with_nominal(nominal::DISPLACEMENT),
+        );
+        t.push(
+            real_var(
+                format!("wheel[{n}].rail_vz"),
+                wheel_vr(k, WheelVar::RailVz),
+                "m/s",
+                Causality::Output,
+                format!(
+                    "Vertical velocity of the running surface under wheel {n} as the wheel \
+                     moves (positive downward): rail_z + rail_vz t is its height t later to \
+                     first order"
+                ),
+                None,
+            )
+            .with_nominal(nominal::VELOCITY),
+        );
+        // Outputs of the state: the surface where the last step ended (no direct feedthrough,
+        // so the pair's exchange has no loop: track, then the vehicle's force from rail_z).
+        t.depends(wheel_vr(k, WheelVar::RailZ), Vec::new());
+        t.depends(wheel_vr(k, WheelVar::RailVz), Vec::new());
+    }
+    for i in 0..wheels {
+        for j in 0..wheels {
+            let vr = compliance_vr(i, j);
+            t.push(real_var(
+                format!("wheel[{}].compliance[{}]", i + 1, j + 1),
+                vr,
+                "m/N",
+                Causality::Output,
+                format!(
+                    "Track compliance d wheel[{}].rail_z / d wheel[{}].F: the running surface \
+                     under wheel {} at the end of the last communication step per newton of \
+                     wheel {}'s force held over it (in Initialization Mode the static \
+                     compliance); exact for a step of one internal step (h <= numerics.dt)",
+                    i + 1,
+                    j + 1,
+                    i + 1,
+                    j + 1
+                ),
+                None,
+            ));
+            t.depends(vr, Vec::new());
+        }
+    }
+}
+
 fn discretization_number(d: Discretization) -> i32 {
     Discretization::ALL
         .iter()
@@ -699,6 +856,18 @@ pub struct SlabTrackState {
     z_eq: Vec<f64>,
     offsets: Vec<f64>,
     started: bool,
+    #[serde(default)]
+    forces: Vec<f64>,
+    #[serde(default)]
+    force_key: Option<Vec<f64>>,
+    #[serde(default)]
+    compliance: Vec<f64>,
+    #[serde(default)]
+    warned: Vec<bool>,
+    #[serde(default)]
+    relative: bool,
+    #[serde(default)]
+    vx: Vec<f64>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -737,6 +906,20 @@ pub struct SlabTrackModel {
     shifted: Vec<WheelInput>,
     /// Wheel positions of the static solve.
     xs: Vec<f64>,
+    /// Which side owns the contact (fixed when packaged).
+    coupling: Coupling,
+    /// `wheel[k].F` of the force coupling, N.
+    forces: Vec<f64>,
+    /// The wheel x and forces the static equilibrium of the force coupling was solved for.
+    force_key: Option<Vec<f64>>,
+    /// The compliance at the contacts (row-major n × n, m/N) of the last step or the static
+    /// equilibrium.
+    compliance: Vec<f64>,
+    /// Whether a tensile force of each wheel has been reported.
+    warned: Vec<bool>,
+    /// Whether `wheel[k].rail_z` is measured from the static start (`offsets` then hold each
+    /// wheel's running surface there).
+    relative: bool,
 }
 
 fn start_wheels(n: usize) -> Vec<WheelInput> {
@@ -829,6 +1012,11 @@ impl SlabTrackModel {
             return Ok(());
         }
         self.scenario.validate()?;
+        if self.coupling == Coupling::Force
+            && self.scenario.numerics.discretization == Discretization::Modal
+        {
+            return Err(Failure::error(slabtrack::system::MODAL_FORCES));
+        }
         let sim = TrackSim::new(&self.scenario, self.n)?;
         let pristine = sim.state();
         self.built = Some(Built {
@@ -837,6 +1025,7 @@ impl SlabTrackModel {
             pristine,
         });
         self.equilibrium_for = None;
+        self.force_key = None;
         Ok(())
     }
 
@@ -873,6 +1062,9 @@ impl SlabTrackModel {
 
     /// Static equilibrium for the current wheel inputs (cached).
     fn ensure_equilibrium(&mut self) -> FmiResult<()> {
+        if self.coupling == Coupling::Force {
+            return self.ensure_force_equilibrium();
+        }
         self.ensure_built()?;
         if self.equilibrium_current() {
             return Ok(());
@@ -894,6 +1086,163 @@ impl SlabTrackModel {
         self.outputs = b.sim.outputs();
         self.equilibrium_for = Some(key);
         Ok(())
+    }
+
+    /// The force coupling's start: the static equilibrium under gravity with wheel k pressing
+    /// on the rail at `wheel[k].x` with `wheel[k].F` (cached on both), set moving at
+    /// `vehicle.speed`, and its static compliance.
+    fn ensure_force_equilibrium(&mut self) -> FmiResult<()> {
+        self.ensure_built()?;
+        let current = self.force_key.as_ref().is_some_and(|key| {
+            key.len() == 2 * self.n
+                && key[..self.n]
+                    .iter()
+                    .zip(&self.wheels)
+                    .all(|(x, w)| *x == w.x)
+                && key[self.n..] == self.forces[..]
+        });
+        if current {
+            return Ok(());
+        }
+        let b = self.built.as_mut().expect("just built");
+        b.sim.restore(&b.pristine)?;
+        self.xs.clear();
+        self.xs.extend(self.wheels.iter().map(|w| w.x));
+        let info = b
+            .sim
+            .equilibrate_loads(&self.xs, &self.forces, &mut self.z_eq)
+            .map_err(|e| Failure::error(format!("static equilibrium: {e}")))?;
+        b.sim
+            .compliance(&self.xs, &mut self.compliance)
+            .map_err(|e| Failure::error(format!("static compliance: {e}")))?;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        let mut key = self.xs.clone();
+        key.extend_from_slice(&self.forces);
+        self.force_key = Some(key);
+        self.reached.clone_from(&self.wheels);
+        for k in 0..self.n {
+            self.offsets[k] = if self.relative {
+                b.sim.surface_under(k, self.xs[k])
+            } else {
+                0.0
+            };
+        }
+        self.vx.fill(self.scenario.vehicle.speed);
+        Ok(())
+    }
+
+    /// A step of the force coupling: the track under `wheel[k].F` held over the step, the
+    /// wheels moving as the kinematic coupling moves them (`input.timing`). A tensile force is
+    /// applied as given and reported once per wheel.
+    fn do_force_step(&mut self, t: f64, h: f64) -> FmiResult {
+        let speed = self.scenario.vehicle.speed;
+        self.xs.clear();
+        match self.timing {
+            Timing::End => {
+                for k in 0..self.n {
+                    self.vx[k] = (self.wheels[k].x - self.reached[k].x) / h;
+                }
+                self.xs.extend(self.reached.iter().map(|w| w.x));
+            }
+            Timing::Start => {
+                match &self.previous {
+                    Some((tp, xp)) if t > *tp => {
+                        for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
+                            *v = (w.x - x) / (t - tp);
+                        }
+                    }
+                    _ => self.vx.iter_mut().for_each(|v| *v = speed),
+                }
+                self.xs.extend(self.wheels.iter().map(|w| w.x));
+            }
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        let info = b
+            .sim
+            .advance_forces(&self.xs, &self.vx, &self.forces, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        if self.timing == Timing::Start {
+            let previous_x = self.previous.get_or_insert_with(|| (t, Vec::new()));
+            previous_x.0 = t;
+            previous_x.1.clear();
+            previous_x.1.extend(self.wheels.iter().map(|w| w.x));
+            for (w, v) in self.wheels.iter_mut().zip(&self.vx) {
+                w.x += v * h;
+            }
+        }
+        for k in 0..self.n {
+            self.xs[k] = self.wheels[k].x;
+        }
+        b.sim
+            .compliance(&self.xs, &mut self.compliance)
+            .map_err(|e| Failure::discard(format!("t = {t}: compliance: {e}")))?;
+        self.time = t + h;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs();
+        self.reached.clone_from(&self.wheels);
+        let mut outcome = Outcome::Ok;
+        for k in 0..self.n {
+            if self.forces[k] < 0.0 && !self.warned[k] {
+                self.warned[k] = true;
+                outcome = Outcome::Warning(format!(
+                    "t = {t}: wheel[{}].F = {} N is tensile (the wheel pulls the rail up); \
+                     applied as given (reported once per wheel)",
+                    k + 1,
+                    self.forces[k]
+                ));
+            }
+        }
+        Ok(outcome)
+    }
+
+    /// The force coupling's directional derivatives: ∂rail_z_i/∂F_j is the compliance (of the
+    /// last step: the derivative of the step map; in Initialization Mode the static one), the
+    /// rest zero (the outputs are the state's where the last step ended).
+    fn force_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> FmiResult {
+        if self.phase == Phase::Initializing {
+            self.ensure_force_equilibrium()?;
+        }
+        let n = self.n;
+        self.sim()?;
+        for (o, u) in out.iter_mut().zip(unknowns) {
+            *o = 0.0;
+            let Some((i, WheelVar::RailZ)) = decode_wheel(*u) else {
+                continue;
+            };
+            for (kn, sd) in knowns.iter().zip(seed) {
+                if let Some((j, WheelVar::F)) = decode_wheel(*kn) {
+                    *o += self.compliance[i * n + j] * sd;
+                }
+            }
+        }
+        Ok(Outcome::Ok)
+    }
+
+    /// A force-coupling value of wheel `k`: the surface outputs where the last step ended
+    /// (or where the static equilibrium was solved).
+    fn force_wheel_value(&self, k: usize, q: WheelVar) -> f64 {
+        let at = self.reached[k].x;
+        match q {
+            WheelVar::X => self.wheels[k].x,
+            WheelVar::F => self.forces[k],
+            WheelVar::RailZ => self
+                .sim()
+                .map_or(f64::NAN, |s| s.surface_under(k, at) - self.offsets[k]),
+            WheelVar::RailVz => self
+                .sim()
+                .map_or(f64::NAN, |s| s.surface_velocity(k, at, self.vx[k])),
+            _ => f64::NAN,
+        }
     }
 
     /// Fixes the wheel offsets at the first step. Under `static_load` δ_k = z_k − z_eq,k with
@@ -947,6 +1296,7 @@ impl SlabTrackModel {
                 s.wheel_contact(k, w.x, w.z - self.offsets[k]).1
             }),
             WheelVar::StaticLoad => self.static_load[k],
+            WheelVar::RailVz => f64::NAN,
         }
     }
 }
@@ -969,12 +1319,26 @@ impl Model for SlabTrackModel {
         }
     }
 
+    fn info_for(config: &Config) -> ModelInfo {
+        match config.coupling {
+            Coupling::Kinematics => Self::info(),
+            Coupling::Force => ModelInfo {
+                model_name: "SlabTrackForce",
+                description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
+                              taking the wheel-rail forces of a vehicle that owns the contact and returning the running \
+                              surface's height, velocity and compliance under each wheel",
+                ..Self::info()
+            },
+        }
+    }
+
     fn default_config() -> Config {
         Config::with_wheels(4)
     }
 
     fn parse_config(text: &str) -> FmiResult<Config> {
         let mut config = None;
+        let mut coupling = None;
         let mut points = Vec::new();
         for line in text
             .lines()
@@ -991,6 +1355,11 @@ impl Model for SlabTrackModel {
                     }
                     config = Some(Config::with_wheels(n));
                 }
+                Some(("coupling", v)) => {
+                    coupling = Some(Coupling::parse(v).ok_or_else(|| {
+                        Failure::error(format!("coupling = {v}: expected `kinematics` or `force`"))
+                    })?);
+                }
                 Some(("irregularity", v)) => {
                     let point = v.split_once(',').and_then(|(x, z)| {
                         Some((x.trim().parse::<f64>().ok()?, z.trim().parse::<f64>().ok()?))
@@ -1003,12 +1372,14 @@ impl Model for SlabTrackModel {
                 }
                 _ => {
                     return Err(Failure::error(format!(
-                        "unexpected line `{line}`, expected `wheels = N` or `irregularity = x, z`"
+                        "unexpected line `{line}`, expected `wheels = N`, `coupling = kinematics|force` \
+                         or `irregularity = x, z`"
                     )));
                 }
             }
         }
-        let mut config = config.ok_or_else(|| Failure::error("no `wheels = N` line"))?;
+        let mut config: Config = config.ok_or_else(|| Failure::error("no `wheels = N` line"))?;
+        config.coupling = coupling.unwrap_or_default();
         if !points.is_empty() {
             slabtrack::params::MeasuredProfile::from_points(PACKAGED_PROFILE, points.clone())
                 .map_err(Failure::error)?;
@@ -1022,6 +1393,9 @@ impl Model for SlabTrackModel {
             "# Structural configuration of this FMU (fixed when packaged).\nwheels = {}\n",
             config.wheels
         );
+        if config.coupling != Coupling::Kinematics {
+            text.push_str(&format!("coupling = {}\n", config.coupling.as_str()));
+        }
         if let Some(points) = &config.irregularity {
             text.push_str(
                 "# The measured rail irregularity of irregularity.spectrum = file: x, z in m.\n",
@@ -1042,6 +1416,23 @@ impl Model for SlabTrackModel {
     }
 
     fn documentation(config: &Config) -> String {
+        if config.coupling == Coupling::Force {
+            return format!(
+                "<h2>Conventions</h2>\n<p>Displacements and velocities positive downward, forces positive in compression, SI \
+                 units, x along the track. N = {} wheels. This is the force coupling: the vehicle owns the wheel-rail contact. \
+                 <code>wheel[k].F</code> (input) is the force wheel k puts on the rail, held over a communication step; the \
+                 outputs <code>wheel[k].rail_z</code> and <code>wheel[k].rail_vz</code> are the running surface's height and \
+                 velocity under the wheel where the last step ended (of the state: no direct feedthrough), measured from the \
+                 static start under <code>rail_z.reference = start</code> (default). <code>wheel[i].compliance[j]</code> is \
+                 d rail_z<sub>i</sub> / d F<sub>j</sub> of the last step (exact for a step of one internal step), also given by \
+                 the directional derivatives; in Initialization Mode the static compliance.</p>\n\
+                 <h2>Start state</h2>\n<p>In Initialization Mode the track solves its static equilibrium under the forces it \
+                 is given at the wheel positions it is given and sets it moving at <code>vehicle.speed</code>. A tensile force \
+                 is applied as given and reported once per wheel as a Warning. <code>numerics.discretization = modal</code> is \
+                 refused.</p>\n",
+                config.wheels
+            );
+        }
         format!(
             "<h2>Conventions</h2>\n<p>Displacements positive downward, forces positive in compression, SI units, x along \
              the track. This FMU has N = {} wheels (<code>slabtrack fmu build --wheels N</code>).</p>\n\
@@ -1102,6 +1493,12 @@ impl Model for SlabTrackModel {
             started: false,
             shifted: start_wheels(n),
             xs: Vec::with_capacity(n),
+            coupling: config.coupling,
+            forces: vec![Scenario::default().vehicle.static_wheel_load(); n],
+            force_key: None,
+            compliance: vec![0.0; n * n],
+            warned: vec![false; n],
+            relative: true,
         })
     }
 
@@ -1120,6 +1517,11 @@ impl Model for SlabTrackModel {
             .fill(Scenario::default().vehicle.static_wheel_load());
         self.offsets.fill(0.0);
         self.started = false;
+        self.forces
+            .fill(Scenario::default().vehicle.static_wheel_load());
+        self.force_key = None;
+        self.warned.fill(false);
+        self.relative = true;
         Ok(Outcome::Ok)
     }
 
@@ -1134,7 +1536,9 @@ impl Model for SlabTrackModel {
         self.phase = Phase::Stepping;
         self.previous = None;
         self.reached.clone_from(&self.wheels);
-        self.offsets.fill(0.0);
+        if self.coupling == Coupling::Kinematics {
+            self.offsets.fill(0.0);
+        }
         self.started = false;
         Ok(Outcome::Ok)
     }
@@ -1167,9 +1571,17 @@ impl Model for SlabTrackModel {
             16 => o.rail_z_max,
             17 => o.slab_z_max,
             18 => o.base_z_max,
+            _ if split_compliance(vr).is_some() => {
+                let (i, j) = split_compliance(vr).expect("matched");
+                self.compliance[i * self.n + j]
+            }
             slabtrack_fmi_export::wheels::VR0.. => {
                 let (k, q) = decode_wheel(vr).expect("checked by the boundary");
-                self.wheel_value(k, q)
+                if self.coupling == Coupling::Force {
+                    self.force_wheel_value(k, q)
+                } else {
+                    self.wheel_value(k, q)
+                }
             }
             _ => self.scenario.get(Self::param_index(vr)),
         }
@@ -1186,7 +1598,8 @@ impl Model for SlabTrackModel {
                     self.static_load[k] = value;
                     self.equilibrium_for = None;
                 }
-                WheelVar::F | WheelVar::RailZ => {
+                WheelVar::F if self.coupling == Coupling::Force => self.forces[k] = value,
+                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz => {
                     unreachable!("outputs are rejected by the boundary")
                 }
             }
@@ -1206,6 +1619,13 @@ impl Model for SlabTrackModel {
             VR_DISCRETIZATION => discretization_number(self.scenario.numerics.discretization),
             VR_SPECTRUM => spectrum_number(self.scenario.irregularity.spectrum),
             VR_CONTACT_LAW => self.scenario.track.contact_law.position() as i32 + 1,
+            VR_RAIL_REFERENCE => {
+                if self.relative {
+                    1
+                } else {
+                    2
+                }
+            }
             _ => self.scenario.get(Self::param_index(vr)) as i32,
         }
     }
@@ -1243,6 +1663,10 @@ impl Model for SlabTrackModel {
             let spectrum = FMU_SPECTRA[(value - 1) as usize];
             self.scenario.irregularity.measured = self.measured_for(spectrum)?;
             self.scenario.irregularity.spectrum = spectrum;
+        } else if vr == VR_RAIL_REFERENCE {
+            self.relative = value == 1;
+            self.force_key = None;
+            return Ok(Outcome::Ok);
         } else if vr == VR_CONTACT_LAW {
             self.scenario.track.contact_law = ContactLaw::ALL[(value - 1) as usize];
         } else if vr == VR_TIMING {
@@ -1270,6 +1694,9 @@ impl Model for SlabTrackModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
+        if self.coupling == Coupling::Force {
+            return self.do_force_step(t, h);
+        }
         if !self.started {
             self.start_run()?;
         }
@@ -1349,6 +1776,12 @@ impl Model for SlabTrackModel {
             z_eq: self.z_eq.clone(),
             offsets: self.offsets.clone(),
             started: self.started,
+            forces: self.forces.clone(),
+            force_key: self.force_key.clone(),
+            compliance: self.compliance.clone(),
+            warned: self.warned.clone(),
+            relative: self.relative,
+            vx: self.vx.clone(),
         })
     }
 
@@ -1359,6 +1792,10 @@ impl Model for SlabTrackModel {
             || s.z_eq.len() != self.n
             || s.offsets.len() != self.n
             || s.params.len() != Scenario::specs().len()
+            || (self.coupling == Coupling::Force
+                && (s.forces.len() != self.n
+                    || s.compliance.len() != self.n * self.n
+                    || s.warned.len() != self.n))
         {
             return Err(Failure::error(format!(
                 "the state is of an FMU with {} wheels and {} parameters, this one has {} and {}",
@@ -1413,6 +1850,16 @@ impl Model for SlabTrackModel {
         self.z_eq.clone_from(&s.z_eq);
         self.offsets.clone_from(&s.offsets);
         self.started = s.started;
+        if self.coupling == Coupling::Force {
+            self.forces.clone_from(&s.forces);
+            self.force_key.clone_from(&s.force_key);
+            self.compliance.clone_from(&s.compliance);
+            self.warned.clone_from(&s.warned);
+            self.relative = s.relative;
+        }
+        if s.vx.len() == self.n {
+            self.vx.clone_from(&s.vx);
+        }
         Ok(Outcome::Ok)
     }
 
@@ -1423,6 +1870,9 @@ impl Model for SlabTrackModel {
         seed: &[f64],
         out: &mut [f64],
     ) -> FmiResult {
+        if self.coupling == Coupling::Force {
+            return self.force_derivative(unknowns, knowns, seed, out);
+        }
         let n = self.n;
         let fixed_loads = self.holds_static_loads();
         let sim = self
