@@ -86,6 +86,21 @@ def test_the_bound_parameters_act(slabtrack_bin, fmu_dir, settled, tmp_path):
     assert (default["wheel[1].F"] != settled["wheel[1].F"]).any()
 
 
+def test_an_archive_without_its_fmus_says_so(slabtrack_bin, tmp_path):
+    """An .ssp packed without the FMUs: the message says the archive does not hold them
+    (building them would not help)."""
+    archive = tmp_path / "bare.ssp"
+    with zipfile.ZipFile(archive, "w") as z:
+        z.write(EXAMPLE / "SystemStructure.ssd", "SystemStructure.ssd")
+        for ssv in sorted((EXAMPLE / "resources").glob("*.ssv")):
+            z.write(ssv, f"resources/{ssv.name}")
+    proc = subprocess.run([slabtrack_bin, "cosim", archive, *RUN, "--out", tmp_path / "out"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 1
+    assert "resources/RailVehicle-fmi3.fmu: cannot open" in proc.stderr, proc.stderr
+    assert "the .ssp archive does not hold it" in proc.stderr, proc.stderr
+
+
 def test_a_bad_value_in_an_ssv_file_is_refused_by_name(slabtrack_bin, fmu_dir, tmp_path):
     shutil.copytree(EXAMPLE, tmp_path / "ssp2")  # the FMUs copied, the links followed
     ssv = tmp_path / "ssp2" / "resources" / "track.ssv"
