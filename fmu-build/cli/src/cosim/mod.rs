@@ -10,8 +10,8 @@
 //!
 //! The run's length: at most [`slabtrack::params::MAX_STEPS`] communication steps, each step at
 //! least a 10⁻¹⁰ part of the largest time (so that t + h ≠ t); the stop time after the start;
-//! `--tolerance`, `--max-iterations`, `--step-timeout`; every component's FMU file there (a
-//! missing one of ours named with the command that builds it); `--out` not a file. Then the
+//! `--tolerance`, `--max-iterations`, `--step-timeout`; `--out` not a file; every component's
+//! FMU file there (a missing one of ours named with the command that builds it). Then the
 //! system file, every FMU archive, library and model description, and the system as a whole (by
 //! the master).
 //!
@@ -222,11 +222,15 @@ fn check_ssd_target(file: &Path) -> Result<(), CosimError> {
 }
 
 /// The FMU builds of this workspace, as `slabtrack fmu build` names them.
-const OUR_FMUS: [&str; 4] = [
+const OUR_FMUS: [&str; 8] = [
     "SlabTrack-fmi2.fmu",
     "SlabTrack-fmi3.fmu",
     "RailVehicle-fmi2.fmu",
     "RailVehicle-fmi3.fmu",
+    "SlabTrackForce-fmi2.fmu",
+    "SlabTrackForce-fmi3.fmu",
+    "RailVehicleForce-fmi2.fmu",
+    "RailVehicleForce-fmi3.fmu",
 ];
 
 /// Every component's FMU file can be opened, checked before any is loaded; the message for
@@ -254,8 +258,9 @@ fn check_sources(system: &SystemStructure) -> Result<(), CosimError> {
             message += "; the .ssp archive does not hold it";
         } else if ours {
             message += "; build it with `cargo build --release --workspace && target/release/\
-                        slabtrack fmu build`, which packages SlabTrack and RailVehicle into \
-                        target/fmu/ (`--wheels N --out DIR` for N wheels into DIR)";
+                        slabtrack fmu build`, which packages SlabTrack and RailVehicle (both \
+                        couplings) into target/fmu/ (`--wheels N --out DIR` for N wheels into \
+                        DIR)";
         }
         return Err(CosimError::Settings(message));
     }
@@ -367,11 +372,11 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
             .into());
         }
     };
-    check_sources(&system)?;
     crate::report::check_out_dir(&args.out)?;
     if let Some(file) = &args.write_ssd {
         check_ssd_target(file)?;
     }
+    check_sources(&system)?;
     let interface_jacobian = match (
         args.interface_jacobian,
         system.interface_jacobian.as_deref(),
