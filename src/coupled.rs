@@ -16,58 +16,14 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use crate::excitation::irregularity::RailSurface;
+use crate::outputs;
 use crate::params::Scenario;
+use crate::summary::{Figures, Summary};
 use crate::system::System;
 use crate::track_sim::ZoneFields;
 use crate::vehicle::{DOF_PER_CAR, wheel_dof};
 use crate::{ModelError, SolveError, StepInfo};
-
-/// Figures of a run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// Settlement pattern.
-    pub pattern: String,
-    /// Largest wheel–rail force of any wheel, N.
-    #[serde(rename = "wheel_force_max_N")]
-    pub wheel_force_max_n: f64,
-    /// Smallest wheel–rail force of any wheel, N.
-    #[serde(rename = "wheel_force_min_N")]
-    pub wheel_force_min_n: f64,
-    /// Static wheel load, N.
-    #[serde(rename = "static_wheel_load_N")]
-    pub static_wheel_load_n: f64,
-    /// Wheel force of the leading wheel in the static equilibrium, N.
-    #[serde(rename = "wheel_force_initial_N")]
-    pub wheel_force_initial_n: f64,
-    /// Largest carbody acceleration magnitude, m/s².
-    pub carbody_acc_max_ms2: f64,
-    /// Largest base velocity magnitude at the probe, m/s.
-    pub base_velocity_max_ms: f64,
-    /// Smallest zone contact ratio.
-    pub zone_contact_ratio_min: f64,
-    /// Largest zone contact ratio.
-    pub zone_contact_ratio_max: f64,
-    /// Share of the central half of the zone that was touched at some step.
-    pub zone_centre_touched: f64,
-    /// Most contact iterations in one step.
-    pub contact_iterations_max: u32,
-    /// Steps whose contact problem the trial-iterate rule did not settle and the semismooth
-    /// Newton fallback solved.
-    pub contact_fallback_steps: u32,
-    /// Contact iterations of the static equilibrium.
-    pub static_iterations: u32,
-    /// Time steps.
-    pub steps: usize,
-    /// Simulated time, s.
-    pub simulated_s: f64,
-    /// Wall time of the time loop, s.
-    pub wall_s: f64,
-    /// Simulated over wall time.
-    pub realtime_factor: f64,
-}
 
 /// Results of a run: a table with one row per recorded time and a summary.
 #[derive(Clone, Debug)]
@@ -168,50 +124,9 @@ impl Coupled {
         self.system.step(dt, &self.x, None)
     }
 
-    /// Column names of [`Coupled::run`]'s table.
+    /// Column names of [`Coupled::run`]'s table ([`outputs::passage_columns`]).
     pub fn columns(&self) -> Vec<String> {
-        let nw = self.x.len();
-        let cars = self.scenario.vehicle.cars;
-        let mut c = vec!["time".to_string()];
-        for k in 1..=nw {
-            for q in ["x", "z", "vz", "F", "rail_z"] {
-                c.push(format!("wheel[{k}].{q}"));
-            }
-        }
-        for car in 1..=cars {
-            let prefix = if cars == 1 {
-                "carbody".to_string()
-            } else {
-                format!("carbody[{car}]")
-            };
-            for q in ["z", "a", "pitch"] {
-                c.push(format!("{prefix}.{q}"));
-            }
-        }
-        for b in 1..=2 * cars {
-            c.push(format!("bogie[{b}].z"));
-            c.push(format!("bogie[{b}].a"));
-        }
-        for part in ["rail", "slab", "base"] {
-            for q in ["z", "v", "a"] {
-                c.push(format!("probe.{part}.{q}"));
-            }
-        }
-        for q in [
-            "zone.contact_ratio",
-            "zone.support_force",
-            "zone.max_gap",
-            "solver.iterations",
-            "solver.residual",
-            "probe.subgrade.stress",
-            "zone.subgrade_stress_max",
-            "zone.rail_z_max",
-            "zone.slab_z_max",
-            "zone.base_z_max",
-        ] {
-            c.push(q.to_string());
-        }
-        c
+        outputs::passage_columns(self.x.len(), self.scenario.vehicle.cars)
     }
 
     fn record(&mut self, info: &StepInfo, row: &mut Vec<f64>) {
@@ -287,29 +202,16 @@ impl Coupled {
     ) -> Result<(), SolveError> {
         let columns = self.columns();
         let ncols = columns.len();
-        let ratio_col = columns
-            .iter()
-            .position(|c| c == "zone.contact_ratio")
-            .expect("column");
-        let base_v_col = columns
-            .iter()
-            .position(|c| c == "probe.base.v")
-            .expect("column");
         let dt = self.scenario.numerics.dt;
         let steps = self.scenario.passage_steps() as usize;
+        let mut figures = Figures::new(&columns);
         *summary = Summary {
             pattern: self.scenario.settlement.pattern.to_string(),
             static_wheel_load_n: self.scenario.vehicle.static_wheel_load(),
-            wheel_force_max_n: f64::MIN,
-            wheel_force_min_n: f64::MAX,
-            zone_contact_ratio_min: f64::MAX,
-            zone_contact_ratio_max: f64::MIN,
             ..Summary::default()
         };
+        figures.fill(summary);
         let static_info = self.equilibrate()?;
-        summary.wheel_force_initial_n = self.system.state().wheel_force[0];
-        summary.static_iterations = static_info.iterations;
-        let nw = self.x.len();
         let start = Instant::now();
         let mut touched = vec![false; self.central.len()];
         let mut touched_count = 0usize;
@@ -326,32 +228,16 @@ impl Coupled {
             };
             row.clear();
             self.record(&info, &mut row);
+            figures.push(&row);
+            figures.fill(summary);
             let st = self.system.state();
-            for k in 0..nw {
-                summary.wheel_force_max_n = summary.wheel_force_max_n.max(st.wheel_force[k]);
-                summary.wheel_force_min_n = summary.wheel_force_min_n.min(st.wheel_force[k]);
-            }
-            for car in 0..self.scenario.vehicle.cars {
-                summary.carbody_acc_max_ms2 = summary
-                    .carbody_acc_max_ms2
-                    .max(st.a[car * DOF_PER_CAR].abs());
-            }
             for (t, &j) in touched.iter_mut().zip(&self.central) {
                 if !*t && st.zone_active[j] {
                     *t = true;
                     touched_count += 1;
                 }
             }
-            // The static start counts for the contact ratio too (a zone that lifts off under
-            // its own weight is not in the contact scope); the iterations, base velocity and
-            // the steps are those of the time steps.
-            summary.zone_contact_ratio_min = summary.zone_contact_ratio_min.min(row[ratio_col]);
-            summary.zone_contact_ratio_max = summary.zone_contact_ratio_max.max(row[ratio_col]);
             if i > 0 {
-                summary.base_velocity_max_ms =
-                    summary.base_velocity_max_ms.max(row[base_v_col].abs());
-                summary.contact_iterations_max =
-                    summary.contact_iterations_max.max(info.iterations);
                 summary.contact_fallback_steps += info.fallbacks;
             }
             summary.zone_centre_touched = if touched.is_empty() {
@@ -359,8 +245,6 @@ impl Coupled {
             } else {
                 touched_count as f64 / touched.len() as f64
             };
-            summary.steps = i;
-            summary.simulated_s = i as f64 * dt;
             summary.wall_s = start.elapsed().as_secs_f64();
             summary.realtime_factor = summary.simulated_s / summary.wall_s.max(1e-12);
             if sink(&row).is_break() {

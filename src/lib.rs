@@ -33,16 +33,19 @@ pub mod excitation;
 pub mod fe;
 pub mod modal;
 pub mod newmark;
+pub mod outputs;
 pub mod params;
+pub mod summary;
 pub mod system;
 pub mod track_sim;
 pub mod vehicle;
 
-pub use coupled::{Coupled, RunResult, Summary};
+pub use coupled::{Coupled, RunResult};
 pub use params::{
     ContactLaw, Discretization, ParamError, ParamKind, ParamSpec, Pattern, Scenario, ScenarioError,
     Spectrum,
 };
+pub use summary::Summary;
 pub use track_sim::{Probe, TrackOutputs, TrackSim, TrackState};
 pub use vehicle::{VehicleOutputs, VehicleSim, VehicleState};
 

@@ -4,7 +4,7 @@ Each case is one run of the `slabtrack` command line program on a worker
 (`slabtrack solve --pattern P --wavelength L --depth H [--speed V] --set ... --out TMP`), read
 back from its `summary.json` and the first row of its `timeseries.csv` (the static start). The
 grid, the classification into scopes and the boundary search are the same as the Rust
-subcommand's (`fmu-build/cli/src/scope/bisect.rs`), number for number, so that both give the
+subcommand's (`fmu-build/studies/src/scope.rs`, `search.rs`), number for number, so that both give the
 same cases, scopes, peaks and boundaries.
 
     python -m slabtrack_dask --scheduler tcp://host:8786 --wavelength 5,10,20 --out out/scope

@@ -3,7 +3,7 @@
 Every passage is a task that runs `slabtrack solve` on a worker and reads back the indices and
 their assessment from its `summary.json` (the very numbers `slabtrack allowable` computes from
 the same rows). The grid, the first-crossing bracket and the k-section search mirror
-`fmu-build/cli/src/allowable.rs` and `scope/bisect.rs` number for number, so both programs
+`fmu-build/studies/src/allowable.rs` and `search.rs` number for number, so both programs
 give the same cases and depths, and write `allowable.json`, `allowable.csv` and `cases.csv` in
 the same layout (the columns are read from `slabtrack allowable --columns`).
 

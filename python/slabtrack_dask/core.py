@@ -1,5 +1,6 @@
 """Scopes, brackets and the k-section search: a line-by-line mirror of the Rust
-`scope/bisect.rs` and `scope/grid.rs`, so that both compute the very same depths."""
+`fmu-build/studies/src/search.rs`, `scope.rs` and `axes.rs`, so that both compute the very same
+depths."""
 
 from __future__ import annotations
 

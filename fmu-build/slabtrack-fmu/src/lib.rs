@@ -58,6 +58,7 @@
 //! restored step repeats bit for bit, also in a fresh instance after (de)serialization.
 
 use serde::{Deserialize, Serialize};
+use slabtrack::outputs;
 use slabtrack::params::interface::{DISPLACEMENT_MAX, VELOCITY_MAX};
 use slabtrack::{
     ContactLaw, Discretization, ParamKind, Pattern, Scenario, Spectrum, TrackOutputs, TrackSim,
@@ -164,82 +165,31 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
     Some((k, q))
 }
 
-/// Scalar outputs: value reference, name, unit, description.
+/// Scalar outputs: value reference, name, unit, description (the quantities of
+/// [`slabtrack::outputs`], named and described there).
 const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 17] = [
-    (
-        1,
-        "zone.contact_ratio",
-        "1",
-        "Share of the settlement length where the base bears on the subgrade",
-    ),
-    (
-        2,
-        "zone.support_force",
-        "N",
-        "Subgrade reaction inside the settlement zone",
-    ),
-    (
-        3,
-        "zone.max_gap",
-        "m",
-        "Largest gap between base and settled subgrade",
-    ),
-    (4, "probe.rail.z", "m", "Rail displacement at probe.x"),
-    (5, "probe.rail.v", "m/s", "Rail velocity at probe.x"),
-    (6, "probe.rail.a", "m/s2", "Rail acceleration at probe.x"),
-    (7, "probe.slab.z", "m", "Slab displacement at probe.x"),
-    (8, "probe.slab.v", "m/s", "Slab velocity at probe.x"),
-    (9, "probe.slab.a", "m/s2", "Slab acceleration at probe.x"),
-    (
-        10,
-        "probe.base.z",
-        "m",
-        "Concrete base displacement at probe.x",
-    ),
-    (
-        11,
-        "probe.base.v",
-        "m/s",
-        "Concrete base velocity at probe.x",
-    ),
-    (
-        12,
-        "probe.base.a",
-        "m/s2",
-        "Concrete base acceleration at probe.x",
-    ),
-    (
-        14,
-        "probe.subgrade.stress",
-        "Pa",
-        "Stress at the base-subgrade interface at probe.x (compression positive; the Kelvin \
-         law over the base width, switched by the pattern inside the zone)",
-    ),
-    (
-        15,
-        "zone.subgrade_stress_max",
-        "Pa",
-        "Largest stress at the base-subgrade interface over the settlement zone's contact points",
-    ),
-    (
-        16,
-        "zone.rail_z_max",
-        "m",
-        "Largest rail displacement over the settlement zone's contact points",
-    ),
-    (
-        17,
-        "zone.slab_z_max",
-        "m",
-        "Largest slab displacement over the settlement zone's contact points",
-    ),
-    (
-        18,
-        "zone.base_z_max",
-        "m",
-        "Largest base displacement over the settlement zone's contact points",
-    ),
+    scalar(1, outputs::ZONE[0]),
+    scalar(2, outputs::ZONE[1]),
+    scalar(3, outputs::ZONE[2]),
+    scalar(4, outputs::PROBE[0]),
+    scalar(5, outputs::PROBE[1]),
+    scalar(6, outputs::PROBE[2]),
+    scalar(7, outputs::PROBE[3]),
+    scalar(8, outputs::PROBE[4]),
+    scalar(9, outputs::PROBE[5]),
+    scalar(10, outputs::PROBE[6]),
+    scalar(11, outputs::PROBE[7]),
+    scalar(12, outputs::PROBE[8]),
+    scalar(14, outputs::ASSESSMENT[0]),
+    scalar(15, outputs::ASSESSMENT[1]),
+    scalar(16, outputs::ASSESSMENT[2]),
+    scalar(17, outputs::ASSESSMENT[3]),
+    scalar(18, outputs::ASSESSMENT[4]),
 ];
+
+const fn scalar(vr: u32, o: outputs::Output) -> (u32, &'static str, &'static str, &'static str) {
+    (vr, o.name, o.unit, o.description)
+}
 
 /// The structural configuration: how many wheels the interface has, and a measured rail
 /// irregularity packaged with the FMU.
@@ -349,7 +299,7 @@ pub fn variables(config: &Config) -> VariableTable {
         ));
     }
     t.push(Variable {
-        name: "solver.iterations".into(),
+        name: outputs::SOLVER_ITERATIONS.into(),
         vr: VR_ITERATIONS,
         ty: VarType::Integer {
             start: None,

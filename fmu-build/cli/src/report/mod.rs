@@ -9,22 +9,12 @@
 //! is `time`. [`ReportWriter::finish`] flushes the CSV and writes `summary.json` and `plot.png`,
 //! also after an error or an interruption (the caller adds the reason).
 //!
-//! The summary's standard metrics are found by column name, with or without a `Component.`
-//! prefix:
-//!
-//! | key | columns | reduction |
-//! |---|---|---|
-//! | `wheel_force_max_N`, `wheel_force_min_N` | `wheel[k].F` | max / min over all wheels |
-//! | `carbody_acc_max_ms2` | `carbody.a` | max of the absolute value |
-//! | `base_velocity_max_ms` | `probe.*` naming the base and a velocity (`probe.base.v`, `probe.base_vz`, …) | max of the absolute value |
-//! | `zone_contact_ratio_min` | `zone.contact_ratio` | min |
-//! | `contact_iterations_max` | `solver.iterations` | max |
-//! | `steps`, `simulated_s` | rows − 1, last − first time | |
-//!
-//! and the engineering indices of [`indices`] (ΔP/P, Sperling, the subgrade stress, the zone's
-//! displacement peaks), with `limits` and their `assessment` (pass, governing index, value over
-//! limit of each): limits and P₀ from [`ReportWriter::with_assessment`], else the defaults and
-//! each wheel's force in the first row.
+//! The summary has the figures the rows give ([`slabtrack::summary`], by column name, with or
+//! without a `Component.` prefix: the same definitions for `solve` and `cosim`) and the
+//! engineering indices of [`slabtrack_studies::indices`] (ΔP/P, Sperling, the subgrade stress,
+//! the zone's displacement peaks), with `limits` and their `assessment` (pass, governing index,
+//! value over limit of each): limits and P₀ from [`ReportWriter::with_assessment`], else the
+//! defaults and each wheel's force in the first row.
 //!
 //! A metric whose column is absent (or never finite) is `null`. The caller adds run facts
 //! (`wall_s`, `realtime_factor`, `algorithm`, `stopped`, `error`, …) through `summary_extra`,
@@ -32,8 +22,6 @@
 //! carbody acceleration, zone contact ratio; each series is kept as the smallest and largest
 //! value of at most [`PLOT_BUCKETS`] intervals of time, so that peaks survive the decimation.
 
-pub mod indices;
-mod metrics;
 mod plot;
 mod progress;
 
@@ -44,11 +32,12 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Map, Value};
 
-use indices::{Indices, Limits};
-use metrics::{Reduce, Reduction, is_base_velocity, is_carbody_acceleration, is_wheel_force};
 use plot::PlotBuffer;
 pub use plot::{PLOT_BUCKETS, font_available};
 pub use progress::Progress;
+use slabtrack::outputs::{self, names};
+use slabtrack::summary::{Figures, Summary};
+use slabtrack_studies::indices::{Indices, Limits};
 
 /// How often the CSV is flushed to disk at the latest.
 const FLUSH_EVERY: Duration = Duration::from_secs(1);
@@ -89,12 +78,7 @@ pub struct ReportWriter {
     rows: usize,
     first_time: f64,
     last_time: f64,
-    force_max: Reduction,
-    force_min: Reduction,
-    carbody: Reduction,
-    base_v: Reduction,
-    ratio: Reduction,
-    iterations: Reduction,
+    figures: Figures,
     indices: Indices,
     limits: Limits,
     /// Plot panels: wheel forces, carbody acceleration, zone contact ratio (indices into
@@ -137,15 +121,13 @@ impl ReportWriter {
             columns
                 .iter()
                 .enumerate()
-                .filter(|(_, name)| {
-                    pred(name) || name.split_once('.').is_some_and(|(_, rest)| pred(rest))
-                })
+                .filter(|(_, name)| names(name, pred))
                 .map(|(i, _)| i)
                 .collect()
         };
-        let forces = matching(&is_wheel_force);
-        let carbody = matching(&is_carbody_acceleration);
-        let ratio = matching(&|n| n == "zone.contact_ratio");
+        let forces = matching(&outputs::is_wheel_force);
+        let carbody = matching(&outputs::is_carbody_acceleration);
+        let ratio = matching(&|n| n == outputs::ZONE_CONTACT_RATIO);
         let mut plot_cols = forces.clone();
         plot_cols.extend(&carbody);
         plot_cols.extend(&ratio);
@@ -157,12 +139,7 @@ impl ReportWriter {
         Ok(ReportWriter {
             dir: dir.to_owned(),
             csv_path,
-            force_max: Reduction::new(forces.clone(), Reduce::Max),
-            force_min: Reduction::new(forces, Reduce::Min),
-            carbody: Reduction::new(carbody, Reduce::MaxAbs),
-            base_v: Reduction::new(matching(&is_base_velocity), Reduce::MaxAbs),
-            ratio: Reduction::new(ratio, Reduce::Min),
-            iterations: Reduction::new(matching(&|n| n == "solver.iterations"), Reduce::Max),
+            figures: Figures::new(&columns),
             indices: Indices::new(&columns, None),
             limits: Limits::default(),
             panels,
@@ -211,16 +188,7 @@ impl ReportWriter {
         }
         self.last_time = row[0];
         self.rows += 1;
-        for r in [
-            &mut self.force_max,
-            &mut self.force_min,
-            &mut self.carbody,
-            &mut self.base_v,
-            &mut self.ratio,
-            &mut self.iterations,
-        ] {
-            r.push(row);
-        }
+        self.figures.push(row);
         self.indices.push(row);
         self.plot.push(row);
         Ok(())
@@ -248,22 +216,18 @@ impl ReportWriter {
         Ok(())
     }
 
-    /// The standard metrics of the rows so far (see the module docs).
+    /// The figures and indices of the rows so far (see the module docs).
     pub fn summary(&self) -> Map<String, Value> {
-        let mut s = Map::new();
-        s.insert("wheel_force_max_N".into(), self.force_max.json());
-        s.insert("wheel_force_min_N".into(), self.force_min.json());
-        s.insert("carbody_acc_max_ms2".into(), self.carbody.json());
-        s.insert("base_velocity_max_ms".into(), self.base_v.json());
-        s.insert("zone_contact_ratio_min".into(), self.ratio.json());
-        s.insert("contact_iterations_max".into(), self.iterations.json());
-        s.insert("steps".into(), Value::from(self.rows.saturating_sub(1)));
-        let simulated = if self.rows > 0 {
-            self.last_time - self.first_time
-        } else {
-            0.0
+        let mut figures = Summary::default();
+        self.figures.fill(&mut figures);
+        let all = match serde_json::to_value(&figures) {
+            Ok(Value::Object(map)) => map,
+            _ => Map::new(),
         };
-        s.insert("simulated_s".into(), Value::from(simulated));
+        let mut s: Map<String, Value> = Figures::KEYS
+            .iter()
+            .map(|&k| (k.to_string(), all.get(k).cloned().unwrap_or(Value::Null)))
+            .collect();
         let values = self.indices.values();
         s.extend(values.json());
         s.insert("limits".into(), self.limits.json());

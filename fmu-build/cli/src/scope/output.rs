@@ -9,9 +9,10 @@ use std::path::Path;
 
 use serde_json::{Value, json};
 
-use super::{
-    Boundary, BoundaryResult, Bracket, Case, Kind, PatternRun, Scope, SearchStatus, Sweep,
+use slabtrack_studies::scope::{
+    Boundary, BoundaryResult, Bracket, CASE_COLUMNS, Case, Kind, PatternRun, Scope, Sweep,
 };
+use slabtrack_studies::search::SearchStatus;
 
 /// Why the scope results could not be written (the same as a run report's).
 pub use crate::report::ReportError as OutputError;
@@ -38,44 +39,6 @@ fn field(s: &str) -> String {
 fn ok(r: Option<&Result<PatternRun, String>>) -> Option<&PatternRun> {
     r.and_then(|r| r.as_ref().ok())
 }
-
-/// The columns of `cases.csv`.
-pub const CASE_COLUMNS: [&str; 34] = [
-    "variant",
-    "kind",
-    "wavelength_m",
-    "depth_m",
-    "speed_kmh",
-    "H_over_L",
-    "scope",
-    "error",
-    "partial_F_max_N",
-    "partial_acc_max_ms2",
-    "contact_F_max_N",
-    "contact_acc_max_ms2",
-    "gapped_F_max_N",
-    "gapped_acc_max_ms2",
-    "ratio_F_contact_partial",
-    "ratio_acc_contact_partial",
-    "ratio_F_contact_gapped",
-    "ratio_acc_contact_gapped",
-    "partial_wheel_load_reduction_max",
-    "partial_sperling_vertical",
-    "partial_subgrade_stress_max_Pa",
-    "contact_wheel_load_reduction_max",
-    "contact_sperling_vertical",
-    "contact_subgrade_stress_max_Pa",
-    "gapped_wheel_load_reduction_max",
-    "gapped_sperling_vertical",
-    "gapped_subgrade_stress_max_Pa",
-    "contact_ratio_min",
-    "centre_touched",
-    "iterations_max",
-    "static_iterations",
-    "steps",
-    "passages",
-    "wall_s",
-];
 
 fn kind(k: Kind) -> &'static str {
     match k {
@@ -136,8 +99,8 @@ fn case_row(sweep: &Sweep, c: &Case) -> String {
         num(g.and_then(|r| r.indices.subgrade_stress_max)),
         num(p.map(|p| p.contact_ratio_min)),
         num(p.map(|p| p.centre_touched)),
-        num(p.map(|p| p.iterations_max as f64)),
-        num(p.map(|p| p.static_iterations as f64)),
+        num(p.and_then(|p| p.iterations_max).map(f64::from)),
+        num(p.and_then(|p| p.static_iterations).map(f64::from)),
         num(p.map(|p| p.steps as f64)),
         c.passages().to_string(),
         num(Some(c.wall_s())),
@@ -155,14 +118,6 @@ fn status(b: &BoundaryResult) -> &'static str {
     }
 }
 
-/// The boundary's depth estimate, m, when it was located.
-pub fn depth(b: &BoundaryResult) -> Option<f64> {
-    match &b.located {
-        Some(l) if l.status == SearchStatus::Found => Some(l.depth()),
-        _ => None,
-    }
-}
-
 fn boundary_json(b: &BoundaryResult) -> Value {
     let grid = match b.bracket {
         Bracket::Between { lo, hi } => json!([lo, hi]),
@@ -172,7 +127,7 @@ fn boundary_json(b: &BoundaryResult) -> Value {
     };
     let mut v = json!({
         "status": status(b),
-        "depth_m": depth(b),
+        "depth_m": b.depth(),
         "grid_bracket_m": grid,
         "grid_monotone": b.grid_monotone,
     });
@@ -276,9 +231,9 @@ fn sensitivity_csv(sweep: &Sweep) -> String {
             field(&s.variant),
             p,
             f,
-            num(cp.and_then(depth)),
+            num(cp.and_then(BoundaryResult::depth)),
             cp.map_or("unknown", status),
-            num(pg.and_then(depth)),
+            num(pg.and_then(BoundaryResult::depth)),
             pg.map_or("unknown", status),
         );
     }
@@ -287,7 +242,7 @@ fn sensitivity_csv(sweep: &Sweep) -> String {
 
 fn mm(b: Option<&BoundaryResult>) -> String {
     match b {
-        Some(b) => match (depth(b), &b.bracket) {
+        Some(b) => match (b.depth(), &b.bracket) {
             (Some(d), _) => format!("{:.3}", d * 1e3),
             (None, Bracket::BelowGrid { lowest }) => format!("< {:.3}", lowest * 1e3),
             (None, Bracket::AboveGrid { highest }) => format!("> {:.3}", highest * 1e3),

@@ -5,9 +5,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::output::depth;
-use super::{Boundary, Kind, Scope, Sweep};
 use crate::report::font_available;
+use slabtrack_studies::scope::{Boundary, BoundaryResult, Kind, Scope, Sweep};
 
 const CONTACT: RGBColor = RGBColor(20, 150, 40);
 const PARTIAL: RGBColor = RGBColor(230, 140, 0);
@@ -127,7 +126,10 @@ pub fn scope_map(sweep: &Sweep, path: &Path) -> Result<(), String> {
                 .boundaries
                 .iter()
                 .filter(|r| r.boundary == b && in_base(r.series, v))
-                .filter_map(|r| depth(r).map(|d| (sweep.series[r.series].wavelength, d * 1e3)))
+                .filter_map(|r| {
+                    r.depth()
+                        .map(|d| (sweep.series[r.series].wavelength, d * 1e3))
+                })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let s = chart
@@ -218,7 +220,7 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
         sweep
             .boundaries
             .iter()
-            .filter_map(|b| depth(b).map(|d| d * 1e3))
+            .filter_map(|b| b.depth().map(|d| d * 1e3))
             .chain(Boundary::BOTH.into_iter().filter_map(paper)),
     );
     if labels {
@@ -265,7 +267,7 @@ pub fn sensitivity(sweep: &Sweep, path: &Path) -> Result<(), String> {
                 .boundaries
                 .iter()
                 .find(|r| r.series == i && r.boundary == b)
-                .and_then(depth)
+                .and_then(BoundaryResult::depth)
         };
         for (k, p) in params.iter().enumerate() {
             let c = Palette99::pick(k).to_rgba();

@@ -19,6 +19,7 @@
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use serde_json::{Map, Value};
+use slabtrack::outputs;
 use slabtrack::params::AssessmentLimits;
 
 /// Most values kept of one carbody acceleration series (2^20: 524 s at Δt = 5e-4 s).
@@ -368,11 +369,6 @@ pub struct Indices {
     last_time: f64,
 }
 
-/// Whether column `name` is `want` itself or `want` after a `Component.` prefix.
-fn named(name: &str, want: &dyn Fn(&str) -> bool) -> bool {
-    want(name) || name.split_once('.').is_some_and(|(_, rest)| want(rest))
-}
-
 impl Indices {
     /// The indices of a run with `columns` (`columns[0]` is the time); `static_wheel_load` is
     /// P₀, or `None` to take each wheel's force in the first row.
@@ -381,19 +377,19 @@ impl Indices {
             columns
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| named(c, want))
+                .filter(|(_, c)| outputs::names(c, want))
                 .map(|(i, _)| i)
                 .collect()
         };
-        let wheels = find(&super::metrics::is_wheel_force);
-        let carbody = find(&super::metrics::is_carbody_acceleration);
+        let wheels = find(&outputs::is_wheel_force);
+        let carbody = find(&outputs::is_carbody_acceleration);
         let one = |n: &'static str| find(&move |c: &str| c == n).first().copied();
         let maxima = [
-            "zone.subgrade_stress_max",
-            "probe.subgrade.stress",
-            "zone.rail_z_max",
-            "zone.slab_z_max",
-            "zone.base_z_max",
+            outputs::ZONE_SUBGRADE_STRESS_MAX,
+            outputs::PROBE_SUBGRADE_STRESS,
+            outputs::ZONE_RAIL_Z_MAX,
+            outputs::ZONE_SLAB_Z_MAX,
+            outputs::ZONE_BASE_Z_MAX,
         ]
         .map(|n| (one(n), None));
         Indices {

@@ -1,9 +1,8 @@
-//! The scope classification, the grid brackets and the k-section search of `slabtrack scope`,
+//! The scope classification, the grid brackets and the k-section search of the studies,
 //! on synthetic monotone classifiers (no solver runs, so these are fast).
 
-use slabtrack_cli::scope::bisect::{
-    Boundary, Bracket, Scope, SearchStatus, bracket, locate, rounds_needed, section_points,
-};
+use slabtrack_studies::scope::{Boundary, Bracket, Scope, bracket};
+use slabtrack_studies::search::{SearchStatus, Section, locate, rounds_needed, section_points};
 
 /// A synthetic track: contact below `a`, gapped above `b`, partial in between.
 fn synthetic(a: f64, b: f64) -> impl Fn(f64) -> Scope {
@@ -154,4 +153,31 @@ fn a_gapped_island_inside_the_partial_scope_is_flagged_not_taken() {
     let (br, monotone) = bracket(&depths, &s, Boundary::ContactPartial);
     assert_eq!(br, Bracket::Between { lo: 1e-3, hi: 2e-3 });
     assert!(monotone);
+}
+
+/// The plan/feed form hands out a round's k points (those of `section_points`), then the
+/// retries of a failed one only, and ends with the bracket at the resolution — each answer
+/// given by hand here, as a scheduler that runs the batches elsewhere gives them.
+#[test]
+fn a_section_fed_by_hand() {
+    let truth = 3e-3;
+    let mut s = Section::new(1e-3, 16e-3, 0.05, 3);
+    let first = s.pending().expect("a round").to_vec();
+    assert_eq!(first, section_points(1e-3, 16e-3, 3));
+    // The middle point fails: only it comes back, a quarter of a section deeper.
+    s.feed(&[Some(first[0] > truth), None, Some(first[2] > truth)]);
+    let retry = s.pending().expect("the retry").to_vec();
+    assert_eq!(retry.len(), 1);
+    assert!((retry[0] / (first[1] * 2f64.powf(0.25)) - 1.0).abs() < 1e-12);
+    s.feed(&[Some(retry[0] > truth)]);
+    while let Some(p) = s.pending() {
+        let answers: Vec<Option<bool>> = p.iter().map(|&h| Some(h > truth)).collect();
+        s.feed(&answers);
+    }
+    let found = s.located();
+    assert_eq!(found.status, SearchStatus::Found);
+    assert!(found.lo < truth && truth <= found.hi);
+    assert!(found.hi / found.lo <= 1.05);
+    assert_eq!(found.retries, 1);
+    assert_eq!(found.evaluations, 3 * found.rounds + 1);
 }

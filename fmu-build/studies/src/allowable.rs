@@ -1,0 +1,636 @@
+//! The allowable-settlement map — for each wavelength, speed and
+//! settlement pattern, the deepest trough at which every engineering index stays within its
+//! limit (docs/assessment.md).
+//!
+//! For one series (L, v, pattern) every depth of a log-spaced grid runs first; the allowable
+//! depth lies between the deepest passing grid depth and the first failing one above it, and is
+//! then located by k-section on ln H (bisection when there are more searches than threads) until
+//! the bracket's hi/lo − 1 is at most the resolution — the search of `slabtrack scope`
+//! ([`crate::search`]) with "some index beyond its limit" as the predicate. The
+//! reported depth is the bracket's shallow end, a depth that was run and met every limit; its
+//! deep end was run and broke the governing index. The first crossing counts: where a deeper
+//! grid depth passes again (the partial pattern's impacts can make the indices rise and fall
+//! with depth) the entry says so (`grid_monotone`, `passes_again_from_mm`).
+//!
+//! Every case's scenario is the one `slabtrack solve --pattern P --wavelength L --depth H
+//! --speed V --set …` builds, so any case is reproduced by that command, and its indices are
+//! those of the summary `solve` writes ([`crate::indices`]). The cases and the searches run on
+//! the caller's [`Scheduler`], in two stages: [`grid`], then [`search()`]. A case that cannot
+//! run is recorded with its message and left out of the brackets; a search case that fails is tried again a quarter of a
+//! section deeper, then shallower, and the entry is `failed` only when all three fail.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use slabtrack::Pattern;
+
+use crate::axes;
+use crate::case::{self, Stop};
+use crate::indices::{Limits, Values, Verdict};
+use crate::schedule::Scheduler;
+use crate::scope;
+use crate::search::{self, Located, SearchStatus};
+
+/// One curve point of the map: a wavelength, a speed and a pattern.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Wavelength L, m.
+    pub wavelength: f64,
+    /// Speed, km/h; the scenario's when `None`.
+    pub speed_kmh: Option<f64>,
+    /// The speed actually run, km/h.
+    pub speed_run_kmh: f64,
+    /// The settlement pattern.
+    pub pattern: Pattern,
+}
+
+/// The indices of one passage and their verdict.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The indices.
+    pub values: Values,
+    /// Against the limits.
+    pub verdict: Verdict,
+    /// Time steps.
+    pub steps: usize,
+    /// Wall time of the passage (assembly included), s.
+    pub wall_s: f64,
+}
+
+/// One case: a depth on a series.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// Index into the series.
+    pub series: usize,
+    /// Depth H, m.
+    pub depth: f64,
+    /// A grid case (else a search case).
+    pub grid: bool,
+    /// The passage, or why it could not run.
+    pub run: Result<Outcome, String>,
+}
+
+impl Case {
+    /// Whether some index is beyond its limit; `None` when the run failed.
+    pub fn fails(&self) -> Option<bool> {
+        self.run.as_ref().ok().map(|o| !o.verdict.pass)
+    }
+}
+
+/// Where the allowable depth of a series lies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Status {
+    /// Located between two runs.
+    Found,
+    /// The shallowest grid depth already breaks a limit.
+    BelowGrid,
+    /// No grid depth breaks a limit.
+    AboveGrid,
+    /// The search could not run a depth inside the bracket (nor its retries).
+    Failed,
+    /// No grid case ran.
+    Unknown,
+}
+
+impl Status {
+    /// The name in the output files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Found => "found",
+            Status::BelowGrid => "below_grid",
+            Status::AboveGrid => "above_grid",
+            Status::Failed => "failed",
+            Status::Unknown => "unknown",
+        }
+    }
+}
+
+/// The allowable depth of one series.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// Index into the series.
+    pub series: usize,
+    /// How the search ended.
+    pub status: Status,
+    /// The grid bracket (deepest passing, first failing depth), m.
+    pub grid_bracket: (Option<f64>, Option<f64>),
+    /// Whether no grid depth passes again above the first failing one.
+    pub grid_monotone: bool,
+    /// The shallowest grid depth above the first failing one that passes again, m.
+    pub passes_again_from: Option<f64>,
+    /// The search inside the grid bracket.
+    pub located: Option<Located>,
+}
+
+impl Entry {
+    /// The final bracket (passing, failing), m.
+    pub fn bracket(&self) -> (Option<f64>, Option<f64>) {
+        match &self.located {
+            Some(l) => (Some(l.lo), Some(l.hi)),
+            None => self.grid_bracket,
+        }
+    }
+
+    /// The allowable depth, m: the deepest depth run that met every limit below the first
+    /// failure, when located.
+    pub fn depth(&self) -> Option<f64> {
+        (self.status == Status::Found)
+            .then(|| self.bracket().0)
+            .flatten()
+    }
+}
+
+/// Everything a map produced.
+pub struct Map {
+    /// The series.
+    pub series: Vec<Series>,
+    /// Grid depths, m.
+    pub depths: Vec<f64>,
+    /// Every case, grid cases first.
+    pub cases: Vec<Case>,
+    /// One entry per series.
+    pub entries: Vec<Entry>,
+    /// The limits.
+    pub limits: Limits,
+    /// Requested relative resolution.
+    pub resolution: f64,
+    /// Sections per search round.
+    pub sections: usize,
+    /// Threads.
+    pub threads: usize,
+    /// The irregularity's seeds every case ran on.
+    pub seeds: Vec<usize>,
+    /// The percentile of the indices over the seeds.
+    pub percentile: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+impl Map {
+    /// The case of series `si` run at `depth` (the deepest such case, a grid or search case).
+    pub fn case_at(&self, si: usize, depth: f64) -> Option<&Case> {
+        self.cases
+            .iter()
+            .find(|c| c.series == si && c.depth == depth)
+    }
+
+    /// The index that breaks its limit, furthest, at the failing end of the entry's bracket.
+    pub fn governing(&self, e: &Entry) -> Option<&'static str> {
+        if !matches!(e.status, Status::Found | Status::BelowGrid) {
+            return None;
+        }
+        let hi = e.bracket().1?;
+        let o = self.case_at(e.series, hi)?.run.as_ref().ok()?;
+        o.verdict.governing
+    }
+}
+
+/// The plan of a map.
+pub struct Plan {
+    /// The scenario file; the default case when `None`.
+    pub file: Option<PathBuf>,
+    /// The `NAME=VALUE` items every case is built with.
+    pub set: Vec<String>,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Grid depths, m.
+    pub depths: Vec<f64>,
+    /// Relative resolution.
+    pub resolution: f64,
+    /// Threads.
+    pub threads: usize,
+    /// The limits.
+    pub limits: Limits,
+    /// The irregularity's seeds every case runs on.
+    pub seeds: Vec<usize>,
+    /// The percentile of the indices over the seeds.
+    pub percentile: f64,
+}
+
+/// Most seeds per case.
+pub const MAX_SEEDS: usize = 1000;
+
+/// What an allowable map is asked for, as the command line writes it (the messages name the
+/// options: `--wavelength`, `--seeds`, …).
+#[derive(Clone, Debug, Default)]
+pub struct Request {
+    /// Scenario file (TOML); the default case when absent. Its `assessment.*` parameters are
+    /// the limits.
+    pub scenario: Option<PathBuf>,
+    /// Wavelengths L, m, comma-separated.
+    pub wavelength: String,
+    /// Speeds, km/h, comma-separated; the scenario's speed when absent.
+    pub speed: Option<String>,
+    /// Settlement patterns, comma-separated.
+    pub pattern: String,
+    /// The depth grid, m: a range LO..HI (log-spaced, `points`) or a list.
+    pub depth: String,
+    /// Depths of a range, ends included.
+    pub points: usize,
+    /// Relative resolution of the allowable depth.
+    pub resolution: f64,
+    /// `NAME=VALUE` items, except the swept parameters.
+    pub set: Vec<String>,
+    /// Rails per case (seeds from `irregularity.seed` on).
+    pub seeds: usize,
+    /// The percentile of each index over the seeds, 0 to 100.
+    pub percentile: f64,
+    /// Worker threads (`None`: all cores); sets the sections per search round.
+    pub threads: Option<usize>,
+}
+
+/// Builds the plan from the arguments (nothing runs yet): the axes, the patterns, the limits
+/// and every series' run length checked.
+pub fn plan(args: &Request) -> Result<Plan, String> {
+    scope::check_set(&args.set)?;
+    let flags = case::Flags {
+        set: &args.set,
+        ..Default::default()
+    };
+    let base = case::scenario(args.scenario.as_ref(), None, &flags)?;
+    scope::refuse_measured_settlement(&base, "the allowable map")?;
+    let wavelengths = axes::list(
+        "--wavelength",
+        &args.wavelength,
+        "settlement.wavelength",
+        false,
+    )?;
+    let depths = axes::depths(&args.depth, args.points, axes::Spacing::Log)?;
+    if depths[0] <= 0.0 {
+        return Err(format!(
+            "--depth {}: the depths must be positive (the search works on ln H)",
+            args.depth
+        ));
+    }
+    let speeds: Vec<Option<f64>> = match &args.speed {
+        Some(text) => axes::list("--speed", text, "vehicle.speed", true)?
+            .into_iter()
+            .map(Some)
+            .collect(),
+        None => vec![None],
+    };
+    let mut patterns = Vec::new();
+    for p in args
+        .pattern
+        .split(',')
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+    {
+        let p: Pattern = p.parse().map_err(|e| format!("--pattern {p}: {e}"))?;
+        if !patterns.contains(&p) {
+            patterns.push(p);
+        }
+    }
+    if patterns.is_empty() {
+        return Err("--pattern: no pattern given".into());
+    }
+    let resolution = axes::resolution(args.resolution)?;
+    if !(1..=MAX_SEEDS).contains(&args.seeds) {
+        return Err(format!(
+            "--seeds {}: must be in [1, {MAX_SEEDS}]",
+            args.seeds
+        ));
+    }
+    if !(0.0..=100.0).contains(&args.percentile) {
+        return Err(format!(
+            "--percentile {}: must be in [0, 100]",
+            args.percentile
+        ));
+    }
+    let irr = &base.irregularity;
+    if args.seeds > 1
+        && matches!(
+            irr.spectrum,
+            slabtrack::Spectrum::None | slabtrack::Spectrum::Measured
+        )
+    {
+        return Err(format!(
+            "--seeds {}: irregularity.spectrum = {} has no seed; sample a spectrum, e.g. \
+             --set irregularity.spectrum=cn-hsr",
+            args.seeds, irr.spectrum
+        ));
+    }
+    let first_seed = irr.seed;
+    let seeds: Vec<usize> = (0..args.seeds).map(|i| first_seed + i).collect();
+    if let Some(&last) = seeds.last() {
+        let spec = &slabtrack::Scenario::specs()
+            [slabtrack::Scenario::index_of("irregularity.seed").expect("known")];
+        if last as f64 > spec.max {
+            return Err(format!(
+                "--seeds {}: irregularity.seed = {first_seed} plus {} seeds passes its largest \
+                 value {}",
+                args.seeds,
+                args.seeds - 1,
+                spec.max
+            ));
+        }
+    }
+    let threads = match args.threads {
+        Some(0) => return Err("--threads 0: at least one thread".into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let mut series = Vec::new();
+    for &v in &speeds {
+        for &l in &wavelengths {
+            let flags = case::Flags {
+                wavelength: Some(l),
+                depth: None,
+                speed_kmh: v,
+                set: &args.set,
+                ..Default::default()
+            };
+            let s = case::build(args.scenario.as_ref(), None, &flags)?;
+            s.check_run_length().map_err(|e| flags.name(&e))?;
+            for &pattern in &patterns {
+                series.push(Series {
+                    wavelength: l,
+                    speed_kmh: v,
+                    speed_run_kmh: v.unwrap_or(base.vehicle.speed * 3.6),
+                    pattern,
+                });
+            }
+        }
+    }
+    Ok(Plan {
+        file: args.scenario.clone(),
+        set: args.set.clone(),
+        series,
+        depths,
+        resolution,
+        threads,
+        limits: Limits::from(&base.assessment),
+        seeds,
+        percentile: args.percentile,
+    })
+}
+
+/// What the cases need to run: the plan and the stop request.
+pub struct Runner<'a> {
+    /// The plan (scenario file, `--set` items, seeds, percentile, limits).
+    pub plan: &'a Plan,
+    /// Asked between rows; a reason ends the passage in hand with it as its error.
+    pub stop: &'a Stop<'a>,
+}
+
+impl Runner<'_> {
+    /// The case on each of the seeds' rails, each index at the percentile over them (one seed:
+    /// that passage's indices).
+    pub fn run(&self, series: &Series, depth: f64) -> Result<Outcome, String> {
+        let start = Instant::now();
+        let mut runs = Vec::with_capacity(self.plan.seeds.len());
+        let mut steps = 0;
+        for &seed in &self.plan.seeds {
+            let (values, n) = self.passage(series, depth, seed)?;
+            runs.push(values);
+            steps += n;
+        }
+        let values = if runs.len() == 1 {
+            runs.pop().expect("one run")
+        } else {
+            Values::percentile(&runs, self.plan.percentile)
+        };
+        let verdict = values.assess(&self.plan.limits);
+        Ok(Outcome {
+            values,
+            verdict,
+            steps,
+            wall_s: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// One passage on the rail of `seed`, its indices from its rows exactly as `slabtrack
+    /// solve` computes them, and its steps.
+    pub fn passage(
+        &self,
+        series: &Series,
+        depth: f64,
+        seed: usize,
+    ) -> Result<(Values, usize), String> {
+        if let Some(reason) = (self.stop)() {
+            return Err(reason);
+        }
+        let flags = case::Flags {
+            wavelength: Some(series.wavelength),
+            depth: Some(depth),
+            speed_kmh: series.speed_kmh,
+            set: &self.plan.set,
+            ..Default::default()
+        };
+        let mut s = case::scenario(self.plan.file.as_ref(), Some(series.pattern), &flags)?;
+        s.irregularity.seed = seed;
+        let (m, values) = case::assessed_passage(&s, self.stop)?;
+        Ok((values, m.steps))
+    }
+}
+
+/// The grid bracket of one series: (deepest passing depth below the first failing one, the
+/// first failing depth), whether no depth above the first failure passes again, and the first
+/// that does. Failed runs are left out.
+pub fn grid_bracket(
+    depths: &[f64],
+    fails: &[Option<bool>],
+) -> ((Option<f64>, Option<f64>), bool, Option<f64>) {
+    let ok: Vec<(f64, bool)> = depths
+        .iter()
+        .zip(fails)
+        .filter_map(|(&d, f)| f.map(|f| (d, f)))
+        .collect();
+    let Some(first) = ok.iter().position(|&(_, f)| f) else {
+        return ((ok.last().map(|p| p.0), None), true, None);
+    };
+    let again = ok[first..].iter().find(|&&(_, f)| !f).map(|p| p.0);
+    let lo = first.checked_sub(1).map(|i| ok[i].0);
+    ((lo, Some(ok[first].0)), again.is_none(), again)
+}
+
+/// The grid stage's cases (one per series and grid depth, in that order) and when it started.
+pub struct Grid {
+    /// The grid cases.
+    pub cases: Vec<Case>,
+    start: Instant,
+}
+
+/// Runs the grid cases of the runner's plan on `scheduler`; `progress` is told the share done.
+pub fn grid(
+    runner: &Runner<'_>,
+    scheduler: &impl Scheduler,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Grid {
+    let plan = runner.plan;
+    let start = Instant::now();
+    let jobs: Vec<(usize, f64)> = (0..plan.series.len())
+        .flat_map(|s| plan.depths.iter().map(move |&d| (s, d)))
+        .collect();
+    let done = AtomicUsize::new(0);
+    let total = jobs.len().max(1);
+    let cases = scheduler.map(&jobs, &|&(si, d)| {
+        let run = runner.run(&plan.series[si], d);
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n as f64 / total as f64);
+        Case {
+            series: si,
+            depth: d,
+            grid: true,
+            run,
+        }
+    });
+    Grid { cases, start }
+}
+
+/// The entry of every series from its grid cases (the searches not yet run).
+pub fn entries(plan: &Plan, cases: &[Case]) -> Vec<Entry> {
+    (0..plan.series.len())
+        .map(|si| {
+            let grid: Vec<&Case> = cases.iter().filter(|c| c.series == si).collect();
+            let depths: Vec<f64> = grid.iter().map(|c| c.depth).collect();
+            let fails: Vec<Option<bool>> = grid.iter().map(|c| c.fails()).collect();
+            let (bracket, grid_monotone, passes_again_from) = grid_bracket(&depths, &fails);
+            let status = match bracket {
+                _ if fails.iter().all(Option::is_none) => Status::Unknown,
+                (Some(_), Some(_)) => Status::Found,
+                (None, Some(_)) => Status::BelowGrid,
+                (_, None) => Status::AboveGrid,
+            };
+            Entry {
+                series: si,
+                status,
+                grid_bracket: bracket,
+                grid_monotone,
+                passes_again_from,
+                located: None,
+            }
+        })
+        .collect()
+}
+
+/// Brackets the allowable depth of every series on the grid, then locates each bracketed one
+/// by the k-section search (the searches in parallel, the k depths of a round too), on
+/// `scheduler`; `progress` is told the share of the searches done.
+pub fn search(
+    runner: &Runner<'_>,
+    grid: Grid,
+    scheduler: &impl Scheduler,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Map {
+    let plan = runner.plan;
+    let Grid { mut cases, start } = grid;
+    let mut entries = entries(plan, &cases);
+    let chains: Vec<usize> = (0..entries.len())
+        .filter(|&i| entries[i].status == Status::Found)
+        .collect();
+    let sections = scope::sections(plan.threads, chains.len());
+    let total: usize = chains
+        .iter()
+        .map(|&i| match entries[i].grid_bracket {
+            (Some(lo), Some(hi)) => search::rounds_needed(lo, hi, plan.resolution, sections),
+            _ => 0,
+        })
+        .sum::<usize>()
+        * sections;
+    let done = AtomicUsize::new(0);
+    let searched: Vec<(usize, Located, Vec<Case>)> = scheduler.map(&chains, &|&i| {
+        let e = &entries[i];
+        let (Some(lo), Some(hi)) = e.grid_bracket else {
+            unreachable!("searched entries are bracketed")
+        };
+        let series = &plan.series[e.series];
+        let mut found = Vec::new();
+        let located = search::locate(lo, hi, plan.resolution, sections, |points| {
+            let round: Vec<Case> = scheduler.map(points, &|&d| Case {
+                series: e.series,
+                depth: d,
+                grid: false,
+                run: runner.run(series, d),
+            });
+            let n = done.fetch_add(round.len(), Ordering::Relaxed) + round.len();
+            progress(n as f64 / total.max(1) as f64);
+            let flags = round.iter().map(Case::fails).collect();
+            found.extend(round);
+            flags
+        });
+        (i, located, found)
+    });
+    for (i, located, found) in searched {
+        if located.status == SearchStatus::Failed {
+            entries[i].status = Status::Failed;
+        }
+        entries[i].located = Some(located);
+        cases.extend(found);
+    }
+    Map {
+        series: plan.series.clone(),
+        depths: plan.depths.clone(),
+        cases,
+        entries,
+        limits: plan.limits.clone(),
+        resolution: plan.resolution,
+        sections,
+        threads: plan.threads,
+        seeds: plan.seeds.clone(),
+        percentile: plan.percentile,
+        wall_s: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// The columns of the allowable map's `cases.csv` (`slabtrack allowable --columns`).
+pub const CASE_COLUMNS: [&str; 19] = [
+    "wavelength_m",
+    "speed_kmh",
+    "pattern",
+    "kind",
+    "depth_m",
+    "error",
+    "pass",
+    "governing",
+    "exceeded",
+    "wheel_load_reduction_max",
+    "carbody_acc_max_ms2",
+    "sperling_vertical",
+    "subgrade_stress_max_Pa",
+    "subgrade_stress_probe_max_Pa",
+    "rail_displacement_max_m",
+    "slab_displacement_max_m",
+    "base_displacement_max_m",
+    "steps",
+    "wall_s",
+];
+
+/// The columns of `allowable.csv`.
+pub const ENTRY_COLUMNS: [&str; 12] = [
+    "wavelength_m",
+    "speed_kmh",
+    "pattern",
+    "status",
+    "depth_mm",
+    "bracket_lo_mm",
+    "bracket_hi_mm",
+    "governing",
+    "grid_monotone",
+    "passes_again_from_mm",
+    "evaluations",
+    "failed_cases",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grid bracket is the first crossing from passing to failing; failed runs are left out;
+    /// a depth passing again above it is reported.
+    #[test]
+    fn grid_brackets() {
+        let d = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let f = |v: [Option<bool>; 5]| grid_bracket(&d, &v);
+        let (p, n) = (Some(false), Some(true));
+        assert_eq!(f([p, p, n, n, n]), ((Some(2.0), Some(3.0)), true, None));
+        assert_eq!(
+            f([p, None, n, p, n]),
+            ((Some(1.0), Some(3.0)), false, Some(4.0))
+        );
+        assert_eq!(f([n, n, n, n, n]), ((None, Some(1.0)), true, None));
+        assert_eq!(f([p, p, p, None, p]), ((Some(5.0), None), true, None));
+        assert_eq!(f([None; 5]), ((None, None), true, None));
+    }
+}

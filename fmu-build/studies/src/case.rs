@@ -1,0 +1,173 @@
+//! The scenario of one case, built as `slabtrack solve` builds it from its flags (so that any
+//! case of a study reproduces with that command), and a passage of which only the summary and
+//! the engineering indices are kept.
+//!
+//! The flags are checked one by one as they are applied, each refusal naming the value as the
+//! user wrote it (`--speed 0.01 km/h: vehicle.speed = …`, `--set numerics.dt=abc: 'abc' is not
+//! a number`); the conditions that tie parameters together are left to
+//! [`Scenario::validate_passage`].
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+use slabtrack::{Coupled, ParamError, Pattern, Scenario, Summary};
+
+use crate::indices::{Indices, Values};
+
+/// Asked between the rows of a passage: `Some(reason)` ends it with the reason as its error
+/// (a signal, a cancelled task).
+pub type Stop<'a> = dyn Fn() -> Option<String> + Sync + 'a;
+
+/// The command-line flags that set a parameter, to name a refused value as the user wrote it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Flags<'a> {
+    /// `--wavelength`, m.
+    pub wavelength: Option<f64>,
+    /// `--depth`, m.
+    pub depth: Option<f64>,
+    /// `--speed`, km/h.
+    pub speed_kmh: Option<f64>,
+    /// `--irregularity`: a spectrum or a file.
+    pub irregularity: Option<&'a str>,
+    /// `--seed`, as written.
+    pub seed: Option<&'a str>,
+    /// `--settlement`: a measured settlement profile.
+    pub settlement: Option<&'a std::path::Path>,
+    /// The `--set` items (a parameter they name is written as `--set` wrote it).
+    pub set: &'a [String],
+}
+
+impl Flags<'_> {
+    /// `e` with the flag that set the parameter in front, where a flag did (and no later
+    /// `--set` item overrode it): `--speed 0.01 km/h: vehicle.speed = 0.002778 m/s: …`.
+    pub fn name(&self, e: &ParamError) -> String {
+        let by_set = self
+            .set
+            .iter()
+            .any(|item| item.split_once('=').is_some_and(|(n, _)| n == e.name));
+        let flag = match e.name {
+            _ if by_set => None,
+            "vehicle.speed" => self.speed_kmh.map(|v| format!("--speed {v} km/h")),
+            "settlement.wavelength" => self.wavelength.map(|l| format!("--wavelength {l}")),
+            "settlement.start" => self.wavelength.map(|l| {
+                format!(
+                    "--wavelength {l} (which moves settlement.start to keep the trough centred)"
+                )
+            }),
+            "settlement.depth" => self.depth.map(|h| format!("--depth {h}")),
+            "irregularity.seed" => self.seed.map(|v| format!("--seed {v}")),
+            _ => None,
+        };
+        match flag {
+            Some(f) => format!("{f}: {e}"),
+            None => e.to_string(),
+        }
+    }
+}
+
+/// Builds the scenario from a file and the command-line overrides, each `--set` value checked
+/// on its own (a number, a whole number for an integer parameter, within its range); the
+/// conditions that tie parameters together are left to [`Scenario::validate_passage`].
+pub fn build(
+    file: Option<&PathBuf>,
+    pattern: Option<Pattern>,
+    flags: &Flags<'_>,
+) -> Result<Scenario, String> {
+    let mut s = match file {
+        Some(path) => Scenario::from_file(path).map_err(|e| e.to_string())?,
+        None => Scenario::default(),
+    };
+    if let Some(p) = pattern {
+        s.set_pattern(p);
+    }
+    if let Some(l) = flags.wavelength {
+        // Keep the trough centred where it was.
+        let centre = s.settlement.centre();
+        s.settlement.wavelength = l;
+        s.settlement.start = centre - 0.5 * l;
+    }
+    if let Some(h) = flags.depth {
+        s.settlement.depth = h;
+    }
+    if let Some(v) = flags.speed_kmh {
+        s.vehicle.speed = v / 3.6;
+    }
+    let here = std::path::Path::new(".");
+    if let Some(i) = flags.irregularity {
+        s.set_text(slabtrack::params::SPECTRUM, i, here)
+            .map_err(|e| format!("--irregularity {i}: {e}"))?;
+    }
+    if let Some(seed) = flags.seed {
+        let index = Scenario::index_of("irregularity.seed").expect("a registered parameter");
+        let v: f64 = seed
+            .trim()
+            .parse()
+            .map_err(|_| format!("--seed {seed}: not a whole number"))?;
+        s.set_checked(index, v)
+            .map_err(|e| format!("--seed {seed}: {e}"))?;
+    }
+    if let Some(file) = flags.settlement {
+        let shown = file.display().to_string();
+        s.set_text(slabtrack::params::SETTLEMENT_FILE, &shown, here)
+            .map_err(|e| format!("--settlement {shown}: {e}"))?;
+    }
+    for item in flags.set {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set {item}: expected NAME=VALUE"))?;
+        if s.set_text(name, value, here)
+            .map_err(|e| format!("--set {item}: {e}"))?
+        {
+            continue;
+        }
+        let index = Scenario::index_of(name).ok_or_else(|| {
+            format!("--set {item}: no parameter named '{name}' (see the README's parameter table)")
+        })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("--set {item}: '{value}' is not a number"))?;
+        s.set_checked(index, v).map_err(|e| e.to_string())?;
+    }
+    Ok(s)
+}
+
+/// Builds the scenario from a file and the command-line overrides, validated for a passage.
+pub fn scenario(
+    file: Option<&PathBuf>,
+    pattern: Option<Pattern>,
+    flags: &Flags<'_>,
+) -> Result<Scenario, String> {
+    let s = build(file, pattern, flags)?;
+    s.validate_passage().map_err(|e| flags.name(&e))?;
+    Ok(s)
+}
+
+/// One passage of `s` of which only the summary and the engineering indices are kept (they
+/// cover the static start and every step); a reason from `stop` ends it with the reason as its
+/// error.
+pub fn assessed_passage(s: &Scenario, stop: &Stop<'_>) -> Result<(Summary, Values), String> {
+    let mut model = Coupled::new(s).map_err(|e| e.to_string())?;
+    let mut m = Summary::default();
+    let mut indices = Indices::new(&model.columns(), Some(s.vehicle.static_wheel_load()));
+    let mut stopped = None;
+    model
+        .run_into(
+            &mut m,
+            |row| {
+                indices.push(row);
+                stopped = stop();
+                if stopped.is_some() {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+            |_| {},
+        )
+        .map_err(|e| e.to_string())?;
+    if let Some(reason) = stopped.or_else(stop) {
+        return Err(reason);
+    }
+    Ok((m, indices.values()))
+}

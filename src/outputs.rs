@@ -1,0 +1,348 @@
+//! The names of the model's outputs, in one table: the columns of a passage's rows (and of
+//! `timeseries.csv`), the FMUs' outputs where they are the same quantity, and the keys of a run's
+//! summary ([`crate::summary`]).
+//!
+//! Per-wheel and per-car quantities are named with a 1-based index, `wheel[k].F`,
+//! `carbody[k].a` (`carbody.a` for a single car), `bogie[b].z`; the track's quantities are
+//! plain names (`probe.rail.z`, `zone.contact_ratio`). Units are SI, displacements positive
+//! downward, forces and stresses positive in compression.
+
+/// One output quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Output {
+    /// The name (for a per-wheel or per-car quantity, the part after `wheel[k].`, …).
+    pub name: &'static str,
+    /// The unit, as the model descriptions write it (`1` for a ratio).
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+}
+
+const fn out(name: &'static str, unit: &'static str, description: &'static str) -> Output {
+    Output {
+        name,
+        unit,
+        description,
+    }
+}
+
+/// The time column, s.
+pub const TIME: &str = "time";
+
+/// The quantities of each wheel, `wheel[k].{name}`, in the order of a row.
+pub const WHEEL: [Output; 5] = [
+    out("x", "m", "Wheel position along the track"),
+    out("z", "m", "Wheel vertical displacement"),
+    out("vz", "m/s", "Wheel vertical velocity"),
+    out("F", "N", "Wheel-rail contact force (compression positive)"),
+    out(
+        "rail_z",
+        "m",
+        "Rail running surface displacement under the wheel",
+    ),
+];
+
+/// The quantities of each carbody, `carbody[k].{name}` (`carbody.{name}` for one car).
+pub const CARBODY: [Output; 3] = [
+    out("z", "m", "Carbody bounce displacement"),
+    out("a", "m/s2", "Carbody bounce acceleration"),
+    out("pitch", "rad", "Carbody pitch angle"),
+];
+
+/// The quantities of each bogie, `bogie[b].{name}`.
+pub const BOGIE: [Output; 2] = [
+    out("z", "m", "Bogie bounce displacement"),
+    out("a", "m/s2", "Bogie bounce acceleration"),
+];
+
+/// Share of the settlement length where the base bears on the subgrade.
+pub const ZONE_CONTACT_RATIO: &str = "zone.contact_ratio";
+/// Subgrade reaction inside the settlement zone, N.
+pub const ZONE_SUPPORT_FORCE: &str = "zone.support_force";
+/// Largest gap between base and settled subgrade, m.
+pub const ZONE_MAX_GAP: &str = "zone.max_gap";
+/// The concrete base's velocity at the probe, m/s.
+pub const PROBE_BASE_V: &str = "probe.base.v";
+/// The contact iterations of a step.
+pub const SOLVER_ITERATIONS: &str = "solver.iterations";
+/// The residual of a step's contact problem.
+pub const SOLVER_RESIDUAL: &str = "solver.residual";
+/// The interface stress at the probe, Pa.
+pub const PROBE_SUBGRADE_STRESS: &str = "probe.subgrade.stress";
+/// The largest interface stress over the zone's contact points, Pa.
+pub const ZONE_SUBGRADE_STRESS_MAX: &str = "zone.subgrade_stress_max";
+/// The largest rail displacement over the zone's contact points, m.
+pub const ZONE_RAIL_Z_MAX: &str = "zone.rail_z_max";
+/// The largest slab displacement over the zone's contact points, m.
+pub const ZONE_SLAB_Z_MAX: &str = "zone.slab_z_max";
+/// The largest base displacement over the zone's contact points, m.
+pub const ZONE_BASE_Z_MAX: &str = "zone.base_z_max";
+
+/// The track's quantities at the probe (in the order of a row).
+pub const PROBE: [Output; 9] = [
+    out("probe.rail.z", "m", "Rail displacement at probe.x"),
+    out("probe.rail.v", "m/s", "Rail velocity at probe.x"),
+    out("probe.rail.a", "m/s2", "Rail acceleration at probe.x"),
+    out("probe.slab.z", "m", "Slab displacement at probe.x"),
+    out("probe.slab.v", "m/s", "Slab velocity at probe.x"),
+    out("probe.slab.a", "m/s2", "Slab acceleration at probe.x"),
+    out("probe.base.z", "m", "Concrete base displacement at probe.x"),
+    out(PROBE_BASE_V, "m/s", "Concrete base velocity at probe.x"),
+    out(
+        "probe.base.a",
+        "m/s2",
+        "Concrete base acceleration at probe.x",
+    ),
+];
+
+/// The zone's state (in the order of a row).
+pub const ZONE: [Output; 3] = [
+    out(
+        ZONE_CONTACT_RATIO,
+        "1",
+        "Share of the settlement length where the base bears on the subgrade",
+    ),
+    out(
+        ZONE_SUPPORT_FORCE,
+        "N",
+        "Subgrade reaction inside the settlement zone",
+    ),
+    out(
+        ZONE_MAX_GAP,
+        "m",
+        "Largest gap between base and settled subgrade",
+    ),
+];
+
+/// The step's contact solve (in the order of a row).
+pub const SOLVER: [Output; 2] = [
+    out(SOLVER_ITERATIONS, "1", "Contact iterations of the step"),
+    out(
+        SOLVER_RESIDUAL,
+        "1",
+        "Relative residual of the step's contact problem",
+    ),
+];
+
+/// What the assessment needs of the track (in the order of a row).
+pub const ASSESSMENT: [Output; 5] = [
+    out(
+        PROBE_SUBGRADE_STRESS,
+        "Pa",
+        "Stress at the base-subgrade interface at probe.x (compression positive; the Kelvin \
+         law over the base width, switched by the pattern inside the zone)",
+    ),
+    out(
+        ZONE_SUBGRADE_STRESS_MAX,
+        "Pa",
+        "Largest stress at the base-subgrade interface over the settlement zone's contact points",
+    ),
+    out(
+        ZONE_RAIL_Z_MAX,
+        "m",
+        "Largest rail displacement over the settlement zone's contact points",
+    ),
+    out(
+        ZONE_SLAB_Z_MAX,
+        "m",
+        "Largest slab displacement over the settlement zone's contact points",
+    ),
+    out(
+        ZONE_BASE_Z_MAX,
+        "m",
+        "Largest base displacement over the settlement zone's contact points",
+    ),
+];
+
+/// `wheel[k].{q}`, k 1-based.
+pub fn wheel(k: usize, q: &str) -> String {
+    format!("wheel[{k}].{q}")
+}
+
+/// The prefix of car `car` (1-based) of `cars`: `carbody` for one car, `carbody[k]` otherwise.
+pub fn carbody(car: usize, cars: usize) -> String {
+    if cars == 1 {
+        "carbody".to_string()
+    } else {
+        format!("carbody[{car}]")
+    }
+}
+
+/// The columns of a passage's rows for `wheels` wheels and `cars` cars: the time, each wheel's
+/// [`WHEEL`], each car's [`CARBODY`], each bogie's [`BOGIE`], then [`PROBE`], [`ZONE`],
+/// [`SOLVER`] and [`ASSESSMENT`].
+pub fn passage_columns(wheels: usize, cars: usize) -> Vec<String> {
+    let mut c = vec![TIME.to_string()];
+    for k in 1..=wheels {
+        c.extend(WHEEL.iter().map(|q| wheel(k, q.name)));
+    }
+    for car in 1..=cars {
+        let prefix = carbody(car, cars);
+        c.extend(CARBODY.iter().map(|q| format!("{prefix}.{}", q.name)));
+    }
+    for b in 1..=2 * cars {
+        c.extend(BOGIE.iter().map(|q| format!("bogie[{b}].{}", q.name)));
+    }
+    for group in [&PROBE[..], &ZONE, &SOLVER] {
+        c.extend(group.iter().map(|q| q.name.to_string()));
+    }
+    c.extend(ASSESSMENT.iter().map(|q| q.name.to_string()));
+    c
+}
+
+/// Whether column `name` is `want`, or `want` after a `Component.` prefix (a co-simulation's
+/// columns are named `SlabTrack.zone.contact_ratio`, …).
+pub fn names(name: &str, want: &dyn Fn(&str) -> bool) -> bool {
+    want(name) || name.split_once('.').is_some_and(|(_, rest)| want(rest))
+}
+
+/// A wheel–rail force column, `wheel[k].F`.
+pub fn is_wheel_force(name: &str) -> bool {
+    name.strip_prefix("wheel[")
+        .and_then(|r| r.strip_suffix("].F"))
+        .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The carbody acceleration column of one car (`carbody.a`) or of each car of a train
+/// (`carbody[k].a`).
+pub fn is_carbody_acceleration(name: &str) -> bool {
+    name == "carbody.a" || (name.starts_with("carbody[") && name.ends_with("].a"))
+}
+
+/// The keys of a run's summary (`summary.json`): the figures of [`crate::summary::Summary`],
+/// the engineering indices, the limits and the assessment (a front end adds facts of its own:
+/// `peak_rss_mb`, `stopped`, `error`, a co-simulation's algorithm and step, …).
+pub const SUMMARY: [Output; 27] = [
+    out("pattern", "", "Settlement pattern of the passage"),
+    out(
+        "wheel_force_max_N",
+        "N",
+        "Largest wheel-rail force of any wheel, every row",
+    ),
+    out(
+        "wheel_force_min_N",
+        "N",
+        "Smallest wheel-rail force of any wheel, every row",
+    ),
+    out(
+        "static_wheel_load_N",
+        "N",
+        "Static wheel load of the vehicle",
+    ),
+    out(
+        "wheel_force_initial_N",
+        "N",
+        "Force of the leading wheel in the first row (the static start)",
+    ),
+    out(
+        "carbody_acc_max_ms2",
+        "m/s2",
+        "Largest carbody acceleration magnitude of any car, every row",
+    ),
+    out(
+        "base_velocity_max_ms",
+        "m/s",
+        "Largest magnitude of probe.base.v, every row",
+    ),
+    out(
+        "zone_contact_ratio_min",
+        "1",
+        "Smallest zone.contact_ratio, every row",
+    ),
+    out(
+        "zone_contact_ratio_max",
+        "1",
+        "Largest zone.contact_ratio, every row",
+    ),
+    out(
+        "zone_centre_touched",
+        "1",
+        "Share of the central half of the zone touched at some row (monolithic solver)",
+    ),
+    out(
+        "contact_iterations_max",
+        "1",
+        "Most solver.iterations of one time step (the rows after the first)",
+    ),
+    out(
+        "contact_fallback_steps",
+        "1",
+        "Steps the semismooth Newton fallback solved (monolithic solver)",
+    ),
+    out(
+        "static_iterations",
+        "1",
+        "solver.iterations of the first row (the static equilibrium)",
+    ),
+    out("steps", "1", "Time steps: the rows after the first"),
+    out(
+        "simulated_s",
+        "s",
+        "Simulated time: last row's time less the first's",
+    ),
+    out("wall_s", "s", "Wall time of the run"),
+    out("realtime_factor", "1", "Simulated over wall time"),
+    out("wheel_load_reduction", "1", "ΔP/P of each wheel"),
+    out("wheel_load_reduction_max", "1", "The largest ΔP/P"),
+    out(
+        "sperling_vertical",
+        "1",
+        "Vertical Sperling index, the largest over the cars",
+    ),
+    out(
+        "subgrade_stress_max_Pa",
+        "Pa",
+        "Largest zone.subgrade_stress_max",
+    ),
+    out(
+        "subgrade_stress_probe_max_Pa",
+        "Pa",
+        "Largest probe.subgrade.stress",
+    ),
+    out("rail_displacement_max_m", "m", "Largest zone.rail_z_max"),
+    out("slab_displacement_max_m", "m", "Largest zone.slab_z_max"),
+    out("base_displacement_max_m", "m", "Largest zone.base_z_max"),
+    out("limits", "", "The limits the indices are assessed against"),
+    out(
+        "assessment",
+        "",
+        "Pass, governing index, exceeded indices and value over limit of each",
+    ),
+];
+
+/// The summary key of a [`SUMMARY`] entry by name (panics on an unknown key: a caller error,
+/// caught by the tests).
+pub fn summary_key(name: &str) -> &'static str {
+    SUMMARY
+        .iter()
+        .find(|o| o.name == name)
+        .unwrap_or_else(|| panic!("summary_key: {name} is not in outputs::SUMMARY"))
+        .name
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every name of the table once: two quantities under one name would be read for each other.
+    #[test]
+    fn names_are_unique() {
+        let mut seen = std::collections::HashSet::new();
+        for name in passage_columns(8, 2) {
+            assert!(seen.insert(name.clone()), "{name} twice in a row's columns");
+        }
+        let mut keys = std::collections::HashSet::new();
+        for o in SUMMARY {
+            assert!(keys.insert(o.name), "{} twice in SUMMARY", o.name);
+        }
+    }
+
+    #[test]
+    fn column_predicates() {
+        assert!(is_wheel_force("wheel[12].F"));
+        assert!(!is_wheel_force("wheel[].F"));
+        assert!(!is_wheel_force("wheel[1].Fz"));
+        assert!(is_carbody_acceleration("carbody[2].a"));
+        assert!(names("SlabTrack.zone.contact_ratio", &|n| n == ZONE_CONTACT_RATIO));
+    }
+}

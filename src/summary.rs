@@ -1,0 +1,306 @@
+//! The figures of a run, computed once from its rows by column name, so that a monolithic
+//! passage, a co-simulation and every case of a study get them the same way.
+//!
+//! The first row is the run's start (the static equilibrium of a passage, the initialized state
+//! of a co-simulation), the others are its time steps. A state's extreme counts every row, the
+//! start included; the work of a step counts the time steps only (the start's contact iterations
+//! are `static_iterations` of their own):
+//!
+//! | field (key) | columns | rows | reduction |
+//! |---|---|---|---|
+//! | `wheel_force_max_N`, `wheel_force_min_N` | `wheel[k].F` | every | max / min over all wheels |
+//! | `wheel_force_initial_N` | `wheel[1].F` | the first | |
+//! | `carbody_acc_max_ms2` | `carbody.a`, `carbody[k].a` | every | max of the absolute value |
+//! | `base_velocity_max_ms` | `probe.base.v` | every | max of the absolute value |
+//! | `zone_contact_ratio_min`, `_max` | `zone.contact_ratio` | every | min / max |
+//! | `contact_iterations_max` | `solver.iterations` | the time steps | max |
+//! | `static_iterations` | `solver.iterations` | the first | |
+//! | `steps`, `simulated_s` | `time` | | rows − 1, last − first time |
+//!
+//! A column may carry a `Component.` prefix (a co-simulation's columns); non-finite values are
+//! left out; a figure whose column is absent (or never finite) is NaN (`null` in JSON) or
+//! `None`. What only the monolithic solver knows — the zone's central half touched, the steps of
+//! the contact fallback — and the run's facts (pattern, static load, wall time) are set by the
+//! run itself ([`crate::Coupled::run_into`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::outputs::{self, names};
+
+/// Figures of a run (the keys of `summary.json` the solver computes; see the module docs).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Settlement pattern.
+    pub pattern: String,
+    /// Largest wheel–rail force of any wheel, N.
+    #[serde(rename = "wheel_force_max_N")]
+    pub wheel_force_max_n: f64,
+    /// Smallest wheel–rail force of any wheel, N.
+    #[serde(rename = "wheel_force_min_N")]
+    pub wheel_force_min_n: f64,
+    /// Static wheel load, N.
+    #[serde(rename = "static_wheel_load_N")]
+    pub static_wheel_load_n: f64,
+    /// Wheel force of the leading wheel in the first row (the static equilibrium), N.
+    #[serde(rename = "wheel_force_initial_N")]
+    pub wheel_force_initial_n: f64,
+    /// Largest carbody acceleration magnitude, m/s².
+    pub carbody_acc_max_ms2: f64,
+    /// Largest base velocity magnitude at the probe, m/s.
+    pub base_velocity_max_ms: f64,
+    /// Smallest zone contact ratio.
+    pub zone_contact_ratio_min: f64,
+    /// Largest zone contact ratio.
+    pub zone_contact_ratio_max: f64,
+    /// Share of the central half of the zone that was touched at some step.
+    pub zone_centre_touched: f64,
+    /// Most contact iterations in one time step.
+    pub contact_iterations_max: Option<u32>,
+    /// Steps whose contact problem the trial-iterate rule did not settle and the semismooth
+    /// Newton fallback solved.
+    pub contact_fallback_steps: u32,
+    /// Contact iterations of the static equilibrium.
+    pub static_iterations: Option<u32>,
+    /// Time steps.
+    pub steps: usize,
+    /// Simulated time, s.
+    pub simulated_s: f64,
+    /// Wall time of the time loop, s.
+    pub wall_s: f64,
+    /// Simulated over wall time.
+    pub realtime_factor: f64,
+}
+
+/// A running reduction of some columns over the rows.
+#[derive(Clone, Debug)]
+struct Reduction {
+    cols: Vec<usize>,
+    value: Option<f64>,
+    kind: Reduce,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Reduce {
+    Max,
+    Min,
+    MaxAbs,
+}
+
+impl Reduction {
+    fn new(cols: Vec<usize>, kind: Reduce) -> Self {
+        Reduction {
+            cols,
+            value: None,
+            kind,
+        }
+    }
+
+    fn push(&mut self, row: &[f64]) {
+        for &c in &self.cols {
+            let x = row[c];
+            if !x.is_finite() {
+                continue;
+            }
+            let x = match self.kind {
+                Reduce::MaxAbs => x.abs(),
+                _ => x,
+            };
+            self.value = Some(match (self.value, self.kind) {
+                (None, _) => x,
+                (Some(v), Reduce::Min) => v.min(x),
+                (Some(v), _) => v.max(x),
+            });
+        }
+    }
+}
+
+/// The figures of [`Summary`] that the rows give, computed as the rows come (nothing allocates
+/// per row).
+#[derive(Clone, Debug)]
+pub struct Figures {
+    force_max: Reduction,
+    force_min: Reduction,
+    carbody: Reduction,
+    base_v: Reduction,
+    ratio_min: Reduction,
+    ratio_max: Reduction,
+    iterations: Reduction,
+    first_force: Option<usize>,
+    iterations_col: Option<usize>,
+    initial_force: Option<f64>,
+    static_iterations: Option<f64>,
+    rows: usize,
+    first_time: f64,
+    last_time: f64,
+}
+
+impl Figures {
+    /// The keys of [`Summary`] that [`Figures::fill`] writes.
+    pub const KEYS: [&'static str; 11] = [
+        "wheel_force_max_N",
+        "wheel_force_min_N",
+        "wheel_force_initial_N",
+        "carbody_acc_max_ms2",
+        "base_velocity_max_ms",
+        "zone_contact_ratio_min",
+        "zone_contact_ratio_max",
+        "contact_iterations_max",
+        "static_iterations",
+        "steps",
+        "simulated_s",
+    ];
+
+    /// The figures of a run with `columns` (`columns[0]` is the time).
+    pub fn new(columns: &[String]) -> Self {
+        let find = |want: &dyn Fn(&str) -> bool| -> Vec<usize> {
+            columns
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| names(c, want))
+                .map(|(i, _)| i)
+                .collect()
+        };
+        let forces = find(&outputs::is_wheel_force);
+        let carbody = find(&outputs::is_carbody_acceleration);
+        let ratio = find(&|n| n == outputs::ZONE_CONTACT_RATIO);
+        let iterations = find(&|n| n == outputs::SOLVER_ITERATIONS);
+        let first_wheel = outputs::wheel(1, "F");
+        Figures {
+            first_force: find(&|n| n == first_wheel).first().copied(),
+            iterations_col: iterations.first().copied(),
+            force_max: Reduction::new(forces.clone(), Reduce::Max),
+            force_min: Reduction::new(forces, Reduce::Min),
+            carbody: Reduction::new(carbody, Reduce::MaxAbs),
+            base_v: Reduction::new(find(&|n| n == outputs::PROBE_BASE_V), Reduce::MaxAbs),
+            ratio_min: Reduction::new(ratio.clone(), Reduce::Min),
+            ratio_max: Reduction::new(ratio, Reduce::Max),
+            iterations: Reduction::new(iterations, Reduce::Max),
+            initial_force: None,
+            static_iterations: None,
+            rows: 0,
+            first_time: 0.0,
+            last_time: 0.0,
+        }
+    }
+
+    /// Takes one row (one value per column).
+    pub fn push(&mut self, row: &[f64]) {
+        let finite = |c: Option<usize>| c.map(|c| row[c]).filter(|x| x.is_finite());
+        if self.rows == 0 {
+            self.first_time = row[0];
+            self.initial_force = finite(self.first_force);
+            self.static_iterations = finite(self.iterations_col);
+        } else {
+            self.iterations.push(row);
+        }
+        self.last_time = row[0];
+        self.rows += 1;
+        for r in [
+            &mut self.force_max,
+            &mut self.force_min,
+            &mut self.carbody,
+            &mut self.base_v,
+            &mut self.ratio_min,
+            &mut self.ratio_max,
+        ] {
+            r.push(row);
+        }
+    }
+
+    /// Rows taken.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Writes the figures of the rows so far into `s` (its other fields are left alone).
+    pub fn fill(&self, s: &mut Summary) {
+        let v = |r: &Reduction| r.value.unwrap_or(f64::NAN);
+        let count = |x: Option<f64>| x.map(|x| x as u32);
+        s.wheel_force_max_n = v(&self.force_max);
+        s.wheel_force_min_n = v(&self.force_min);
+        s.wheel_force_initial_n = self.initial_force.unwrap_or(f64::NAN);
+        s.carbody_acc_max_ms2 = v(&self.carbody);
+        s.base_velocity_max_ms = v(&self.base_v);
+        s.zone_contact_ratio_min = v(&self.ratio_min);
+        s.zone_contact_ratio_max = v(&self.ratio_max);
+        s.contact_iterations_max = count(self.iterations.value);
+        s.static_iterations = count(self.static_iterations);
+        s.steps = self.rows.saturating_sub(1);
+        s.simulated_s = if self.rows > 0 {
+            self.last_time - self.first_time
+        } else {
+            0.0
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn columns(names: &[&str]) -> Vec<String> {
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// The figures by their definitions on three hand-made rows: extremes over every row, the
+    /// iterations over the rows after the first, the first row's own values.
+    #[test]
+    fn figures_by_column_name() {
+        let cols = columns(&[
+            "time",
+            "wheel[1].F",
+            "wheel[2].F",
+            "carbody.a",
+            "zone.contact_ratio",
+            "solver.iterations",
+            "probe.base.v",
+        ]);
+        let mut f = Figures::new(&cols);
+        f.push(&[0.0, 70e3, 71e3, -0.1, 1.0, 9.0, -0.003]);
+        f.push(&[0.1, 90e3, 60e3, 0.3, 0.4, 5.0, -0.002]);
+        f.push(&[0.2, 75e3, 72e3, -0.5, 0.8, 3.0, 0.001]);
+        let mut s = Summary::default();
+        f.fill(&mut s);
+        assert_eq!(s.wheel_force_max_n, 90e3);
+        assert_eq!(s.wheel_force_min_n, 60e3);
+        assert_eq!(s.wheel_force_initial_n, 70e3);
+        assert_eq!(s.carbody_acc_max_ms2, 0.5);
+        assert_eq!(s.zone_contact_ratio_min, 0.4);
+        assert_eq!(s.zone_contact_ratio_max, 1.0);
+        assert_eq!(s.contact_iterations_max, Some(5));
+        assert_eq!(s.static_iterations, Some(9));
+        assert_eq!(s.base_velocity_max_ms, 0.003);
+        assert_eq!(s.steps, 2);
+        assert_eq!(s.simulated_s, 0.2);
+    }
+
+    /// A prefixed column counts; an absent one gives NaN or `None`.
+    #[test]
+    fn prefixed_and_missing_columns() {
+        let mut f = Figures::new(&columns(&["time", "SlabTrack.wheel[3].F"]));
+        f.push(&[0.0, 5.0]);
+        let mut s = Summary::default();
+        f.fill(&mut s);
+        assert_eq!(s.wheel_force_max_n, 5.0);
+        assert!(s.carbody_acc_max_ms2.is_nan());
+        assert_eq!(s.contact_iterations_max, None);
+    }
+
+    /// Every key the summary serializes is in the one table of names.
+    #[test]
+    fn keys_are_in_the_table() {
+        let Ok(toml::Value::Table(t)) = toml::Value::try_from(Summary {
+            contact_iterations_max: Some(1),
+            static_iterations: Some(1),
+            ..Summary::default()
+        }) else {
+            panic!("a table")
+        };
+        for key in t.keys() {
+            outputs::summary_key(key);
+        }
+        for key in Figures::KEYS {
+            assert!(t.contains_key(key), "{key} is not a field of Summary");
+        }
+    }
+}
