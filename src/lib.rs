@@ -35,8 +35,10 @@ pub mod modal;
 pub mod newmark;
 pub mod outputs;
 pub mod params;
+pub mod state;
 pub mod summary;
 pub mod system;
+pub mod track;
 pub mod track_sim;
 pub mod vehicle;
 

@@ -12,6 +12,10 @@
 
 use faer::{Mat, MatRef};
 
+/// Factorisations of the effective matrix a track keeps, one per step size (a co-simulation's
+/// last, shorter substep of a communication step needs a second one), in both discretizations.
+pub(crate) const FACTOR_CACHE: usize = 3;
+
 /// The Newmark constants for one step size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Newmark {

@@ -14,97 +14,10 @@ use crate::fe::{FePoint, FeSystem};
 use crate::modal::assembly::TrackModel;
 use crate::modal::{ModalSystem, PointShapes};
 use crate::params::{Discretization, Scenario};
+pub use crate::state::{Beam, SystemState, Wheels};
+pub use crate::track::Track;
 use crate::vehicle;
 use crate::{SolveError, StepInfo};
-
-/// Displacements, velocities, accelerations and the contact sets: everything a restart needs.
-#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SystemState {
-    /// Time, s.
-    pub time: f64,
-    /// Generalised displacements.
-    pub q: Vec<f64>,
-    /// Generalised velocities.
-    pub v: Vec<f64>,
-    /// Generalised accelerations.
-    pub a: Vec<f64>,
-    /// Active zone points.
-    pub zone_active: Vec<bool>,
-    /// Wheels in contact.
-    pub wheel_active: Vec<bool>,
-    /// Zone forces of the last solve, N.
-    pub zone_force: Vec<f64>,
-    /// Wheel forces of the last solve, N.
-    pub wheel_force: Vec<f64>,
-    /// Where the rail's irregularity starts to rise (the leading wheel at the start), m;
-    /// `None` before a passage starts.
-    pub lead_in: Option<f64>,
-}
-
-impl SystemState {
-    /// Whether `other` has this state's shape (the same unknowns, zone points and wheels).
-    pub fn same_shape(&self, other: &SystemState) -> bool {
-        self.q.len() == other.q.len()
-            && self.v.len() == other.v.len()
-            && self.a.len() == other.a.len()
-            && self.zone_active.len() == other.zone_active.len()
-            && self.wheel_active.len() == other.wheel_active.len()
-            && self.zone_force.len() == other.zone_force.len()
-            && self.wheel_force.len() == other.wheel_force.len()
-    }
-}
-
-impl Clone for SystemState {
-    fn clone(&self) -> Self {
-        Self {
-            time: self.time,
-            q: self.q.clone(),
-            v: self.v.clone(),
-            a: self.a.clone(),
-            zone_active: self.zone_active.clone(),
-            wheel_active: self.wheel_active.clone(),
-            zone_force: self.zone_force.clone(),
-            wheel_force: self.wheel_force.clone(),
-            lead_in: self.lead_in,
-        }
-    }
-
-    /// Field by field, reusing the vectors' storage: saving the state before a step allocates
-    /// nothing.
-    fn clone_from(&mut self, source: &Self) {
-        self.time = source.time;
-        self.q.clone_from(&source.q);
-        self.v.clone_from(&source.v);
-        self.a.clone_from(&source.a);
-        self.zone_active.clone_from(&source.zone_active);
-        self.wheel_active.clone_from(&source.wheel_active);
-        self.zone_force.clone_from(&source.zone_force);
-        self.wheel_force.clone_from(&source.wheel_force);
-        self.lead_in = source.lead_in;
-    }
-}
-
-/// Which beam a field belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Block {
-    /// The rail.
-    Rail,
-    /// The slab under the point.
-    Slab,
-    /// The concrete base.
-    Base,
-}
-
-/// How the wheels load the track in a static solve.
-#[derive(Clone, Copy, Debug)]
-pub enum Wheels<'a> {
-    /// On the vehicle's wheelsets through Hertz springs (the system has a vehicle).
-    Vehicle,
-    /// Hertz springs pressed to the given wheel displacements.
-    Pressed(&'a [f64]),
-    /// The given forces on the rail.
-    Loads(&'a [f64]),
-}
 
 /// The track system.
 // The two variants are boxed: each is a large struct, moved only when built.
@@ -124,16 +37,23 @@ pub enum Point {
     Fe(FePoint),
 }
 
-macro_rules! both {
-    ($self:expr, $s:ident => $e:expr) => {
-        match $self {
-            System::Modal($s) => $e,
-            System::Fe($s) => $e,
-        }
-    };
-}
-
 impl System {
+    /// The discretization behind the system.
+    pub fn track(&self) -> &dyn Track {
+        match self {
+            System::Modal(s) => s.as_ref(),
+            System::Fe(s) => s.as_ref(),
+        }
+    }
+
+    /// The discretization behind the system, mutable.
+    pub fn track_mut(&mut self) -> &mut dyn Track {
+        match self {
+            System::Modal(s) => s.as_mut(),
+            System::Fe(s) => s.as_mut(),
+        }
+    }
+
     /// Assembles the track of `scenario` in its discretization, with the scenario's vehicle
     /// when `with_vehicle`, for `nw` wheels.
     pub fn new(scenario: &Scenario, with_vehicle: bool, nw: usize) -> Self {
@@ -162,94 +82,78 @@ impl System {
                 nw,
             ))),
         };
-        both!(&mut system, s => s.surface = surface);
+        *system.track_mut().surface_mut() = surface;
         system
     }
 
     /// The rail's running surface.
     pub fn surface(&self) -> &RailSurface {
-        both!(self, s => &s.surface)
+        self.track().surface()
     }
 
     /// Places the irregularity's lead-in to start at `x` (the leading wheel where a passage
     /// starts).
     pub fn start_lead_in(&mut self, x: f64) {
-        both!(self, s => {
-            s.surface.start_at(Some(x));
-            s.state.lead_in = Some(x);
-        })
+        let track = self.track_mut();
+        track.surface_mut().start_at(Some(x));
+        track.state_mut().lead_in = Some(x);
     }
 
     /// The state.
     pub fn state(&self) -> &SystemState {
-        both!(self, s => &s.state)
+        self.track().state()
     }
 
     /// The state, mutable.
     pub fn state_mut(&mut self) -> &mut SystemState {
-        both!(self, s => &mut s.state)
+        self.track_mut().state_mut()
     }
 
     /// Number of wheels.
     pub fn n_wheels(&self) -> usize {
-        both!(self, s => s.n_wheels())
+        self.track().n_wheels()
     }
 
     /// Number of unknowns.
     pub fn n_unknowns(&self) -> usize {
-        match self {
-            System::Modal(s) => s.lay.n(),
-            System::Fe(s) => s.n(),
-        }
+        self.track().n_unknowns()
     }
 
     /// The wheel–rail contact stiffness K_H, N/m.
     pub fn contact_stiffness(&self) -> f64 {
-        both!(self, s => s.contact_stiffness())
+        self.track().contact_stiffness()
     }
 
     /// Track length, m.
     pub fn length(&self) -> f64 {
-        match self {
-            System::Modal(s) => s.track.rail.length,
-            System::Fe(s) => s.length(),
-        }
+        self.track().length()
     }
 
     /// Positions of the zone's contact points, m.
     pub fn zone_x(&self) -> &[f64] {
-        match self {
-            System::Modal(s) => &s.track.zone.x,
-            System::Fe(s) => &s.zone.x,
-        }
+        self.track().zone_x()
     }
 
     /// Length of the base each of the zone's contact points stands for, m.
     pub fn zone_weight(&self) -> &[f64] {
-        match self {
-            System::Modal(s) => &s.track.zone.weight,
-            System::Fe(s) => &s.zone.weight,
-        }
+        self.track().zone_weight()
     }
 
     /// Settled surface at the zone's contact points, m.
     pub fn zone_surface(&self) -> &[f64] {
-        match self {
-            System::Modal(s) => &s.track.zone.surface,
-            System::Fe(s) => &s.zone.surface,
-        }
+        self.track().zone_surface()
     }
 
     /// Static equilibrium under gravity with the wheels at `x`: on the vehicle when the system
     /// has one and `z` is `None`, pressed by Hertz springs to the displacements `z` otherwise.
     pub fn equilibrate(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
-        both!(self, s => s.equilibrate(x, z))
+        self.track_mut().equilibrate(x, z)
     }
 
     /// The static equilibrium under gravity with the given wheel loads (N, ≥ 0) on the rail at
     /// `x` instead of Hertz springs; a vehicle in the system is held where it is.
     pub fn equilibrate_loads(&mut self, x: &[f64], loads: &[f64]) -> Result<StepInfo, SolveError> {
-        both!(self, s => s.equilibrate_loads(x, loads))
+        self.track_mut().equilibrate_loads(x, loads)
     }
 
     /// The static equilibrium of [`System::equilibrate`] set in steady motion at `speed` along
@@ -306,7 +210,7 @@ impl System {
     }
 
     fn set_extra_load(&mut self, extra: Option<Vec<f64>>) {
-        both!(self, s => s.extra_load = extra)
+        self.track_mut().set_extra_load(extra);
     }
 
     /// The start of a passage at `speed`: the static equilibrium under gravity with the wheels
@@ -383,7 +287,7 @@ impl System {
         }
         self.restore(&q0);
         let mut extra = vec![0.0; n];
-        both!(self, s => s.mass_damping(&d2, &d1, &mut extra));
+        self.track().mass_damping(&d2, &d1, &mut extra);
         for e in &mut extra[..nv] {
             *e = 0.0;
         }
@@ -400,25 +304,19 @@ impl System {
             Wheels::Pressed(z) => Some(z.to_vec()),
             Wheels::Loads(_) => Some(self.wheel_displacements(x, wheels)),
         };
-        match self {
-            System::Modal(s) => s.consistent_acceleration(x, za.as_deref()),
-            System::Fe(s) => s.consistent_acceleration(x, za.as_deref())?,
-        }
+        self.track_mut().consistent_acceleration(x, za.as_deref())?;
         Ok(info)
     }
 
     /// Unknowns of the vehicle (first in the state; 0 without a vehicle).
     pub fn vehicle_unknowns(&self) -> usize {
-        match self {
-            System::Modal(s) => s.lay.nv,
-            System::Fe(s) => s.n() - s.mesh.nodes() * crate::fe::chain::B,
-        }
+        self.track().vehicle_unknowns()
     }
 
     /// One Newmark step of `dt` to wheel positions `x` at its end (and the prescribed wheel
     /// displacements `z` at its end when the system has no vehicle).
     pub fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
-        both!(self, s => s.step(dt, x, z))
+        self.track_mut().step(dt, x, z)
     }
 
     /// ∂u_r(x_i)/∂z_j (row-major n × n) in the static state with the bearing wheels as springs.
@@ -427,77 +325,48 @@ impl System {
         x: &[f64],
         out: &mut [f64],
     ) -> Result<(), SolveError> {
-        both!(self, s => s.static_rail_sensitivity(x, out))
+        self.track_mut().static_rail_sensitivity(x, out)
     }
 
     /// Restores a state of the same shape; false when the shape differs.
     pub fn restore(&mut self, state: &SystemState) -> bool {
-        both!(self, s => s.restore(state))
+        self.track_mut().restore(state)
     }
 
     /// Rail displacement at `x`, m.
     pub fn rail_displacement(&self, x: f64) -> f64 {
-        both!(self, s => s.rail_displacement(x))
+        self.track().rail_displacement(x)
     }
 
     /// Rail displacement under wheel `w` at `x` with its force of the last solve, m.
     pub fn wheel_rail_displacement(&self, w: usize, x: f64) -> f64 {
-        both!(self, s => s.wheel_rail_displacement(w, x))
+        self.track().wheel_rail_displacement(w, x)
     }
 
     /// ∂F/∂z and ∂rail_z/∂z of a wheel at (x, z) with the track's unknowns held: the contact
     /// law's tangent (in series with the rail's element interior under finite elements, whose
     /// deflection c F moves the rail under the wheel by c ∂F/∂z); zero off the rail.
     pub fn wheel_tangent(&self, x: f64, z: f64) -> (f64, f64) {
-        match self {
-            System::Modal(s) => {
-                let bears = self.wheel_contact(usize::MAX, x, z).0 > 0.0;
-                (if bears { s.contact_stiffness() } else { 0.0 }, 0.0)
-            }
-            System::Fe(s) => {
-                // rail_z = u + c F: ∂rail_z/∂z = c κ = 1 − κ/k with k the contact's own tangent.
-                let kappa = s.wheel_stiffness(x, z);
-                if kappa == 0.0 {
-                    return (0.0, 0.0);
-                }
-                let (f, _) = s.wheel_contact(x, z);
-                (kappa, 1.0 - kappa / s.spring().contact_tangent(f))
-            }
-        }
+        self.track().wheel_tangent(x, z)
     }
 
     /// The wheel–rail contact law (the modal track takes the linear one only).
     pub fn spring(&self) -> WheelSpring {
-        match self {
-            System::Modal(s) => WheelSpring::new(
-                crate::params::ContactLaw::Linear,
-                s.contact_stiffness(),
-                1.0,
-            ),
-            System::Fe(s) => *s.spring(),
-        }
+        self.track().spring()
     }
 
     /// The running surface under a wheel at `x` pressing with `load`, m: the rail, the
     /// irregularity and, with finite elements, the deflection of the rail's element interior
     /// under the load.
     pub fn loaded_rail_displacement(&self, x: f64, load: f64) -> f64 {
-        match self {
-            System::Modal(s) => s.rail_displacement(x) + s.surface.value(x),
-            System::Fe(s) => s.loaded_rail_displacement(x, load),
-        }
+        self.track().loaded_rail_displacement(x, load)
     }
 
-    /// Contact force of wheel `w` at (x, z) on the current rail, N, and the rail's
-    /// displacement under it, m (F = K_H (z − rail) while positive).
-    pub fn wheel_contact(&self, w: usize, x: f64, z: f64) -> (f64, f64) {
-        match self {
-            System::Modal(s) => {
-                let u = s.wheel_rail_displacement(w, x);
-                ((s.contact_stiffness() * (z - u)).max(0.0), u)
-            }
-            System::Fe(s) => s.wheel_contact(x, z),
-        }
+    /// Contact force of a wheel at (x, z) on the current rail, N, and the rail's displacement
+    /// under it, m (F = K_H (z − rail) while positive, or Hertz's law); `wheel` is the system's
+    /// wheel standing there, `None` for a wheel that is not one of the system's.
+    pub fn wheel_contact(&self, wheel: Option<usize>, x: f64, z: f64) -> (f64, f64) {
+        self.track().wheel_contact(wheel, x, z)
     }
 
     /// Where `x` sits, for [`System::field_at`].
@@ -510,7 +379,7 @@ impl System {
 
     /// Value of a beam's field at `p` from the generalised vector `v` (displacements,
     /// velocities or accelerations).
-    pub fn field_at(&self, p: &Point, block: Block, v: &[f64]) -> f64 {
+    pub fn field_at(&self, p: &Point, block: Beam, v: &[f64]) -> f64 {
         match (self, p) {
             (System::Modal(s), Point::Modal(p)) => s.field_at(p, block, v),
             (System::Fe(s), Point::Fe(p)) => s.field_at(p, block, v),
@@ -520,6 +389,6 @@ impl System {
 
     /// Base displacement at the zone points (into `out`), m.
     pub fn zone_displacements(&self, out: &mut [f64]) {
-        both!(self, s => s.zone_displacements(out))
+        self.track().zone_displacements(out)
     }
 }

@@ -9,7 +9,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::{Pattern, Scenario};
-use crate::system::{Block, Point, System, SystemState};
+use crate::state::{Beam, SystemState};
+use crate::system::{Point, System};
 use crate::{ModelError, SolveError, StepInfo, WheelInput};
 
 /// Displacement, velocity and acceleration at a point.
@@ -263,7 +264,7 @@ impl TrackSim {
     /// Contact force of a wheel at (x, z) on the current rail, N: K_H (z − rail) while
     /// positive, the rail's displacement under the wheel including its own load's.
     pub fn contact_force(&self, x: f64, z: f64) -> f64 {
-        self.system.wheel_contact(usize::MAX, x, z).0
+        self.system.wheel_contact(None, x, z).0
     }
 
     /// ∂F/∂z (N/m) and ∂rail_z/∂z of a wheel at (x, z) with the track's unknowns held
@@ -287,12 +288,12 @@ impl TrackSim {
     /// Contact force of wheel `k` at (x, z), N, and the rail's displacement under it, m, as
     /// [`TrackSim::contact_force`] (quicker when the last step ended at `x`).
     pub fn wheel_contact(&self, k: usize, x: f64, z: f64) -> (f64, f64) {
-        self.system.wheel_contact(k, x, z)
+        self.system.wheel_contact(Some(k), x, z)
     }
 
     /// Contact force of wheel `k` at (x, z), as [`TrackSim::contact_force`], N.
     pub fn wheel_contact_force(&self, k: usize, x: f64, z: f64) -> f64 {
-        self.system.wheel_contact(k, x, z).0
+        self.system.wheel_contact(Some(k), x, z).0
     }
 
     /// Zone and probe outputs.
@@ -426,12 +427,12 @@ impl ZoneFields {
         let zone_u = &self.zone_u;
         let max_gap = (0..nz).map(|j| surface[j] - zone_u[j]).fold(0.0, f64::max);
         let active = s.zone_active.iter().filter(|&&a| a).count();
-        let probe = |b: Block| Probe {
+        let probe = |b: Beam| Probe {
             z: system.field_at(&self.probe, b, &s.q),
             v: system.field_at(&self.probe, b, &s.v),
             a: system.field_at(&self.probe, b, &s.a),
         };
-        let base = probe(Block::Base);
+        let base = probe(Beam::Base);
         let nan_if_empty = |v: f64| if v.is_finite() { v } else { f64::NAN };
         let stress = s
             .zone_force
@@ -439,7 +440,7 @@ impl ZoneFields {
             .zip(&self.point_length)
             .fold(f64::NEG_INFINITY, |m, (&f, &l)| m.max(f / l))
             / self.width;
-        let peak = |block: Block| {
+        let peak = |block: Beam| {
             self.zone_points
                 .iter()
                 .map(|p| system.field_at(p, block, &s.q))
@@ -453,13 +454,13 @@ impl ZoneFields {
             },
             support_force: s.zone_force.iter().sum(),
             max_gap,
-            rail: probe(Block::Rail),
-            slab: probe(Block::Slab),
+            rail: probe(Beam::Rail),
+            slab: probe(Beam::Slab),
             subgrade_stress_probe: self.probe_stress(base.z, base.v),
             base,
             subgrade_stress_max: nan_if_empty(stress),
-            rail_z_max: nan_if_empty(peak(Block::Rail)),
-            slab_z_max: nan_if_empty(peak(Block::Slab)),
+            rail_z_max: nan_if_empty(peak(Beam::Rail)),
+            slab_z_max: nan_if_empty(peak(Beam::Slab)),
             base_z_max: nan_if_empty(zone_u.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
         }
     }

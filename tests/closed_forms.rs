@@ -5,9 +5,10 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
-use slabtrack::contact::{ContactSolver, DenseCoupling, Interface, ZoneRule};
+use slabtrack::contact::ZoneRule;
 use slabtrack::modal::assembly::TrackModel;
 use slabtrack::modal::beams::{FreeFreeBeam, SimplySupportedBeam};
+use slabtrack::modal::interface::{ContactSolver, DenseCoupling, Interface};
 use slabtrack::params::{Numerics, Scenario, TrackParams};
 use slabtrack::{TrackSim, WheelInput};
 

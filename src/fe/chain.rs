@@ -42,8 +42,8 @@ fn vectorized<R>(f: impl FnOnce() -> R) -> R {
 /// Unknowns per node.
 pub const B: usize = 6;
 
-/// A 6 × 6 block, row-major.
-pub type Block = [[f64; B]; B];
+/// A 6 × 6 block of a matrix, row-major.
+pub type Mat6 = [[f64; B]; B];
 
 /// The six unknowns of one node.
 pub type Vec6 = [f64; B];
@@ -66,15 +66,15 @@ pub enum Slot {
     BaseT = 5,
 }
 
-const ZERO: Block = [[0.0; B]; B];
+const ZERO: Mat6 = [[0.0; B]; B];
 
 /// A symmetric block-tridiagonal matrix over the mesh nodes.
 #[derive(Clone, Debug)]
 pub struct BlockTridiagonal {
     /// Diagonal blocks, one per node.
-    pub diag: Vec<Block>,
+    pub diag: Vec<Mat6>,
     /// Block (i, i + 1), one per element.
-    pub upper: Vec<Block>,
+    pub upper: Vec<Mat6>,
 }
 
 impl BlockTridiagonal {
@@ -215,7 +215,7 @@ pub fn nodes_mut(x: &mut [f64]) -> &mut [Vec6] {
     n
 }
 
-fn axpy_block(o: &mut Block, s: f64, b: &Block) {
+fn axpy_block(o: &mut Mat6, s: f64, b: &Mat6) {
     for (or, br) in o.iter_mut().zip(b) {
         for (ov, bv) in or.iter_mut().zip(br) {
             *ov += s * bv;
@@ -224,7 +224,7 @@ fn axpy_block(o: &mut Block, s: f64, b: &Block) {
 }
 
 #[inline(always)]
-fn mat_vec(m: &Block, x: &Vec6) -> Vec6 {
+fn mat_vec(m: &Mat6, x: &Vec6) -> Vec6 {
     let mut y = [0.0; B];
     for r in 0..B {
         let mut s = 0.0;
@@ -237,7 +237,7 @@ fn mat_vec(m: &Block, x: &Vec6) -> Vec6 {
 }
 
 #[inline(always)]
-fn mat_t_vec(m: &Block, x: &Vec6) -> Vec6 {
+fn mat_t_vec(m: &Mat6, x: &Vec6) -> Vec6 {
     let mut y = [0.0; B];
     for r in 0..B {
         for c in 0..B {
@@ -247,7 +247,7 @@ fn mat_t_vec(m: &Block, x: &Vec6) -> Vec6 {
     y
 }
 
-fn transpose(m: &Block) -> Block {
+fn transpose(m: &Mat6) -> Mat6 {
     let mut t = ZERO;
     for r in 0..B {
         for c in 0..B {
@@ -274,7 +274,7 @@ fn sub_assign(y: &mut Vec6, x: &Vec6) {
 /// In-place lower Cholesky factor of a symmetric positive definite block (the lower triangle is
 /// read; the upper one is zeroed), with the reciprocals of its diagonal on the diagonal so that
 /// the solves multiply instead of dividing.
-fn cholesky(s: &mut Block) -> Result<(), SolveError> {
+fn cholesky(s: &mut Mat6) -> Result<(), SolveError> {
     for j in 0..B {
         let mut d = s[j][j];
         for k in 0..j {
@@ -302,7 +302,7 @@ fn cholesky(s: &mut Block) -> Result<(), SolveError> {
 
 /// x = L⁻¹ x for a factor of [`cholesky`] (reciprocal diagonal).
 #[inline(always)]
-fn solve_l(l: &Block, x: &mut Vec6) {
+fn solve_l(l: &Mat6, x: &mut Vec6) {
     for i in 0..B {
         let mut v = x[i];
         for k in 0..i {
@@ -324,14 +324,14 @@ pub struct TreeFactor {
     /// Parent of each node ([`NONE`] for the root).
     parent: Vec<u32>,
     /// Block L(parent, node) of each node.
-    w: Vec<Block>,
+    w: Vec<Mat6>,
     /// L⁻¹ of each node's block (of the Cholesky factor of its Schur complement), its transpose,
     /// and Wᵀ — stored so that
     /// every product the substitutions take is a sum of contiguous rows (vector FMAs) and the
     /// triangular solves are products without a chain of dependent divisions.
-    linv: Vec<Block>,
-    linv_t: Vec<Block>,
-    wt: Vec<Block>,
+    linv: Vec<Mat6>,
+    linv_t: Vec<Mat6>,
+    wt: Vec<Mat6>,
     /// First node of the refactorable tail (the zone's nodes `tail0 ..= tail1`).
     tail0: usize,
     tail1: usize,
@@ -344,9 +344,9 @@ pub struct TailDelta {
     /// First node.
     pub first: usize,
     /// Diagonal blocks, node `first + k`.
-    pub diag: Vec<Block>,
+    pub diag: Vec<Mat6>,
     /// Blocks (first + k, first + k + 1).
-    pub upper: Vec<Block>,
+    pub upper: Vec<Mat6>,
 }
 
 impl TailDelta {
@@ -445,13 +445,13 @@ impl TreeFactor {
         self.factor_from(self.tail_position(), a, delta)
     }
 
-    fn block_delta<'a>(&self, delta: &'a TailDelta, i: usize) -> Option<&'a Block> {
+    fn block_delta<'a>(&self, delta: &'a TailDelta, i: usize) -> Option<&'a Mat6> {
         (i >= delta.first && i < delta.first + delta.diag.len())
             .then(|| &delta.diag[i - delta.first])
     }
 
     /// A(p, i) for the parent p of i, with the tail's additions.
-    fn coupling(&self, a: &BlockTridiagonal, delta: &TailDelta, i: usize, p: usize) -> Block {
+    fn coupling(&self, a: &BlockTridiagonal, delta: &TailDelta, i: usize, p: usize) -> Mat6 {
         let mut m = ZERO;
         // A(p, i) = upper[min]ᵀ when p = i + 1, upper[p] when p = i − 1.
         let (lo, transpose) = if p == i + 1 { (i, true) } else { (p, false) };

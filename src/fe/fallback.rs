@@ -4,9 +4,10 @@
 use faer::Mat;
 
 use super::chain::{Slot, node};
-use super::{Effective, FeSystem, Wheels};
+use super::{Effective, FeSystem};
 use crate::SolveError;
 use crate::contact::ZoneRule;
+use crate::state::Wheels;
 use crate::vehicle;
 
 /// Most iterations of the semismooth Newton fallback in one solve ([`FeSystem::robust`]); it

@@ -41,9 +41,10 @@ pub mod mesh;
 mod solve;
 mod statics;
 mod step;
+mod track;
 mod zone;
 
-pub use zone::{ZonePoints, zone_points};
+pub use zone::ZonePoints;
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Mat, Par, Side};
@@ -57,17 +58,14 @@ use mesh::Mesh;
 use crate::SolveError;
 use crate::contact::{WheelSpring, ZoneRule};
 use crate::excitation::irregularity::RailSurface;
-use crate::newmark::Newmark;
+use crate::newmark::{FACTOR_CACHE, Newmark};
 use crate::params::{Numerics, Pattern, Settlement, TrackParams, VehicleParams};
-use crate::system::SystemState;
+use crate::state::{Beam, SystemState, Wheels};
 use crate::vehicle;
 
 /// Hertz's tangent stiffness vanishes with the force; a linearised step takes it no smaller
 /// than at this force, N, so that a wheel off the rail can come back.
 const HERTZ_FLOOR: f64 = 1e3;
-
-/// Factorisations kept for different step sizes (the FMU's last, shorter substep).
-const FACTOR_CACHE: usize = 3;
 
 /// A wheel's column is cut where it has fallen below this share of its largest entry (two
 /// nodes in a row): far below round-off of the interface quantities it feeds.
@@ -80,9 +78,6 @@ pub struct FePoint {
     shape: [f64; 4],
     slab: (usize, [f64; 4]),
 }
-
-/// Which beam a field belongs to.
-pub use crate::system::Block;
 
 /// One effective matrix and its factor, for one step size (or the static problem).
 struct Effective {
@@ -101,17 +96,6 @@ struct Effective {
     lv: Mat<f64>,
     yvw: Mat<f64>,
     gvw: Vec<f64>,
-}
-
-/// How the wheels enter a solve.
-#[derive(Clone, Copy)]
-enum Wheels<'a> {
-    /// Not at all: given static loads on the rail (its right-hand side).
-    Loads(&'a [f64]),
-    /// Hertz springs pressed to prescribed wheel displacements.
-    Prescribed(&'a [f64]),
-    /// Hertz springs to the vehicle's wheelsets.
-    Vehicle,
 }
 
 /// The track (and the vehicle, when given) by finite elements, ready to step.
@@ -511,7 +495,7 @@ impl FeSystem {
     /// Rail displacement at `x` interpolated from the nodes, m (without the interior deflection
     /// under a wheel's own load, see [`FeSystem::wheel_contact`]).
     pub fn rail_displacement(&self, x: f64) -> f64 {
-        self.beam_value(x, Block::Rail, &self.state.q)
+        self.beam_value(x, Beam::Rail, &self.state.q)
     }
 
     /// Contact force of wheel `w` at (x, z) on the current rail and the running surface's
@@ -580,12 +564,12 @@ impl FeSystem {
     }
 
     /// Value of a beam's field at the point `p` from the generalised vector `v`.
-    pub fn field_at(&self, p: &FePoint, block: Block, v: &[f64]) -> f64 {
+    pub fn field_at(&self, p: &FePoint, block: Beam, v: &[f64]) -> f64 {
         let t = &v[self.nv..];
         let (e, n, s) = match block {
-            Block::Rail => (p.elem, &p.shape, Slot::RailW),
-            Block::Base => (p.elem, &p.shape, Slot::BaseW),
-            Block::Slab => (p.slab.0, &p.slab.1, Slot::SlabW),
+            Beam::Rail => (p.elem, &p.shape, Slot::RailW),
+            Beam::Base => (p.elem, &p.shape, Slot::BaseW),
+            Beam::Slab => (p.slab.0, &p.slab.1, Slot::SlabW),
         };
         let s = s as usize;
         let (a, b) = (node(t, e), node(t, e + 1));
@@ -593,7 +577,7 @@ impl FeSystem {
     }
 
     /// Value of a beam's field at `x` from the generalised vector `v`.
-    pub fn beam_value(&self, x: f64, block: Block, v: &[f64]) -> f64 {
+    pub fn beam_value(&self, x: f64, block: Beam, v: &[f64]) -> f64 {
         self.field_at(&self.point(x), block, v)
     }
 

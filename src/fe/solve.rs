@@ -11,9 +11,10 @@ use faer::Par;
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 
 use super::chain::{B, Slot};
-use super::{Effective, FeSystem, PATH_TOLERANCE, Wheels};
+use super::{Effective, FeSystem, PATH_TOLERANCE};
 use crate::SolveError;
 use crate::contact::{CYCLE_FACTOR, WheelSpring, ZoneRule};
+use crate::state::Wheels;
 
 impl FeSystem {
     /// The wheels' columns L⁻¹ b_w on the track (b_w = −N_r(x_w) there) with factor `eff`;

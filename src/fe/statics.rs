@@ -7,7 +7,8 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 
 use super::chain::{B, BlockTridiagonal, Slot, TailDelta, TreeFactor, node_mut};
 use super::solve::dense_spd_solve;
-use super::{Effective, FeSystem, Wheels};
+use super::{Effective, FeSystem};
+use crate::state::Wheels;
 use crate::vehicle;
 use crate::{SolveError, StepInfo};
 
@@ -36,7 +37,7 @@ impl FeSystem {
         self.locate_wheels(x);
         let vehicle_loads;
         let wheels = match (z, &self.vehicle) {
-            (Some(z), _) => Wheels::Prescribed(z),
+            (Some(z), _) => Wheels::Pressed(z),
             (None, Some(v)) => {
                 vehicle_loads = vec![v.static_wheel_load(); self.nw];
                 Wheels::Loads(&vehicle_loads)
@@ -79,7 +80,7 @@ impl FeSystem {
         for j in 0..nz {
             self.dz[j] = self.zone.weight[j] * kg * self.zone.surface[j];
         }
-        if let Wheels::Prescribed(_) = wheels {
+        if let Wheels::Pressed(_) = wheels {
             self.wheel_offsets(wheels);
             self.state.wheel_active.fill(true);
         }
@@ -110,7 +111,7 @@ impl FeSystem {
                     self.seat_vehicle(x, p)?;
                 }
             }
-            Wheels::Prescribed(_) => {
+            Wheels::Pressed(_) => {
                 s.wheel_force.copy_from_slice(&self.wheel.f);
                 s.wheel_active.copy_from_slice(&self.wheel.active);
             }
@@ -146,7 +147,7 @@ impl FeSystem {
         let ww = &mut self.wheel;
         for w in 0..self.nw {
             ww.e[w] = ww.eta[w];
-            if let Wheels::Prescribed(z) = wheels {
+            if let Wheels::Pressed(z) = wheels {
                 ww.e[w] -= z[w];
             }
             ww.d[w] = ww.kappa[w] * ww.e[w];

@@ -76,7 +76,7 @@ impl FeSystem {
             Wheels::Vehicle
         } else {
             let z = z.expect("wheel displacements are prescribed without a vehicle");
-            Wheels::Prescribed(z)
+            Wheels::Pressed(z)
         };
         self.locate_wheels(x);
         self.wheel_offsets(wheels);

@@ -7,6 +7,7 @@
 use super::chain::{Slot, node, node_mut};
 use super::hermite;
 use super::mesh::Mesh;
+use crate::contact::zone_points;
 use crate::params::Settlement;
 
 /// The subgrade's contact points inside the settlement zone.
@@ -64,35 +65,4 @@ impl ZonePoints {
         b[s] += f * n[2];
         b[s + 1] += f * n[3];
     }
-}
-
-/// Positions and weights of the zone's contact points: about `spacing` apart over each of the
-/// settlement's intervals, in increasing x.
-pub fn zone_points(settlement: &Settlement, spacing: f64) -> (Vec<f64>, Vec<f64>) {
-    // (start, length) of each interval: a trough's own wavelength, not end − start.
-    let mut intervals: Vec<(f64, f64)> = match &settlement.measured {
-        Some(_) => settlement
-            .intervals()
-            .into_iter()
-            .map(|(a, b)| (a, b - a))
-            .collect(),
-        None => std::iter::once(settlement.first())
-            .chain(settlement.troughs.iter().copied())
-            .map(|t| (t.start, t.wavelength))
-            .collect(),
-    };
-    intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (mut x, mut w) = (Vec::new(), Vec::new());
-    for (a, length) in intervals {
-        if length <= 0.0 {
-            continue;
-        }
-        let n = (length / spacing).round().max(1.0) as usize;
-        let h = length / n as f64;
-        for j in 0..n {
-            x.push(a + (j as f64 + 0.5) * h);
-            w.push(h);
-        }
-    }
-    (x, w)
 }

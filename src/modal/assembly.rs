@@ -155,7 +155,7 @@ impl TrackModel {
             params.slab_mass(),
             numerics.slab_modes,
         );
-        let (x, weight) = crate::fe::zone_points(settlement, numerics.zone_spacing);
+        let (x, weight) = crate::contact::zone_points(settlement, numerics.zone_spacing);
         let nz = x.len();
         let surface = x.iter().map(|&x| settlement.surface(x)).collect();
         let mut phi = Mat::zeros(base.modes, nz);

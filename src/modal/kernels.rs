@@ -607,14 +607,14 @@ fn backward<S: Simd, const W: usize>(simd: S, f: &PanelFactor, p: &Panel, x: &mu
 #[derive(Clone, Debug)]
 pub struct BlockSymmetric {
     n: usize,
-    blocks: Vec<Block>,
+    blocks: Vec<Tile>,
     kernels: Kernels,
 }
 
 /// Rows r0..r1 and columns c0..c1, entries column by column; `diagonal` when the rows and
 /// columns are the same part (its transpose is not applied again).
 #[derive(Clone, Debug)]
-struct Block {
+struct Tile {
     r0: usize,
     r1: usize,
     c0: usize,
@@ -635,7 +635,7 @@ impl BlockSymmetric {
             b.first() == Some(&0) && b.last() == Some(&n) && b.windows(2).all(|w| w[0] < w[1]),
             "partition of 0..{n} in order: {bounds:?}"
         );
-        let mut blocks: Vec<Block> = Vec::new();
+        let mut blocks: Vec<Tile> = Vec::new();
         for bi in 0..b.len() - 1 {
             for bj in 0..=bi {
                 let (r0, r1, c0, c1) = (b[bi], b[bi + 1], b[bj], b[bj + 1]);
@@ -649,7 +649,7 @@ impl BlockSymmetric {
                         last.data.extend(columns);
                         last.c1 = c1;
                     }
-                    _ => blocks.push(Block {
+                    _ => blocks.push(Tile {
                         r0,
                         r1,
                         c0,

@@ -22,21 +22,21 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 pub mod assembly;
 pub mod beams;
 mod damping;
+pub mod interface;
 pub mod kernels;
+mod track;
 
-use crate::contact::{ContactSolver, Coupling, DenseCoupling, Interface, ZoneRule};
+use crate::contact::ZoneRule;
 use crate::excitation::irregularity::RailSurface;
-use crate::newmark::Newmark;
+use crate::newmark::{FACTOR_CACHE, Newmark};
 use crate::params::{Numerics, Pattern, VehicleParams};
-use crate::system::{Block, SystemState};
+use crate::state::{Beam, SystemState, Wheels};
 use crate::vehicle;
 use crate::{SolveError, StepInfo};
 use assembly::{Layout, TrackModel};
 use damping::Damping;
+use interface::{ContactSolver, Coupling, DenseCoupling, Interface};
 use kernels::{Kernels, PanelFactor, WIDTH};
-
-/// Factorisations kept for different step sizes (the FMU's last, shorter substep).
-const FACTOR_CACHE: usize = 3;
 
 struct Factor {
     nm: Newmark,
@@ -96,17 +96,6 @@ pub struct ModalSystem {
     dw: Vec<f64>,
     /// A further static load on the unknowns (the start's moving-frame correction).
     pub(crate) extra_load: Option<Vec<f64>>,
-}
-
-/// How the wheels act on the track in a static solve.
-#[derive(Clone, Copy)]
-enum Wheels<'a> {
-    /// On the vehicle's wheelsets through Hertz springs (the system has a vehicle).
-    Vehicle,
-    /// Hertz springs pressed to the given wheel displacements.
-    Pressed(&'a [f64]),
-    /// Given forces on the rail.
-    Loads(&'a [f64]),
 }
 
 impl ModalSystem {
@@ -780,17 +769,17 @@ impl ModalSystem {
 
     /// Rail displacement at `x`, m.
     pub fn rail_displacement(&self, x: f64) -> f64 {
-        self.beam_value(x, Block::Rail, &self.state.q)
+        self.beam_value(x, Beam::Rail, &self.state.q)
     }
 
     /// The running surface under wheel `w` at `x`, m: the rail's displacement from the shapes
-    /// the last step took there when it stood at `x` (otherwise as
-    /// [`ModalSystem::rail_displacement`]) and the irregularity.
-    pub fn wheel_rail_displacement(&self, w: usize, x: f64) -> f64 {
+    /// the last step took there when it stood at `x` (otherwise, and for `None`, no wheel of
+    /// the system, as [`ModalSystem::rail_displacement`]) and the irregularity.
+    pub fn wheel_rail_displacement(&self, w: Option<usize>, x: f64) -> f64 {
         let eta = self.surface.value(x);
-        if self.phi_x.get(w) != Some(&x) {
+        let Some(w) = w.filter(|&w| self.phi_x.get(w) == Some(&x)) else {
             return self.rail_displacement(x) + eta;
-        }
+        };
         let (r0, nr) = (self.lay.rail0(), self.lay.nr);
         let mut u = [0.0];
         self.kernels.dots(
@@ -820,11 +809,11 @@ impl ModalSystem {
     }
 
     /// Value of a beam's field at the point of `p` from the generalised vector `v`.
-    pub fn field_at(&self, p: &PointShapes, block: Block, v: &[f64]) -> f64 {
+    pub fn field_at(&self, p: &PointShapes, block: Beam, v: &[f64]) -> f64 {
         let (o, shape) = match block {
-            Block::Rail => (self.lay.rail0(), &p.rail),
-            Block::Base => (self.lay.base0(), &p.base),
-            Block::Slab => (p.slab0, &p.slab),
+            Beam::Rail => (self.lay.rail0(), &p.rail),
+            Beam::Base => (self.lay.base0(), &p.base),
+            Beam::Slab => (p.slab0, &p.slab),
         };
         let mut u = [0.0];
         self.kernels.dots(&v[o..o + shape.len()], &[shape], &mut u);
@@ -833,12 +822,12 @@ impl ModalSystem {
 
     /// Value of a beam's field at `x` from the generalised vector `v` (displacement, velocity or
     /// acceleration).
-    pub fn beam_value(&self, x: f64, block: Block, v: &[f64]) -> f64 {
+    pub fn beam_value(&self, x: f64, block: Beam, v: &[f64]) -> f64 {
         let lay = &self.lay;
         match block {
-            Block::Rail => sines(&self.track.rail, x, &v[lay.rail0()..lay.rail0() + lay.nr]),
-            Block::Base => sines(&self.track.base, x, &v[lay.base0()..lay.base0() + lay.nh]),
-            Block::Slab => {
+            Beam::Rail => sines(&self.track.rail, x, &v[lay.rail0()..lay.rail0() + lay.nr]),
+            Beam::Base => sines(&self.track.base, x, &v[lay.base0()..lay.base0() + lay.nh]),
+            Beam::Slab => {
                 let (i, xi) = self.track.slab_at(x);
                 let mut phi = [0.0; 16];
                 let per = lay.per_slab;
