@@ -107,7 +107,7 @@ impl FeSystem {
             Wheels::Vehicle
         } else {
             let z = z.expect("wheel displacements are prescribed without a vehicle");
-            Wheels::Prescribed(z)
+            Wheels::Pressed(z)
         };
         if loads.is_none() {
             self.locate_wheels(x);

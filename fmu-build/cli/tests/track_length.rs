@@ -7,7 +7,7 @@
 //! (`slabtrack solve --pattern P --wavelength L --depth H --speed V --set …`).
 
 use slabtrack::{Pattern, Scenario};
-use slabtrack_cli::solve::{Flags, scenario};
+use slabtrack_studies::case::{Flags, scenario};
 
 /// splitmix64: a seeded stream of uniform numbers in [0, 1), so that the scenarios are the
 /// same on every run.
