@@ -51,6 +51,10 @@ pub type Vec6 = [f64; B];
 /// Where each unknown sits in a node's block.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(usize)]
+#[allow(
+    dead_code,
+    reason = "the slopes' slots complete the layout; a slope is reached as its deflection's slot + 1"
+)]
 pub enum Slot {
     /// Rail deflection, m.
     RailW = 0,
@@ -621,11 +625,6 @@ impl TreeFactor {
         }
     }
 
-    /// Whether node `i` is in the tail.
-    pub fn in_tail(&self, i: usize) -> bool {
-        (self.tail0..=self.tail1).contains(&i)
-    }
-
     /// The tail's nodes.
     pub fn tail(&self) -> (usize, usize) {
         (self.tail0, self.tail1)
@@ -671,11 +670,6 @@ impl Path {
     /// Number of nodes on the path.
     pub fn len(&self) -> usize {
         self.nodes.len()
-    }
-
-    /// Whether the path is empty.
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
     }
 
     /// Whether the path reaches a node at or after elimination position `p`.

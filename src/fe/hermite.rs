@@ -104,7 +104,9 @@ pub fn interior_compliance(ei: f64, l: f64, xi: f64) -> f64 {
 }
 
 /// Deflection at ξ_x of the element clamped at both ends per unit point load at ξ_p, m/N: the
-/// clamped–clamped beam's influence function (symmetric in the two points).
+/// clamped–clamped beam's influence function (symmetric in the two points). The closed form
+/// the rail element's interior compliance is checked against.
+#[cfg(test)]
 pub fn interior_influence(ei: f64, l: f64, xi_x: f64, xi_p: f64) -> f64 {
     let (xi, xp) = if xi_x <= xi_p {
         (xi_x, xi_p)

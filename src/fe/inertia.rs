@@ -67,11 +67,6 @@ impl MassDamping {
         }
     }
 
-    /// Distinct element matrix sets.
-    pub fn kinds(&self) -> usize {
-        self.table.len()
-    }
-
     /// y = g + M x + C w (node-major vectors).
     pub fn apply(&self, g: &[f64], x: &[f64], w: &[f64], y: &mut [f64]) {
         struct Op<'a>(

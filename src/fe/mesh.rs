@@ -121,6 +121,8 @@ fn nearest(x: &[f64], v: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fe::hermite;
+    use faer::{Mat, Side};
 
     /// The default track: 17 elements per slab pitch, every fastener on a node of its slab,
     /// no element longer than half the fastener spacing, joints without slab unknowns.
@@ -147,5 +149,64 @@ mod tests {
         assert_eq!(m.node_slab[m.nodes() - 1], None);
         let (e, xi) = m.locate(p.length());
         assert_eq!((e, xi), (m.nodes() - 2, 1.0));
+    }
+
+    /// The same free–free slab by the finite elements of the track's mesh (16 Hermite elements per
+    /// slab: between the fasteners and to the slab ends): its flexible frequencies within 0.06 Hz of
+    /// 30.1, 83.0, 162.7 Hz too, and two rigid-body modes at zero (below 1e-3 Hz, round-off of the
+    /// generalized eigenproblem).
+    #[test]
+    fn free_free_slab_frequencies_by_finite_elements() {
+        let t = TrackParams::default();
+        let mesh = Mesh::new(&t, 2);
+        let nodes: Vec<f64> = mesh
+            .x
+            .iter()
+            .zip(&mesh.node_slab)
+            .filter(|(_, s)| **s == Some(0))
+            .map(|(&x, _)| x)
+            .collect();
+        assert_eq!(nodes.len(), 17, "16 elements on the slab");
+        let n = 2 * nodes.len();
+        let (ei, m) = (t.slab_ei() * 2.0, t.slab_mass() * 2.0);
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut mm = Mat::<f64>::zeros(n, n);
+        for e in 0..nodes.len() - 1 {
+            let l = nodes[e + 1] - nodes[e];
+            let (ke, me) = (hermite::stiffness(ei, l), hermite::mass(m, l));
+            for a in 0..4 {
+                for b in 0..4 {
+                    k[(2 * e + a, 2 * e + b)] += ke[a][b];
+                    mm[(2 * e + a, 2 * e + b)] += me[a][b];
+                }
+            }
+        }
+        // K x = ω² M x as L⁻¹ K L⁻ᵀ y = ω² y with M = L Lᵀ.
+        let l = mm.llt(Side::Lower).unwrap().L().to_owned();
+        let mut c = k.clone();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l.as_ref(),
+            c.as_mut(),
+            faer::Par::Seq,
+        );
+        let mut c = c.transpose().to_owned();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l.as_ref(),
+            c.as_mut(),
+            faer::Par::Seq,
+        );
+        let mut ev: Vec<f64> = c.self_adjoint_eigenvalues(Side::Lower).unwrap();
+        ev.sort_by(f64::total_cmp);
+        let hz = |w2: f64| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
+        assert!(
+            hz(ev[0]) < 1e-3 && hz(ev[1]) < 1e-3,
+            "{} {}",
+            hz(ev[0]),
+            hz(ev[1])
+        );
+        for (j, want) in [30.1, 83.0, 162.7].into_iter().enumerate() {
+            let f = hz(ev[j + 2]);
+            assert!((f - want).abs() < 0.06, "mode {j}: {f:.3} Hz vs {want} Hz");
+        }
     }
 }

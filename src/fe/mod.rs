@@ -1,9 +1,9 @@
 //! The track by finite elements: work and memory per step grow linearly with its length.
 //!
 //! Rail, slabs and concrete base are Euler–Bernoulli beams of Hermite cubic elements on one
-//! shared mesh ([`mesh`]): nodes at the track ends, the slab ends and every fastener, and no
+//! shared mesh (`mesh`): nodes at the track ends, the slab ends and every fastener, and no
 //! element longer than the fastener spacing over `numerics.elements_per_bay`. Each node
-//! carries the rail's, its slab's and the base's deflection and slope ([`chain::Slot`]).
+//! carries the rail's, its slab's and the base's deflection and slope (`chain::Slot`).
 //!
 //! ```text
 //! rail:   EI_r w'''' + m_r ẅ = Σ wheels − Σ fasteners + m_r g      K, M consistent (Hermite)
@@ -19,25 +19,25 @@
 //! modal discretization (a spacing apart, midpoint rule), each a spring–dashpot on the base's
 //! deflection there, switched by the pattern. The Newmark effective matrix
 //! A = K + a0 M + a1 C is block tridiagonal and is factored once per step size in the tree
-//! order of [`chain::TreeFactor`], with the active zone points' springs inside the factor's
+//! order of `chain::TreeFactor`, with the active zone points' springs inside the factor's
 //! last part: the contact iteration on the zone refactors only the zone's nodes. The wheels —
 //! moving, unilateral Hertz springs — stay outside A and are solved on the interface by the
 //! Schur complement (diag(1/κ) + G) f = u₀ − d/κ with G = (L⁻¹B)ᵀ(L⁻¹B), each wheel's column
-//! L⁻¹ b a short path of the tree ([`chain::Path`]).
+//! L⁻¹ b a short path of the tree (`chain::Path`).
 //!
 //! A wheel between two nodes sees, besides the cubic interpolation of the rail's nodal
 //! deflections, the rail's deflection inside the element clamped at its nodes under its own
-//! load, a³b³/(3 EI l³) per newton ([`hermite::interior_compliance`]): the Hertz spring and
+//! load, a³b³/(3 EI l³) per newton (`hermite::interior_compliance`): the Hertz spring and
 //! this compliance act in series, κ = 1/(1/K_H + c), so the wheel feels no element boundaries.
 //! The vehicle, when part of the system, is its own small dense block, meeting the track only
 //! through the wheels.
 
 mod assembly;
-pub mod chain;
+mod chain;
 mod fallback;
-pub mod hermite;
-pub mod inertia;
-pub mod mesh;
+mod hermite;
+mod inertia;
+mod mesh;
 mod solve;
 mod statics;
 mod step;

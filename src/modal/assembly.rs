@@ -408,3 +408,62 @@ fn gram(beam: &SimplySupportedBeam, points: &[(f64, f64)]) -> Mat<f64> {
     );
     g
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Scenario;
+    use faer::Side;
+
+    /// The assembled stiffness of the base on a uniform subgrade, with nothing else attached: its
+    /// eigenvalues are those of a simply supported beam on a Winkler bed, ω_n² = (nπ/L)⁴ EI/m + k/m.
+    /// The zone's subgrade is sampled by the midpoint rule (0.05 m points, all active under the
+    /// contact pattern): over the 5 m of 120.8 m it perturbs the k/m term by at most
+    /// (5/120.8)·h²(2nπ/L)²/24 ≈ 5e-6 for the lowest 20 modes checked; tolerance 1e-5.
+    #[test]
+    fn base_on_subgrade_frequencies() {
+        let track = TrackParams {
+            mortar_stiffness: 0.0,
+            mortar_damping: 0.0,
+            ..TrackParams::default()
+        };
+        let numerics = Numerics {
+            base_modes: 40,
+            ..Numerics::default()
+        };
+        let mut settlement = Scenario::default().settlement;
+        settlement.pattern = crate::Pattern::Contact;
+        settlement.depth = 0.0;
+        let model = TrackModel::new(&track, &settlement, &numerics);
+        let lay = model.layout(0);
+        let n = lay.n();
+        let mut mass = vec![0.0; n];
+        let mut k = Mat::zeros(n, n);
+        let mut c = Mat::zeros(n, n);
+        let mut g = vec![0.0; n];
+        model.assemble(&lay, &mut mass, k.as_mut(), c.as_mut(), &mut g);
+        let (h0, nh) = (lay.base0(), lay.nh);
+        // Add the zone points (always active under the contact pattern).
+        let mut kb = Mat::from_fn(nh, nh, |i, j| k[(h0 + i, h0 + j)]);
+        for j in 0..model.zone.x.len() {
+            let w = model.zone.weight[j] * track.subgrade_stiffness;
+            let phi = model.zone.phi.col_as_slice(j);
+            for a in 0..nh {
+                for b in 0..nh {
+                    kb[(a, b)] += w * phi[a] * phi[b];
+                }
+            }
+        }
+        let mut ev: Vec<f64> = kb.self_adjoint_eigenvalues(Side::Lower).unwrap();
+        ev.sort_by(f64::total_cmp);
+        let base = &model.base;
+        for (i, got) in ev.iter().take(20).enumerate() {
+            let want = base.omega(i + 1).powi(2) + track.subgrade_stiffness / base.mass;
+            assert!(
+                (got / want - 1.0).abs() < 1e-5,
+                "mode {}: {got} vs {want}",
+                i + 1
+            );
+        }
+    }
+}

@@ -207,6 +207,7 @@ pub fn gauss_legendre(a: f64, b: f64, max_panel: f64) -> Vec<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::TrackParams;
 
     #[test]
     fn free_free_roots_match_the_tables() {
@@ -255,5 +256,74 @@ mod tests {
                 * ((k + 1) as f64 * PI * 37.3 / rail.length).sin();
             assert!((v - direct).abs() < 1e-12, "mode {k}");
         }
+    }
+
+    /// Free–free slab P4962 (E = 3.6e10 Pa, 2 500 kg/m³): 30.1, 83.0, 162.7 Hz. The frequencies do
+    /// not depend on the width; the reference values are quoted to 0.1 Hz, hence the 0.06 Hz
+    /// tolerance.
+    #[test]
+    fn free_free_slab_frequencies() {
+        let t = TrackParams::default();
+        let slab = FreeFreeBeam::new(t.slab_length, t.slab_ei() * 2.0, t.slab_mass() * 2.0, 3);
+        for (j, want) in [30.1, 83.0, 162.7].into_iter().enumerate() {
+            let f = slab.omega(j + 2) / (2.0 * std::f64::consts::PI);
+            assert!((f - want).abs() < 0.06, "mode {j}: {f:.3} Hz vs {want} Hz");
+        }
+        assert_eq!(slab.omega(0), 0.0);
+        assert_eq!(slab.omega(1), 0.0);
+    }
+
+    /// A simply supported beam on a uniform Winkler bed, by the modal series, against the infinite
+    /// beam's w(x) = (Pβ/2k) e^(−β|x|)(cos βx + sin β|x|): the rail smeared over its fasteners
+    /// (k = 4.0e7/0.629 N/m², EI = 6.625e6 N·m²), 1 200 modes on the 120.768 m rail. The series
+    /// converges as N⁻³ at the load; the finite length adds e^(−βL/2) ≈ 1e-33. Tolerance 1e-4 of
+    /// the peak deflection. The first zero sits at βx = 3π/4 (checked to the 1 mm sampling).
+    #[test]
+    fn rail_on_smeared_fasteners() {
+        let t = TrackParams::default();
+        let k = t.fastener_stiffness / t.fastener_spacing;
+        let rail = SimplySupportedBeam {
+            length: t.length(),
+            ei: t.rail_ei,
+            mass: t.rail_mass,
+            modes: 1200,
+        };
+        let beta = (k / (4.0 * t.rail_ei)).powf(0.25);
+        let (p, x0) = (1.0e5, 0.5 * rail.length);
+        let mut phi0 = vec![0.0; rail.modes];
+        rail.shapes(x0, &mut phi0);
+        // q_n = P φ_n(x0) / (ω_n² + k/m)
+        let q: Vec<f64> = (0..rail.modes)
+            .map(|i| p * phi0[i] / (rail.omega(i + 1).powi(2) + k / rail.mass))
+            .collect();
+        let mut phi = vec![0.0; rail.modes];
+        let mut w = |x: f64| {
+            rail.shapes(x, &mut phi);
+            phi.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>()
+        };
+        let peak = p * beta / (2.0 * k);
+        for dx in [0.0, 0.3, 0.7, 1.5, 3.0] {
+            let bx = beta * dx;
+            let want = peak * (-bx).exp() * (bx.cos() + bx.sin());
+            let got = w(x0 + dx);
+            assert!(
+                (got - want).abs() < 1e-4 * peak,
+                "x = {dx}: {got} vs {want}"
+            );
+        }
+        let mut first_zero = None;
+        let mut prev = w(x0);
+        for i in 1..5000 {
+            let x = x0 + i as f64 * 1e-3;
+            let cur = w(x);
+            if prev > 0.0 && cur <= 0.0 {
+                first_zero = Some(x - x0);
+                break;
+            }
+            prev = cur;
+        }
+        let z = first_zero.expect("the deflection changes sign");
+        let want = 0.75 * std::f64::consts::PI / beta;
+        assert!((z - want).abs() < 2e-3, "first zero {z} m vs {want} m");
     }
 }

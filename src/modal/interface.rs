@@ -379,3 +379,178 @@ fn col_mut(v: &mut [f64]) -> MatMut<'_, f64> {
     let n = v.len();
     MatMut::from_column_major_slice_mut(v, n, 1)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal::beams::FreeFreeBeam;
+    use faer::Side;
+
+    /// Tensionless Winkler foundation, weightless beam, central point load: the contact half-length
+    /// is βa = π/2 and the peak deflection and moment are coth(π/2) = 1.0903 × those of the
+    /// bilateral foundation. The beam is free–free (12 m, βL/2 = 5.4), so the lifted ends are
+    /// straight and unloaded as on an infinite beam; the foundation is sampled by 0.01 m contact
+    /// points (βh = 0.009) and solved by the contact iteration of the track model. The central
+    /// 0.5 m, certainly in contact, is held bilaterally in the factored matrix so that the rigid
+    /// modes are supported. Both foundations use the same points and modes, so the ratios are free of
+    /// the modal truncation. Tolerances: the half-length to one point spacing, the deflection ratio
+    /// and the moment ratio to 2e-3 (the moment from the statics of the free half beam).
+    #[test]
+    fn tensionless_winkler_beam() {
+        let (ei, k): (f64, f64) = (1.097e8, 2.85e8);
+        let beta = (k / (4.0 * ei)).powf(0.25);
+        let length = 12.0;
+        let beam = FreeFreeBeam::new(length, ei, 1.0, 118);
+        let n = beam.modes();
+        let x0 = 0.5 * length;
+        let h = 0.01;
+        let xs: Vec<f64> = (0..1200).map(|j| (j as f64 + 0.5) * h).collect();
+        let held: Vec<usize> = (0..xs.len())
+            .filter(|&j| (xs[j] - x0).abs() < 0.25)
+            .collect();
+        let free: Vec<usize> = (0..xs.len())
+            .filter(|&j| (xs[j] - x0).abs() >= 0.25)
+            .collect();
+        let shapes = |x: f64| {
+            let mut phi = vec![0.0; n];
+            beam.shapes(x, &mut phi);
+            phi
+        };
+        let kz = k * h;
+        let mut a = Mat::<f64>::zeros(n, n);
+        for i in 2..n {
+            a[(i, i)] = beam.omega(i).powi(2);
+        }
+        for &j in &held {
+            let phi = shapes(xs[j]);
+            for p in 0..n {
+                for q in 0..n {
+                    a[(p, q)] += kz * phi[p] * phi[q];
+                }
+            }
+        }
+        let llt = a.llt(Side::Lower).unwrap();
+        let l = llt.L();
+        let nz = free.len();
+        let mut y = Mat::<f64>::zeros(n, nz);
+        for (c, &j) in free.iter().enumerate() {
+            let phi = shapes(xs[j]);
+            for p in 0..n {
+                y[(p, c)] = phi[p];
+            }
+        }
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l,
+            y.as_mut(),
+            faer::Par::Seq,
+        );
+        let gzz = y.transpose() * &y;
+        let p_load = 1.0e5;
+        let mut z0 = Mat::<f64>::zeros(n, 1);
+        let phi0 = shapes(x0);
+        for p in 0..n {
+            z0[(p, 0)] = p_load * phi0[p];
+        }
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l,
+            z0.as_mut(),
+            faer::Par::Seq,
+        );
+        let u0: Vec<f64> = (0..nz)
+            .map(|c| (0..n).map(|p| y[(p, c)] * z0[(p, 0)]).sum())
+            .collect();
+        let zeros = vec![0.0; nz];
+        let kzs = vec![kz; nz];
+        let none: [f64; 0] = [];
+        let empty = Mat::<f64>::zeros(nz, 0);
+        let empty_w = Mat::<f64>::zeros(0, 0);
+        let solve = |rule: ZoneRule| -> (Mat<f64>, Vec<bool>, Vec<f64>) {
+            let mut solver = ContactSolver::new(nz, 0);
+            let mut no_wheels = DenseCoupling(empty.as_ref());
+            let mut iface = Interface {
+                gzz: gzz.as_ref(),
+                gzw: &mut no_wheels,
+                gww: empty_w.as_ref(),
+                gzz_id: 1,
+                u0z: &u0,
+                u0w: &none,
+                kz: &kzs,
+                dz: &zeros,
+                surface: &zeros,
+                kw: 1.0,
+                dw: &none,
+                rule,
+            };
+            solver.solve(&mut iface, 1e-12, 200, true).unwrap();
+            // q = L⁻ᵀ (z₀ − Σ f_j y_j)
+            let mut q = z0.clone();
+            for c in 0..nz {
+                for p in 0..n {
+                    q[(p, 0)] -= solver.fz[c] * y[(p, c)];
+                }
+            }
+            faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                l.transpose(),
+                q.as_mut(),
+                faer::Par::Seq,
+            );
+            (q, solver.zone_active.clone(), solver.fz.clone())
+        };
+        let w = |q: &Mat<f64>, x: f64| -> f64 {
+            let phi = shapes(x);
+            (0..n).map(|p| phi[p] * q[(p, 0)]).sum()
+        };
+        // The moment under the load from the statics of the free right half: the foundation forces
+        // times their lever arms (exact for a weightless beam, no modal truncation).
+        let moment = |q: &Mat<f64>, fz: &[f64]| -> f64 {
+            let held_part: f64 = held
+                .iter()
+                .filter(|&&j| xs[j] > x0)
+                .map(|&j| kz * w(q, xs[j]) * (xs[j] - x0))
+                .sum();
+            let free_part: f64 = free
+                .iter()
+                .zip(fz)
+                .filter(|(j, _)| xs[**j] > x0)
+                .map(|(&j, f)| f * (xs[j] - x0))
+                .sum();
+            held_part + free_part
+        };
+        let (q_bi, _, f_bi) = solve(ZoneRule::Bilateral);
+        let (q_uni, active, f_uni) = solve(ZoneRule::Unilateral);
+        let w_ratio = w(&q_uni, x0) / w(&q_bi, x0);
+        let m_ratio = moment(&q_uni, &f_uni) / moment(&q_bi, &f_bi);
+        let m_inf = p_load / (4.0 * beta);
+        assert!(
+            (moment(&q_bi, &f_bi) / m_inf - 1.0).abs() < 2e-3,
+            "bilateral moment"
+        );
+        let coth = 1.0 / std::f64::consts::FRAC_PI_2.tanh();
+        assert!(
+            (w_ratio - coth).abs() < 2e-3,
+            "deflection ratio {w_ratio} vs {coth}"
+        );
+        assert!(
+            (m_ratio - coth).abs() < 2e-3,
+            "moment ratio {m_ratio} vs {coth}"
+        );
+        // Bilateral peak against the infinite beam, Pβ/2k (end effects e^(−βL) ≈ 2e-5).
+        let w_inf = p_load * beta / (2.0 * k);
+        assert!(
+            (w(&q_bi, x0) / w_inf - 1.0).abs() < 2e-3,
+            "{} vs {w_inf}",
+            w(&q_bi, x0)
+        );
+        let a_contact = free
+            .iter()
+            .zip(&active)
+            .filter(|(_, a)| **a)
+            .map(|(&j, _)| (xs[j] - x0).abs())
+            .fold(0.0, f64::max);
+        let want = std::f64::consts::FRAC_PI_2 / beta;
+        assert!(
+            (a_contact - want).abs() < h,
+            "contact half-length {a_contact} m vs {want} m"
+        );
+    }
+}

@@ -431,6 +431,7 @@ impl PanelFactor {
     }
 
     /// Number of stored entries.
+    #[cfg(test)]
     pub fn stored(&self) -> usize {
         self.data.len()
     }
@@ -668,6 +669,7 @@ impl BlockSymmetric {
     }
 
     /// Number of stored entries.
+    #[cfg(test)]
     pub fn stored(&self) -> usize {
         self.blocks.iter().map(|b| b.data.len()).sum()
     }

@@ -1,13 +1,13 @@
 //! The paper's modal discretization and its time step: Newmark-β with the contact iteration on
 //! the interface.
 //!
-//! Unknowns are ordered [vehicle | slabs | base | rail] ([`Layout`]). The linear part
+//! Unknowns are ordered [vehicle | slabs | base | rail] (`Layout`). The linear part
 //! A = K + a0 M + a1 C holds every bilateral element: beams, fasteners, mortar, the subgrade
 //! outside the zone and the vehicle's suspension. It is factored once per step size
 //! (A = L Lᵀ, Cholesky with faer), and L is kept by column panels without the blocks the layout
-//! makes zero ([`crate::modal::kernels::PanelFactor`]). The wheel–rail springs (moving, unilateral) and
+//! makes zero (`kernels::PanelFactor`). The wheel–rail springs (moving, unilateral) and
 //! the zone's subgrade points (fixed, switched by the pattern) stay outside A and are solved on
-//! the interface by [`ContactSolver`]. Because the rail block comes last and A does not couple
+//! the interface by `interface::ContactSolver`. Because the rail block comes last and A does not couple
 //! the vehicle to the track, L⁻¹ of a load on the rail only fills the rail block: a wheel costs
 //! one triangular solve of the rail block's size per step (all wheels in one pass over it).
 //! Static equilibrium is the same problem with A = K plus the wheel springs at their initial
@@ -19,11 +19,11 @@ use faer::linalg::triangular_solve::{
 };
 use faer::{Accum, Mat, MatRef, Par, Side};
 
-pub mod assembly;
-pub mod beams;
+pub(crate) mod assembly;
+mod beams;
 mod damping;
-pub mod interface;
-pub mod kernels;
+mod interface;
+mod kernels;
 mod track;
 
 use crate::contact::ZoneRule;
