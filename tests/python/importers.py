@@ -418,9 +418,16 @@ def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=Non
     return Run(time, {k: values[:, i] for i, k in enumerate(WHEELS)})
 
 
+# fmpy's logger proxy (fmpy.logging) keeps one logger per process, the last one registered,
+# and every FMI 2 instance with fmpy's default callbacks logs through it: a logger registered
+# here must therefore live as long as the process, or a later instance's message calls freed
+# memory.
+_LOGGERS = []
+
+
 def _fmi2_callbacks(name, log):
     """FMI 2 callbacks whose logger appends to `log` (fmpy's proxy formats the variadic
-    message before it reaches Python)."""
+    message before it reaches Python). Kept alive for the process (`_LOGGERS`)."""
     from ctypes import byref
 
     from fmpy.fmi2 import (
@@ -438,10 +445,12 @@ def _fmi2_callbacks(name, log):
         log.append((instance.decode(), int(status), message.decode()))
 
     callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    c_logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.logger = c_logger
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
     addLoggerProxy(byref(callbacks))
+    _LOGGERS.append((c_logger, callbacks))
     return callbacks
 
 
