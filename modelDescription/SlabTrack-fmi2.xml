@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{904dbe37-246b-382f-2c74-28f460c8bbac}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{b6c34875-e2b6-a16d-a40f-7f02789291c2}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -320,7 +320,7 @@
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].static_load" valueReference="10005" description="Static load of wheel 1 (initialization = static_load): the default vehicle's, RailVehicle's output vehicle.static_wheel_load for its parameters" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" nominal="100000.0"/>
+      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
@@ -338,7 +338,7 @@
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].static_load" valueReference="10015" description="Static load of wheel 2 (initialization = static_load): the default vehicle's, RailVehicle's output vehicle.static_wheel_load for its parameters" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" nominal="100000.0"/>
+      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
@@ -356,7 +356,7 @@
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].static_load" valueReference="10025" description="Static load of wheel 3 (initialization = static_load): the default vehicle's, RailVehicle's output vehicle.static_wheel_load for its parameters" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" nominal="100000.0"/>
+      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
@@ -374,7 +374,7 @@
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].static_load" valueReference="10035" description="Static load of wheel 4 (initialization = static_load): the default vehicle's, RailVehicle's output vehicle.static_wheel_load for its parameters" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" nominal="100000.0"/>
+      <Real unit="N" displayUnit="kN" start="76027.5" min="0.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -668,7 +668,7 @@ pub fn variables(config: &Config) -> VariableTable {
                 unit: "N".into(),
                 start: Some(defaults.vehicle.static_wheel_load()),
                 min: Some(0.0),
-                max: None,
+                max: Some(FORCE_MAX),
                 nominal: Some(nominal::FORCE),
             },
             causality: Causality::Parameter,
