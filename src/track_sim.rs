@@ -252,7 +252,7 @@ impl TrackSim {
         let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
         let dt = h / substeps as f64;
         let mut info = StepInfo::default();
-        self.saved.clone_from(self.system.state());
+        self.save(substeps);
         for i in 1..=substeps {
             let tau = dt * i as f64;
             for (k, w) in wheels.iter().enumerate() {
@@ -262,9 +262,7 @@ impl TrackSim {
             match self.system.step(dt, &self.x, Some(&self.z)) {
                 Ok(s) => info.merge(&s),
                 Err(e) => {
-                    let saved = std::mem::replace(&mut self.saved, self.system.state().clone());
-                    self.system.restore(&saved);
-                    self.saved = saved;
+                    self.roll_back(substeps);
                     return Err(e);
                 }
             }
@@ -316,7 +314,7 @@ impl TrackSim {
         let substeps = (h / self.dt - 1e-9).ceil().max(1.0) as u32;
         let dt = h / substeps as f64;
         let mut info = StepInfo::default();
-        self.saved.clone_from(self.system.state());
+        self.save(substeps);
         for i in 1..=substeps {
             let tau = dt * i as f64;
             for k in 0..n {
@@ -325,9 +323,7 @@ impl TrackSim {
             match self.system.step_loads(dt, &self.x, forces) {
                 Ok(s) => info.merge(&s),
                 Err(e) => {
-                    let saved = std::mem::replace(&mut self.saved, self.system.state().clone());
-                    self.system.restore(&saved);
-                    self.saved = saved;
+                    self.roll_back(substeps);
                     return Err(e);
                 }
             }
@@ -337,6 +333,28 @@ impl TrackSim {
         self.substep = dt;
         self.last = info;
         Ok(info)
+    }
+
+    /// Keeps the state at the start of an advance of `substeps` internal steps. A step that
+    /// fails leaves the system's state as it was (it is written only once the step's solve has
+    /// converged), so an advance of one step needs no copy: copying the whole state at every
+    /// communication step was a tenth of a co-simulation step's cost.
+    fn save(&mut self, substeps: u32) {
+        if substeps > 1 {
+            self.saved.clone_from(self.system.state());
+        }
+    }
+
+    /// Returns to the state at the start of a failed advance of `substeps` internal steps
+    /// (what [`TrackSim::save`] kept, or the untouched state of a single step), restored
+    /// through [`System::restore`] either way.
+    fn roll_back(&mut self, substeps: u32) {
+        if substeps == 1 {
+            self.saved.clone_from(self.system.state());
+        }
+        let saved = std::mem::replace(&mut self.saved, self.system.state().clone());
+        self.system.restore(&saved);
+        self.saved = saved;
     }
 
     /// Height of the running surface under wheel `k` at `x`, m (positive downward): the rail

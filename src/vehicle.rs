@@ -496,8 +496,20 @@ impl VehicleSim {
 
     /// Carbody and bogie responses.
     pub fn outputs(&self) -> VehicleOutputs {
-        let s = &self.state;
         let mut out = VehicleOutputs::default();
+        self.outputs_into(&mut out);
+        out
+    }
+
+    /// Carbody and bogie responses written into `out` (its buffers reused: no allocation once
+    /// they have the vehicle's size, as at every step of the RailVehicle FMU).
+    pub fn outputs_into(&self, out: &mut VehicleOutputs) {
+        let s = &self.state;
+        out.carbody_z.clear();
+        out.carbody_a.clear();
+        out.carbody_pitch.clear();
+        out.bogie_z.clear();
+        out.bogie_a.clear();
         for car in 0..self.params.cars {
             let o = car * DOF_PER_CAR;
             out.carbody_z.push(s.q[o]);
@@ -508,7 +520,6 @@ impl VehicleSim {
                 out.bogie_a.push(s.a[b]);
             }
         }
-        out
     }
 
     /// ∂z_k/∂F_j at the end of the next step of Δt (row-major, n × n): −(A⁻¹)_{kj} with A the

@@ -13,7 +13,12 @@
 //! - The eight-car train on 84 slabs (422.7 m), monolithic and co-simulated through the
 //!   bundled master (`examples/train8.ssd`, the 32-wheel FMUs built by `fmu build --wheels 32`).
 //! - The co-simulation of the default case at a communication step of Δt against the
-//!   monolithic run (the master's overhead).
+//!   monolithic run (the master's overhead), and the eight-car train's against its monolithic
+//!   run: the ratios of their wall times.
+//! - The distribution of the wall time per step (median, 99th percentile, maximum; the step
+//!   with its row written, summary.json's `step_wall_*`) of the monolithic default case, the
+//!   train and the co-simulations, against the step: the margin a real-time
+//!   (hardware-in-the-loop) user has.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -75,16 +80,40 @@ fn run_process(exe: &Path, args: &[&str], out: &Path) -> Result<Run, String> {
     Ok(Run { wall, summary })
 }
 
-/// The median of `repeat` runs: whole-process wall, loop wall per step, peak memory (MB).
+/// The distribution of the wall time per step of a run (summary.json's `step_wall_*`), s:
+/// median, 99th percentile, maximum; each the median over the repeats.
+#[derive(Clone, Copy)]
+struct PerStep {
+    median: f64,
+    p99: f64,
+    max: f64,
+}
+
+impl PerStep {
+    /// "median a ms, 99th percentile b ms, maximum c ms (c / dt of the step)".
+    fn describe(&self, dt: f64) -> String {
+        format!(
+            "median {:.4} ms, 99th percentile {:.4} ms, maximum {:.4} ms ({:.2} of the step of {dt} s)",
+            self.median * 1e3,
+            self.p99 * 1e3,
+            self.max * 1e3,
+            self.max / dt
+        )
+    }
+}
+
+/// The median of `repeat` runs: whole-process wall, loop wall per step, peak memory (MB), the
+/// per-step distribution, the last run's summary.
 fn measure(
     exe: &Path,
     args: &[&str],
     out: &Path,
     repeat: usize,
-) -> Result<(f64, f64, f64, serde_json::Value), String> {
+) -> Result<(f64, f64, f64, PerStep, serde_json::Value), String> {
     let mut walls = Vec::new();
     let mut per_step = Vec::new();
     let mut memory = Vec::new();
+    let (mut med, mut p99, mut max) = (Vec::new(), Vec::new(), Vec::new());
     let mut last = serde_json::Value::Null;
     for _ in 0..repeat {
         let run = run_process(exe, args, out)?;
@@ -92,10 +121,18 @@ fn measure(
         let steps = s["steps"].as_f64().unwrap_or(f64::NAN);
         per_step.push(s["wall_s"].as_f64().unwrap_or(f64::NAN) / steps);
         memory.push(s["peak_rss_mb"].as_f64().unwrap_or(f64::NAN));
+        med.push(s["step_wall_median_s"].as_f64().unwrap_or(f64::NAN));
+        p99.push(s["step_wall_p99_s"].as_f64().unwrap_or(f64::NAN));
+        max.push(s["step_wall_max_s"].as_f64().unwrap_or(f64::NAN));
         walls.push(run.wall);
         last = run.summary;
     }
-    Ok((median(walls), median(per_step), median(memory), last))
+    let dist = PerStep {
+        median: median(med),
+        p99: median(p99),
+        max: median(max),
+    };
+    Ok((median(walls), median(per_step), median(memory), dist, last))
 }
 
 /// Runs `slabtrack bench`.
@@ -114,7 +151,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let simulated = (s.stop_time() / dt).round() * dt;
     let out = args.out.clone();
 
-    let (solve, loop_step, solve_mb, _) =
+    let (solve, loop_step, solve_mb, solve_steps, _) =
         measure(&exe, &["solve"], &out.join("solve"), args.repeat)?;
     println!(
         "monolithic default case: {simulated:.4} s simulated in {solve:.3} s wall (whole process): \
@@ -122,6 +159,15 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         simulated / solve,
         dt / loop_step,
         loop_step * 1e3
+    );
+    println!(
+        "  wall time per step (the step and its row written): {}; the worst step {} a quarter of the step",
+        solve_steps.describe(dt),
+        if solve_steps.max < dt / 4.0 {
+            "is below"
+        } else {
+            "EXCEEDS"
+        }
     );
 
     println!(
@@ -134,7 +180,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let mut first: Option<(f64, f64)> = None;
     for &n in &args.slabs {
         let count = format!("slab.count={n}");
-        let (_, per_step, mb, _) = measure(
+        let (_, per_step, mb, _, _) = measure(
             &exe,
             &["solve", "--set", &count],
             &out.join(format!("scale-{n}")),
@@ -165,11 +211,13 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         "--set",
         "slab.count=84",
     ];
+    let mut train_solve = f64::NAN;
     if !args.no_train {
         let mut args_solve = vec!["solve"];
         args_solve.extend_from_slice(&train);
-        let (wall, per_step, mb, summary) =
+        let (wall, per_step, mb, steps, summary) =
             measure(&exe, &args_solve, &out.join("train8-solve"), args.repeat)?;
+        train_solve = wall;
         let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
         println!(
             "\neight-car train, 84 slabs (422.7 m), monolithic: {sim:.4} s simulated in {wall:.3} s wall \
@@ -177,11 +225,12 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             sim / wall,
             per_step * 1e3
         );
+        println!("  wall time per step: {}", steps.describe(dt));
     }
 
     if !args.no_cosim {
         let step = format!("{dt}");
-        let (cosim, _, _, _) = measure(
+        let (cosim, cosim_step, _, cosim_steps, _) = measure(
             &exe,
             &["cosim", "--step", &step, "--algorithm", "gauss-seidel"],
             &out.join("cosim"),
@@ -189,14 +238,17 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         )?;
         println!(
             "\nco-simulation of the default case (SlabTrack + RailVehicle FMUs, Gauss-Seidel, step = dt = {dt} s): \
-             {cosim:.3} s wall (whole process), {:.2} x the monolithic run",
-            cosim / solve
+             {cosim:.3} s wall (whole process), {:.2} x the monolithic run (time loop {:.4} ms per step, {:.2} x)",
+            cosim / solve,
+            cosim_step * 1e3,
+            cosim_step / loop_step
         );
+        println!("  wall time per step: {}", cosim_steps.describe(dt));
         if !args.no_train {
             let fmus = train_fmus(&exe)?;
             let system = examples_dir()?.join("train8.ssd");
             let system = system.to_string_lossy().to_string();
-            let (wall, _, mb, summary) = measure(
+            let (wall, _, mb, steps, summary) = measure(
                 &exe,
                 &["cosim", &system],
                 &out.join("train8-cosim"),
@@ -205,10 +257,12 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
             println!(
                 "eight-car train co-simulated ({}, Gauss-Seidel at 5e-4 s): {sim:.4} s simulated in {wall:.3} s wall \
-                 (whole process): real-time factor {:.2} ({mb:.1} MB)",
+                 (whole process): real-time factor {:.2}, {:.2} x the monolithic run ({mb:.1} MB)",
                 fmus.display(),
-                sim / wall
+                sim / wall,
+                wall / train_solve
             );
+            println!("  wall time per step: {}", steps.describe(dt));
         }
     }
     Ok(())

@@ -271,9 +271,18 @@ fn package_fmus(
 fn write_zip(path: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Box<dyn std::error::Error>> {
     use zip::write::SimpleFileOptions;
     let mut zip = zip::ZipWriter::new(std::fs::File::create(path)?);
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let deflated =
+        SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    // The shared library is stored, not deflated: an importer unpacks it on every load, and
+    // inflating it was most of a short co-simulation's start (the archive is larger instead).
+    let stored = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, data) in files {
-        let mode = if name.ends_with(".so") { 0o755 } else { 0o644 };
+        let library = name.starts_with("binaries/");
+        let (options, mode) = if library {
+            (stored, 0o755)
+        } else {
+            (deflated, 0o644)
+        };
         zip.start_file(name.as_str(), options.unix_permissions(mode))?;
         zip.write_all(data)?;
     }

@@ -9,10 +9,12 @@
 
 use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
 use serde_json::Value;
 use slabtrack::{Coupled, ParamError, Pattern, Scenario, Summary};
+use slabtrack_cosim::StepTimes;
 
 use crate::interrupt::Interrupt;
 use crate::report::indices::Limits;
@@ -231,12 +233,25 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
     let progress = Progress::new("solve");
     let mut summary = Summary::default();
     let mut write_error = None;
+    // The wall time of each step with its row written: from one row to the next (the first
+    // row is the start's).
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a whole step count in [1, MAX_STEPS]"
+    )]
+    let mut step_times = StepTimes::for_steps(s.passage_steps() as usize);
+    let mut last_row: Option<Instant> = None;
     let result = model.run_into(
         &mut summary,
         |row| {
             if let Err(e) = writer.push_row(row) {
                 write_error = Some(e);
                 return ControlFlow::Break(());
+            }
+            let now = Instant::now();
+            if let Some(last) = last_row.replace(now) {
+                step_times.push(now.duration_since(last).as_secs_f64());
             }
             if interrupt.requested().is_some() {
                 ControlFlow::Break(())
@@ -252,6 +267,7 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
         Ok(Value::Object(map)) => map,
         _ => serde_json::Map::new(),
     };
+    crate::report::insert_step_times(&mut extra, &step_times);
     let reason = interrupt.reason();
     if let Some(r) = &reason {
         extra.insert("stopped".into(), r.clone().into());

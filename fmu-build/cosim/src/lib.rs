@@ -120,6 +120,7 @@ pub mod master;
 mod order;
 mod recorder;
 mod ssd_writer;
+pub mod step_times;
 pub mod system_structure;
 mod terminal_coupling;
 
@@ -130,6 +131,7 @@ pub use master::{
     DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, Master, RunInfo, Settings, steps_between,
 };
 pub use recorder::{Recorder, TableRecorder};
+pub use step_times::{StepDistribution, StepTimes};
 pub use system_structure::SystemStructure;
 
 /// The FMU importer the master loads components with.

@@ -14,7 +14,7 @@ use std::time::Instant;
 use crate::assembly::{Link, Node};
 use crate::interface_solver::InterfaceSolver;
 use crate::system_structure::Connection;
-use crate::{Algorithm, CosimError, MasterHooks, Recorder};
+use crate::{Algorithm, CosimError, MasterHooks, Recorder, StepTimes};
 
 /// Run settings (after the caller's, the system file's and the FMUs' defaults have been merged).
 #[derive(Debug, Clone)]
@@ -78,6 +78,9 @@ pub struct RunInfo {
     pub unconverged_steps: usize,
     /// Wall-clock time of initialization and stepping, s.
     pub wall_s: f64,
+    /// Wall time of each communication step (its coupling, the recording of its row and the
+    /// progress), s.
+    pub step_times: StepTimes,
     /// Exchange / stepping order (component names).
     pub order: Vec<String>,
     /// Why the run ended before the stop time (a signal), if it did.
@@ -144,6 +147,7 @@ impl Master {
             coupling_iterations_max: 0,
             unconverged_steps: 0,
             wall_s: 0.0,
+            step_times: StepTimes::for_steps(steps),
             order: self
                 .order
                 .iter()
@@ -161,6 +165,7 @@ impl Master {
 
         let result = (|| -> Result<(), CosimError> {
             for n in 0..steps {
+                let step_start = Instant::now();
                 if let Some(reason) = self.hooks.stop_requested() {
                     info.stopped = Some(reason);
                     break;
@@ -190,6 +195,7 @@ impl Master {
                 info.steps = n + 1;
                 self.record(t + h, iterations, recorder)?;
                 recorder.progress(n + 1, steps);
+                info.step_times.push(step_start.elapsed().as_secs_f64());
             }
             Ok(())
         })();

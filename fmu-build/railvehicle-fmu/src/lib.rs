@@ -717,7 +717,7 @@ impl RailVehicleModel {
         };
         sim.advance_on_rail(motion, &spring, h, &mut self.inner)
             .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
-        self.outputs = sim.outputs();
+        sim.outputs_into(&mut self.outputs);
         self.started = true;
         self.rail_from.copy_from_slice(&self.rail_z);
         Ok(Outcome::Ok)
@@ -1008,7 +1008,7 @@ impl Model for RailVehicleModel {
             .0;
         sim.advance(&self.forces, h)
             .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
-        self.outputs = sim.outputs();
+        sim.outputs_into(&mut self.outputs);
         if self.started {
             return Ok(Outcome::Ok);
         }

@@ -457,6 +457,7 @@ fn run_with(
         Ok(info) => {
             let simulated = stop - start;
             extra.insert("wall_s".into(), info.wall_s.into());
+            crate::report::insert_step_times(&mut extra, &info.step_times);
             extra.insert(
                 "realtime_factor".into(),
                 if info.wall_s > 0.0 {

@@ -348,6 +348,18 @@ fn csv_field(s: &str) -> String {
     }
 }
 
+/// The distribution of the steps' wall times into a summary: `step_wall_median_s`,
+/// `step_wall_p99_s`, `step_wall_max_s` and the number of steps they are over,
+/// `step_wall_steps` (nothing without a timed step).
+pub fn insert_step_times(extra: &mut Map<String, Value>, times: &slabtrack_cosim::StepTimes) {
+    if let Some(d) = times.distribution() {
+        extra.insert("step_wall_median_s".into(), d.median.into());
+        extra.insert("step_wall_p99_s".into(), d.p99.into());
+        extra.insert("step_wall_max_s".into(), d.max.into());
+        extra.insert("step_wall_steps".into(), d.steps.into());
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

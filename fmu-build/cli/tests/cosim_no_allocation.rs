@@ -1,0 +1,123 @@
+//! The master's communication step allocates nothing: the bundled master runs the default
+//! system (`examples/default.ssd`) under each algorithm, and the force coupling
+//! (`examples/force.ssd`, iterative with the interface Jacobian), with a counting global
+//! allocator; the count may not move from the row after the first step to the last row. The
+//! FMUs, loaded as shared libraries, allocate through their own allocator: their steps are
+//! counted in their crates' `tests/no_allocation.rs`.
+//!
+//! The FMUs are packaged by `slabtrack fmu build` (the test's `slabtrack`) into a scratch
+//! folder laid out as the repository is, so that the systems' relative sources resolve.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use slabtrack_cosim::{Algorithm, Master, RecordError, Recorder, Settings, SystemStructure};
+
+struct Counting;
+
+static COUNT: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: every call is forwarded to the system allocator; the counter is an atomic.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNT.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        COUNT.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// The allocation count at each row (the recorder itself allocates nothing).
+struct Counts {
+    at_row: Vec<usize>,
+}
+
+impl Recorder for Counts {
+    fn record(&mut self, _row: &[f64]) -> Result<(), RecordError> {
+        let n = COUNT.load(Ordering::Relaxed);
+        if self.at_row.len() < self.at_row.capacity() {
+            self.at_row.push(n);
+        }
+        Ok(())
+    }
+}
+
+/// A scratch repository: `examples/` with the two systems, `target/fmu/` with the FMUs.
+fn scratch() -> (tempfile::TempDir, PathBuf) {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().expect("scratch folder");
+    let examples = dir.path().join("examples");
+    std::fs::create_dir_all(&examples).expect("examples/");
+    for name in ["default.ssd", "force.ssd"] {
+        std::fs::copy(repo.join("examples").join(name), examples.join(name)).expect("system");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_slabtrack"))
+        .args(["fmu", "build", "--out"])
+        .arg(dir.path().join("target/fmu"))
+        .output()
+        .expect("slabtrack fmu build");
+    assert!(
+        out.status.success(),
+        "slabtrack fmu build: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (dir, examples)
+}
+
+/// Runs `system` for 0.05 s (100 steps of 5e-4 s) and returns the allocations from the row
+/// after the first step to the last.
+fn allocations_in_steps(system: &Path, algorithm: Algorithm, jacobian: bool) -> usize {
+    let system = SystemStructure::load(system).expect("system");
+    let mut settings = Settings::new(0.0, 0.05, 5e-4, algorithm);
+    settings.interface_jacobian = jacobian;
+    let mut master = Master::build(&system, settings).expect("master");
+    let mut counts = Counts {
+        at_row: Vec::with_capacity(200),
+    };
+    let info = master.run(&mut counts).expect("run");
+    assert_eq!(info.steps, 100);
+    assert_eq!(
+        counts.at_row.len(),
+        101,
+        "a row at the start and after each step"
+    );
+    counts.at_row[100] - counts.at_row[1]
+}
+
+#[test]
+fn communication_steps_do_not_allocate() {
+    let (_dir, examples) = scratch();
+    let default = examples.join("default.ssd");
+    for algorithm in [
+        Algorithm::Jacobi,
+        Algorithm::GaussSeidel,
+        Algorithm::Iterative,
+    ] {
+        assert_eq!(
+            allocations_in_steps(&default, algorithm, false),
+            0,
+            "allocations in 99 steps of default.ssd under {}",
+            algorithm.as_str()
+        );
+    }
+    assert_eq!(
+        allocations_in_steps(&examples.join("force.ssd"), Algorithm::Iterative, true),
+        0,
+        "allocations in 99 steps of force.ssd (iterative, interface Jacobian)"
+    );
+}

@@ -1,0 +1,141 @@
+//! SlabTrack's communication step allocates nothing: through the FMI 3 functions (called
+//! directly), what an explicit master does at each step — set the wheel inputs, step, read
+//! every output — counted by a global allocator after a warm-up step (the first step of a step
+//! size factors the matrix, which allocates once).
+#![allow(non_snake_case)]
+#![allow(
+    clippy::undocumented_unsafe_blocks,
+    reason = "each block calls an exported C function with pointers to the test's own locals"
+)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use slabtrack_fmi_export::types::*;
+use slabtrack_fmi_export::{FmiVersion, description};
+use slabtrack_fmu::*;
+
+struct Counting;
+
+static COUNT: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: every call is forwarded to the system allocator; the counter is an atomic.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNT.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        COUNT.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// One communication step of 5e-4 s from step `n`: inputs, step, outputs.
+fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[u32; 25]) {
+    let h = 5e-4;
+    let t = n as f64 * h;
+    let mut values = [0.0; 12];
+    for k in 0..4 {
+        let x = 20.0 - 2.5 * k as f64 + 83.33 * t;
+        values[3 * k] = x;
+        values[3 * k + 1] = 1e-3 + 1e-5 * ((n + k) as f64).sin();
+        values[3 * k + 2] = 0.0;
+    }
+    let mut out = [0.0; 25];
+    let (mut a, mut b, mut e, mut last) = (0u8, 0u8, 0u8, 0.0);
+    unsafe {
+        assert_eq!(
+            fmi3SetFloat64(c, inputs.as_ptr(), 12, values.as_ptr(), 12),
+            OK
+        );
+        assert_eq!(
+            fmi3DoStep(c, t, h, 0, &mut a, &mut b, &mut e, &mut last),
+            OK
+        );
+        assert_eq!(
+            fmi3GetFloat64(c, outputs.as_ptr(), 25, out.as_mut_ptr(), 25),
+            OK
+        );
+    }
+    assert!(out[17] > 0.0, "wheel 1 bears on the rail");
+}
+
+#[test]
+fn communication_steps_do_not_allocate() {
+    let token = CString::new(description::token::<SlabTrackModel>(
+        FmiVersion::Fmi3,
+        &Config::with_wheels(4),
+    ))
+    .unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"track".as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    let mut inputs = [0u32; 12];
+    for k in 0..4 {
+        inputs[3 * k] = wheel_vr(k, WheelVar::X);
+        inputs[3 * k + 1] = wheel_vr(k, WheelVar::Z);
+        inputs[3 * k + 2] = wheel_vr(k, WheelVar::Vz);
+    }
+    // Every scalar output (1 to 18 but 13) and each wheel's force and rail displacement.
+    let mut outputs = [0u32; 25];
+    let scalars = (1..=18).filter(|&vr| vr != 13);
+    for (o, vr) in outputs.iter_mut().zip(scalars) {
+        *o = vr;
+    }
+    for k in 0..4 {
+        outputs[17 + 2 * k] = wheel_vr(k, WheelVar::F);
+        outputs[18 + 2 * k] = wheel_vr(k, WheelVar::RailZ);
+    }
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        let mut values = [0.0; 12];
+        for k in 0..4 {
+            values[3 * k] = 20.0 - 2.5 * k as f64;
+            values[3 * k + 1] = 1e-3;
+        }
+        assert_eq!(
+            fmi3SetFloat64(c, inputs.as_ptr(), 12, values.as_ptr(), 12),
+            OK
+        );
+        assert_eq!(fmi3ExitInitializationMode(c), OK);
+    }
+    communication_step(c, 0, &inputs, &outputs);
+    let before = COUNT.load(Ordering::Relaxed);
+    for n in 1..=100 {
+        communication_step(c, n, &inputs, &outputs);
+    }
+    assert_eq!(
+        COUNT.load(Ordering::Relaxed) - before,
+        0,
+        "allocations in 100 communication steps"
+    );
+    unsafe { fmi3FreeInstance(c) };
+}
