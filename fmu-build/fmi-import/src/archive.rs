@@ -8,15 +8,17 @@
 //! on what it declares.
 
 use std::fs::File;
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::Path;
 
 use crate::ImportError;
 
-/// Most bytes an archive may unpack to (1 GiB; our FMUs unpack to about 3 MB).
+/// Most bytes an archive may unpack to (1 GiB; our FMUs unpack to 4 to 6 MB).
 pub const MAX_UNPACKED_BYTES: u64 = 1 << 30;
 /// Most entries an archive may hold.
 pub const MAX_ENTRIES: usize = 10_000;
+/// The buffer an entry is copied through, bytes.
+const COPY_BUFFER: usize = 1 << 20;
 /// Largest modelDescription.xml read (64 MiB; ours are 30–60 kB).
 pub const MAX_DESCRIPTION_BYTES: u64 = 64 << 20;
 
@@ -116,12 +118,16 @@ pub fn unpack_archive(path: &Path, dir: &Path, what: &str) -> Result<(), Archive
             std::fs::create_dir_all(parent)
                 .map_err(|e| bad(format!("cannot unpack \"{name}\": {e}")))?;
         }
-        let mut file = std::fs::OpenOptions::new()
+        let file = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(&out)
             .map_err(|e| bad(format!("cannot unpack \"{name}\": {e}")))?;
+        // Copied through a large buffer: an 8 KiB copy made a thousand reads and writes of a
+        // shared library, each a wait on a loaded machine.
+        let mut file = std::io::BufWriter::with_capacity(COPY_BUFFER, file);
         let written = std::io::copy(&mut Read::take(&mut entry, left + 1), &mut file)
+            .and_then(|n| file.flush().map(|()| n))
             .map_err(|e| bad(format!("cannot unpack \"{name}\": {e}")))?;
         if written > left {
             return Err(bad(format!(

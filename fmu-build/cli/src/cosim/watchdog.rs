@@ -54,6 +54,9 @@ pub struct Supervisor {
     report: Mutex<Option<ReportWriter>>,
     extra: Mutex<Map<String, Value>>,
     done: AtomicBool,
+    /// The watchdog thread, woken by [`Supervisor::finish`] so that the end of a run does not
+    /// wait out its poll interval.
+    watcher: Mutex<Option<std::thread::Thread>>,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -72,6 +75,7 @@ impl Supervisor {
             report: Mutex::new(None),
             extra: Mutex::new(Map::new()),
             done: AtomicBool::new(false),
+            watcher: Mutex::new(None),
         })
     }
 
@@ -126,15 +130,19 @@ impl Supervisor {
     /// Ends the watchdog (the run finished on its own).
     pub fn finish(&self) {
         self.done.store(true, Ordering::SeqCst);
+        if let Some(watcher) = lock(&self.watcher).as_ref() {
+            watcher.unpark();
+        }
     }
 
     /// Starts the watchdog thread.
     pub fn watch(self: &Arc<Self>) -> std::thread::JoinHandle<()> {
         let me = Arc::clone(self);
-        std::thread::spawn(move || {
+        let handle = std::thread::spawn(move || {
             let mut signal_at: Option<Instant> = None;
             while !me.done.load(Ordering::SeqCst) {
-                std::thread::sleep(POLL);
+                // Woken early by `finish`; a spurious wake-up only looks once more.
+                std::thread::park_timeout(POLL);
                 if me.done.load(Ordering::SeqCst) {
                     break;
                 }
@@ -171,7 +179,9 @@ impl Supervisor {
                     }
                 }
             }
-        })
+        });
+        *lock(&self.watcher) = Some(handle.thread().clone());
+        handle
     }
 
     fn name(&self, slot: usize) -> String {
