@@ -888,6 +888,11 @@ pub struct SlabTrackModel {
     outputs: TrackOutputs,
     jac_f: Vec<f64>,
     jac_rail: Vec<f64>,
+    /// The wheel inputs and the equilibrium `jac_f` / `jac_rail` hold the static Jacobian of:
+    /// a master asks for it column by column, and each column would otherwise solve the whole
+    /// n × n sensitivity again (the 32-wheel train's initialization spent 93 % of its time
+    /// there).
+    static_jacobian_for: Option<(Vec<WheelInput>, Option<Vec<WheelInput>>)>,
     timing: Timing,
     /// Wheel kinematics at the current time (where the last step ended).
     reached: Vec<WheelInput>,
@@ -1025,6 +1030,7 @@ impl SlabTrackModel {
             pristine,
         });
         self.equilibrium_for = None;
+        self.static_jacobian_for = None;
         self.force_key = None;
         Ok(())
     }
@@ -1483,6 +1489,7 @@ impl Model for SlabTrackModel {
             outputs: TrackOutputs::default(),
             jac_f: vec![0.0; n * n],
             jac_rail: vec![0.0; n * n],
+            static_jacobian_for: None,
             timing: Timing::Start,
             reached: start_wheels(n),
             start: start_wheels(n),
@@ -1786,6 +1793,7 @@ impl Model for SlabTrackModel {
     }
 
     fn restore(&mut self, s: &SlabTrackState) -> FmiResult {
+        self.static_jacobian_for = None;
         if s.wheels.len() != self.n
             || s.reached.len() != self.n
             || s.static_load.len() != self.n
@@ -1882,18 +1890,29 @@ impl Model for SlabTrackModel {
             .ok_or_else(|| Failure::error("the track is not assembled yet"))?;
         if fixed_loads {
             // F is the static load and the rail the equilibrium under it: neither responds to z.
+            self.static_jacobian_for = None;
             self.jac_f.fill(0.0);
             self.jac_rail.fill(0.0);
         } else if self.phase == Phase::Initializing {
             // The outputs are the static equilibrium for the inputs: F responds through the
-            // track's static compliance.
-            sim.force_jacobian(&self.wheels, &mut self.jac_f, &mut self.jac_rail)
-                .map_err(|e| Failure::error(format!("force Jacobian: {e}")))?;
+            // track's static compliance (computed once per inputs and equilibrium).
+            let current = self
+                .static_jacobian_for
+                .as_ref()
+                .is_some_and(|(w, e)| *w == self.wheels && *e == self.equilibrium_for);
+            if !current {
+                self.static_jacobian_for = None;
+                sim.force_jacobian(&self.wheels, &mut self.jac_f, &mut self.jac_rail)
+                    .map_err(|e| Failure::error(format!("force Jacobian: {e}")))?;
+                self.static_jacobian_for =
+                    Some((self.wheels.clone(), self.equilibrium_for.clone()));
+            }
         } else {
             // At a communication point the rail is a state: F = κ max(0, z − u_r(x)) responds
             // to z directly (κ the Hertz spring, in series with the rail's element interior
             // under finite elements), the rail's nodes not at all (what the lazily evaluated
             // outputs do).
+            self.static_jacobian_for = None;
             self.jac_f.fill(0.0);
             self.jac_rail.fill(0.0);
             for (k, w) in self.wheels.iter().enumerate() {
