@@ -90,10 +90,10 @@ struct PerStep {
 }
 
 impl PerStep {
-    /// "median a ms, 99th percentile b ms, maximum c ms (c / dt of the step)".
+    /// "median a ms, 99th percentile b ms, maximum c ms (c / dt x the step)".
     fn describe(&self, dt: f64) -> String {
         format!(
-            "median {:.4} ms, 99th percentile {:.4} ms, maximum {:.4} ms ({:.2} of the step of {dt} s)",
+            "median {:.4} ms, 99th percentile {:.4} ms, maximum {:.4} ms ({:.2} x the step of {dt} s)",
             self.median * 1e3,
             self.p99 * 1e3,
             self.max * 1e3,
