@@ -10,10 +10,12 @@
 
 use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
 use serde_json::Value;
 use slabtrack::{Coupled, Pattern, Summary};
+use slabtrack_cosim::StepTimes;
 use slabtrack_studies::case::{Flags, scenario};
 use slabtrack_studies::indices::Limits;
 
@@ -86,12 +88,25 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
     let progress = Progress::new("solve");
     let mut summary = Summary::default();
     let mut write_error = None;
+    // The wall time of each step with its row written: from one row to the next (the first
+    // row is the start's).
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a whole step count in [1, MAX_STEPS]"
+    )]
+    let mut step_times = StepTimes::for_steps(s.passage_steps() as usize);
+    let mut last_row: Option<Instant> = None;
     let result = model.run_into(
         &mut summary,
         |row| {
             if let Err(e) = writer.push_row(row) {
                 write_error = Some(e);
                 return ControlFlow::Break(());
+            }
+            let now = Instant::now();
+            if let Some(last) = last_row.replace(now) {
+                step_times.push(now.duration_since(last).as_secs_f64());
             }
             if interrupt.requested().is_some() {
                 ControlFlow::Break(())
@@ -107,6 +122,7 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
         Ok(Value::Object(map)) => map,
         _ => serde_json::Map::new(),
     };
+    crate::report::insert_step_times(&mut extra, &step_times);
     let reason = interrupt.reason();
     if let Some(r) = &reason {
         extra.insert("stopped".into(), r.clone().into());
