@@ -25,6 +25,11 @@ if grep -qi "warning" "$doc_log"; then
     exit 1
 fi
 
+echo "== cargo build"
+# The FMU libraries and the command, which some Rust tests package and run (cargo test builds
+# test harnesses, not the cdylibs); the tests below reuse this build.
+cargo build --release --workspace
+
 echo "== cargo test"
 cargo test --release --workspace
 
