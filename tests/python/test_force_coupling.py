@@ -21,6 +21,8 @@ import json
 import os
 import subprocess
 import sys
+import zipfile
+from xml.etree import ElementTree
 
 import fmpy
 import numpy as np
@@ -134,7 +136,13 @@ def test_force_fmus_validate(fmu_dir, model, fmi):
             assert f"wheel[{k}].z" not in variables
         else:
             assert (force.causality, rail_z.causality) == ("output", "input")
-    assert md.coSimulation.providesDirectionalDerivative or fmi == 3
+    if fmi == 2:
+        assert md.coSimulation.providesDirectionalDerivative
+    else:
+        # fmpy 0.3.32 reads only FMI 2's spelling of the flag; FMI 3's is plural.
+        with zipfile.ZipFile(path) as archive:
+            root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+        assert root.find("CoSimulation").get("providesDirectionalDerivatives") == "true"
 
 
 def test_compliance_output_and_directional_derivative(fmu_dir, tmp_path):
