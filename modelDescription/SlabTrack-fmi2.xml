@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{d153fb29-b7ac-8522-29ee-bb9318e21467}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{4b0c8181-b360-7751-01f0-f7b7d0d000f8}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -206,6 +206,54 @@
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.rail_stress_max" valueReference="35" description="Largest extreme-fibre bending stress of the rail, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.rail_stress_max_x" valueReference="36" description="Where static.track.rail_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_force_max" valueReference="37" description="Largest fastener force in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_force_max_x" valueReference="38" description="Where static.track.fastener_force_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_tension_max" valueReference="39" description="Largest fastener force in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_tension_max_x" valueReference="40" description="Where static.track.fastener_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.slab_stress_max" valueReference="41" description="Largest extreme-fibre bending stress of the slabs, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.slab_stress_max_x" valueReference="42" description="Where static.track.slab_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.base_stress_max" valueReference="43" description="Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.base_stress_max_x" valueReference="44" description="Where static.track.base_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_pressure_max" valueReference="45" description="Largest CA mortar pressure in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_pressure_max_x" valueReference="46" description="Where static.track.mortar_pressure_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_tension_max" valueReference="47" description="Largest CA mortar stress in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_tension_max_x" valueReference="48" description="Where static.track.mortar_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.zone.void_length" valueReference="49" description="Longest unsupported stretch of the settlement zone, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact">
@@ -488,14 +536,30 @@
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
-      <Unknown index="96" dependencies="93 94"/>
-      <Unknown index="97" dependencies="93"/>
-      <Unknown index="102" dependencies="99 100"/>
-      <Unknown index="103" dependencies="99"/>
-      <Unknown index="108" dependencies="105 106"/>
-      <Unknown index="109" dependencies="105"/>
-      <Unknown index="114" dependencies="111 112"/>
-      <Unknown index="115" dependencies="111"/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="112" dependencies="109 110"/>
+      <Unknown index="113" dependencies="109"/>
+      <Unknown index="118" dependencies="115 116"/>
+      <Unknown index="119" dependencies="115"/>
+      <Unknown index="124" dependencies="121 122"/>
+      <Unknown index="125" dependencies="121"/>
+      <Unknown index="130" dependencies="127 128"/>
+      <Unknown index="131" dependencies="127"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -532,14 +596,30 @@
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
-      <Unknown index="108"/>
-      <Unknown index="109"/>
-      <Unknown index="114"/>
-      <Unknown index="115"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{4c0371e8-ecf6-e89d-4cfb-b0f7ae8834b0}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{7ebbb89d-43dd-95a3-ed67-df00c1c9c5a0}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -126,6 +126,22 @@
     <Float64 name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.rail_stress_max" valueReference="35" description="Largest extreme-fibre bending stress of the rail, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.rail_stress_max_x" valueReference="36" description="Where static.track.rail_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.fastener_force_max" valueReference="37" description="Largest fastener force in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="static.track.fastener_force_max_x" valueReference="38" description="Where static.track.fastener_force_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.fastener_tension_max" valueReference="39" description="Largest fastener force in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="static.track.fastener_tension_max_x" valueReference="40" description="Where static.track.fastener_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.slab_stress_max" valueReference="41" description="Largest extreme-fibre bending stress of the slabs, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.slab_stress_max_x" valueReference="42" description="Where static.track.slab_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.base_stress_max" valueReference="43" description="Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.base_stress_max_x" valueReference="44" description="Where static.track.base_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.mortar_pressure_max" valueReference="45" description="Largest CA mortar pressure in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.mortar_pressure_max_x" valueReference="46" description="Where static.track.mortar_pressure_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.mortar_tension_max" valueReference="47" description="Largest CA mortar stress in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.mortar_tension_max_x" valueReference="48" description="Where static.track.mortar_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.zone.void_length" valueReference="49" description="Longest unsupported stretch of the settlement zone, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Enumeration name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactLaw" start="1"/>
     <Enumeration name="irregularity.spectrum" valueReference="95" description="The rail's vertical irregularity, sampled with irregularity.seed over irregularity.lambda_min to lambda_max: none / cn-hsr / de-low / de-high" causality="parameter" variability="fixed" initial="exact" declaredType="Spectrum" start="1"/>
     <Enumeration name="numerics.discretization" valueReference="96" description="How rail, slabs and base are discretized: fe / modal (default fe)" causality="parameter" variability="fixed" initial="exact" declaredType="Discretization" start="1"/>
@@ -243,6 +259,22 @@
     <Output valueReference="32" dependencies=""/>
     <Output valueReference="33" dependencies=""/>
     <Output valueReference="34" dependencies=""/>
+    <Output valueReference="35" dependencies=""/>
+    <Output valueReference="36" dependencies=""/>
+    <Output valueReference="37" dependencies=""/>
+    <Output valueReference="38" dependencies=""/>
+    <Output valueReference="39" dependencies=""/>
+    <Output valueReference="40" dependencies=""/>
+    <Output valueReference="41" dependencies=""/>
+    <Output valueReference="42" dependencies=""/>
+    <Output valueReference="43" dependencies=""/>
+    <Output valueReference="44" dependencies=""/>
+    <Output valueReference="45" dependencies=""/>
+    <Output valueReference="46" dependencies=""/>
+    <Output valueReference="47" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="49" dependencies=""/>
+    <Output valueReference="50" dependencies=""/>
     <Output valueReference="10003" dependencies="10000 10001"/>
     <Output valueReference="10004" dependencies="10000"/>
     <Output valueReference="10013" dependencies="10010 10011"/>
@@ -285,6 +317,22 @@
     <InitialUnknown valueReference="32"/>
     <InitialUnknown valueReference="33"/>
     <InitialUnknown valueReference="34"/>
+    <InitialUnknown valueReference="35"/>
+    <InitialUnknown valueReference="36"/>
+    <InitialUnknown valueReference="37"/>
+    <InitialUnknown valueReference="38"/>
+    <InitialUnknown valueReference="39"/>
+    <InitialUnknown valueReference="40"/>
+    <InitialUnknown valueReference="41"/>
+    <InitialUnknown valueReference="42"/>
+    <InitialUnknown valueReference="43"/>
+    <InitialUnknown valueReference="44"/>
+    <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
+    <InitialUnknown valueReference="48"/>
+    <InitialUnknown valueReference="49"/>
+    <InitialUnknown valueReference="50"/>
     <InitialUnknown valueReference="10003"/>
     <InitialUnknown valueReference="10004"/>
     <InitialUnknown valueReference="10013"/>

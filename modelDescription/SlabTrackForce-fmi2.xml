@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{b333a5e8-b45a-072b-0ae9-a8e6860699e6}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{3c1832e6-0192-b4ff-04d3-2a2b6107b6c8}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -209,6 +209,54 @@
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.rail_stress_max" valueReference="35" description="Largest extreme-fibre bending stress of the rail, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.rail_stress_max_x" valueReference="36" description="Where static.track.rail_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_force_max" valueReference="37" description="Largest fastener force in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_force_max_x" valueReference="38" description="Where static.track.fastener_force_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_tension_max" valueReference="39" description="Largest fastener force in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.fastener_tension_max_x" valueReference="40" description="Where static.track.fastener_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.slab_stress_max" valueReference="41" description="Largest extreme-fibre bending stress of the slabs, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.slab_stress_max_x" valueReference="42" description="Where static.track.slab_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.base_stress_max" valueReference="43" description="Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.base_stress_max_x" valueReference="44" description="Where static.track.base_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_pressure_max" valueReference="45" description="Largest CA mortar pressure in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_pressure_max_x" valueReference="46" description="Where static.track.mortar_pressure_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_tension_max" valueReference="47" description="Largest CA mortar stress in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="MPa"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.track.mortar_tension_max_x" valueReference="48" description="Where static.track.mortar_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.zone.void_length" valueReference="49" description="Longest unsupported stretch of the settlement zone, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
@@ -515,30 +563,46 @@
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
-      <Unknown index="95" dependencies=""/>
-      <Unknown index="96" dependencies=""/>
-      <Unknown index="99" dependencies=""/>
-      <Unknown index="100" dependencies=""/>
-      <Unknown index="103" dependencies=""/>
-      <Unknown index="104" dependencies=""/>
-      <Unknown index="107" dependencies=""/>
-      <Unknown index="108" dependencies=""/>
-      <Unknown index="109" dependencies=""/>
-      <Unknown index="110" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
       <Unknown index="111" dependencies=""/>
       <Unknown index="112" dependencies=""/>
-      <Unknown index="113" dependencies=""/>
-      <Unknown index="114" dependencies=""/>
       <Unknown index="115" dependencies=""/>
       <Unknown index="116" dependencies=""/>
-      <Unknown index="117" dependencies=""/>
-      <Unknown index="118" dependencies=""/>
       <Unknown index="119" dependencies=""/>
       <Unknown index="120" dependencies=""/>
-      <Unknown index="121" dependencies=""/>
-      <Unknown index="122" dependencies=""/>
       <Unknown index="123" dependencies=""/>
       <Unknown index="124" dependencies=""/>
+      <Unknown index="125" dependencies=""/>
+      <Unknown index="126" dependencies=""/>
+      <Unknown index="127" dependencies=""/>
+      <Unknown index="128" dependencies=""/>
+      <Unknown index="129" dependencies=""/>
+      <Unknown index="130" dependencies=""/>
+      <Unknown index="131" dependencies=""/>
+      <Unknown index="132" dependencies=""/>
+      <Unknown index="133" dependencies=""/>
+      <Unknown index="134" dependencies=""/>
+      <Unknown index="135" dependencies=""/>
+      <Unknown index="136" dependencies=""/>
+      <Unknown index="137" dependencies=""/>
+      <Unknown index="138" dependencies=""/>
+      <Unknown index="139" dependencies=""/>
+      <Unknown index="140" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -575,30 +639,46 @@
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
-      <Unknown index="107"/>
-      <Unknown index="108"/>
-      <Unknown index="109"/>
-      <Unknown index="110"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
       <Unknown index="111"/>
       <Unknown index="112"/>
-      <Unknown index="113"/>
-      <Unknown index="114"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
-      <Unknown index="117"/>
-      <Unknown index="118"/>
       <Unknown index="119"/>
       <Unknown index="120"/>
-      <Unknown index="121"/>
-      <Unknown index="122"/>
       <Unknown index="123"/>
       <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
+      <Unknown index="140"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

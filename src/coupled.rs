@@ -61,6 +61,8 @@ pub struct Coupled {
     /// The structure's internal forces and the void.
     structure: StructureFields,
     structure_row: [f64; structure::COLUMNS],
+    /// The structure's columns in the static state under gravity alone.
+    at_rest: [f64; structure::COLUMNS],
     envelope: Option<Envelope>,
     central: Vec<usize>,
 }
@@ -97,6 +99,7 @@ impl Coupled {
             fields,
             structure,
             structure_row: [0.0; structure::COLUMNS],
+            at_rest: [f64::NAN; structure::COLUMNS],
             envelope,
             central,
         })
@@ -229,6 +232,14 @@ impl Coupled {
             static_wheel_load_n: self.scenario.vehicle.static_wheel_load(),
             ..Summary::default()
         };
+        // The settled track at rest before the train arrives, on a system of its own.
+        let (rest, at_rest) = StructureFields::at_rest(&self.scenario)?;
+        self.at_rest = at_rest;
+        figures.set_static(&self.at_rest);
+        if let Some(e) = &mut self.envelope {
+            e.push_static(&rest);
+        }
+        drop(rest);
         figures.fill(summary);
         let static_info = self.equilibrate()?;
         let start = Instant::now();
@@ -287,8 +298,14 @@ impl Coupled {
         &self.structure
     }
 
-    /// The envelopes along the track over the rows recorded (finite elements; the first row,
-    /// the static start, is their static state).
+    /// The structure's columns ([`crate::outputs::STRUCTURE`]) of the settled track at rest
+    /// under gravity alone, before the train arrives (NaN before a run).
+    pub fn at_rest(&self) -> &[f64; structure::COLUMNS] {
+        &self.at_rest
+    }
+
+    /// The envelopes along the track over the rows recorded (finite elements), with the static
+    /// state under gravity alone.
     pub fn envelope(&self) -> Option<&Envelope> {
         self.envelope.as_ref()
     }

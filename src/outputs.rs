@@ -242,6 +242,93 @@ pub const STRUCTURE: [Output; 16] = [
     ),
 ];
 
+/// The [`STRUCTURE`] quantities of the settled track at rest under gravity alone, before the
+/// train arrives (no wheel loads; [`crate::structure::StructureFields::at_rest`]),
+/// named `static.` and the quantity's name: constant over a run. The SlabTrack FMU outputs
+/// them from its initialization on, so a co-simulation's summary has the static state too.
+pub const STRUCTURE_STATIC: [Output; 16] = [
+    out(
+        "static.track.rail_stress_max",
+        "Pa",
+        "Largest extreme-fibre bending stress of the rail, at rest under gravity alone",
+    ),
+    out(
+        "static.track.rail_stress_max_x",
+        "m",
+        "Where static.track.rail_stress_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.fastener_force_max",
+        "N",
+        "Largest fastener force in compression, at rest under gravity alone",
+    ),
+    out(
+        "static.track.fastener_force_max_x",
+        "m",
+        "Where static.track.fastener_force_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.fastener_tension_max",
+        "N",
+        "Largest fastener force in tension, 0 when none, at rest under gravity alone",
+    ),
+    out(
+        "static.track.fastener_tension_max_x",
+        "m",
+        "Where static.track.fastener_tension_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.slab_stress_max",
+        "Pa",
+        "Largest extreme-fibre bending stress of the slabs, at rest under gravity alone",
+    ),
+    out(
+        "static.track.slab_stress_max_x",
+        "m",
+        "Where static.track.slab_stress_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.base_stress_max",
+        "Pa",
+        "Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone",
+    ),
+    out(
+        "static.track.base_stress_max_x",
+        "m",
+        "Where static.track.base_stress_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.mortar_pressure_max",
+        "Pa",
+        "Largest CA mortar pressure in compression, at rest under gravity alone",
+    ),
+    out(
+        "static.track.mortar_pressure_max_x",
+        "m",
+        "Where static.track.mortar_pressure_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.track.mortar_tension_max",
+        "Pa",
+        "Largest CA mortar stress in tension, 0 when none, at rest under gravity alone",
+    ),
+    out(
+        "static.track.mortar_tension_max_x",
+        "m",
+        "Where static.track.mortar_tension_max is, at rest under gravity alone",
+    ),
+    out(
+        "static.zone.void_length",
+        "m",
+        "Longest unsupported stretch of the settlement zone, at rest under gravity alone",
+    ),
+    out(
+        "static.zone.void_gap",
+        "m",
+        "Largest gap under the unsupported base, at rest under gravity alone",
+    ),
+];
+
 /// The longest unsupported stretch of the settlement zone, m.
 pub const ZONE_VOID_LENGTH: &str = "zone.void_length";
 /// The largest gap under the unsupported base, m.
@@ -405,7 +492,7 @@ pub const SUMMARY: [Output; 27] = [
 ];
 
 /// The summary keys of one structural peak: its largest value over the rows, where and when,
-/// and the first row's (the static state's) value and where.
+/// and its value in the static state under gravity alone and where.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PeakKeys {
     /// The row column the peak is taken of.
@@ -418,9 +505,9 @@ pub struct PeakKeys {
     pub x: Option<&'static str>,
     /// When it was, s.
     pub t: &'static str,
-    /// The first row's value (the static state under gravity and the standing vehicle).
+    /// The value in the static state under gravity alone, before the train arrives.
     pub static_value: &'static str,
-    /// Where the first row's value was, m.
+    /// Where the static value was, m.
     pub static_x: Option<&'static str>,
 }
 
@@ -581,6 +668,16 @@ mod tests {
             for c in [Some(k.column), k.column_x].into_iter().flatten() {
                 assert!(columns.iter().any(|n| n == c), "{c} is not a column");
             }
+        }
+    }
+
+    /// Each static quantity is its passage quantity's, named `static.` and that name, in the
+    /// same order and unit.
+    #[test]
+    fn static_structure_mirrors_the_structure() {
+        for (a, b) in STRUCTURE_STATIC.iter().zip(&STRUCTURE) {
+            assert_eq!(a.name.strip_prefix("static."), Some(b.name));
+            assert_eq!(a.unit, b.unit, "{}", a.name);
         }
     }
 

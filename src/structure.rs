@@ -13,7 +13,13 @@
 //! support is bilateral: no void). `zone.void_length` is the longest run of unsupported
 //! neighbouring points (the sum of the lengths they stand for; the points of two troughs are
 //! not neighbours), `zone.void_gap` the largest gap among them.
+//!
+//! The static state ([`StructureFields::at_rest`]) is the settled track under gravity alone,
+//! before the train arrives: the static equilibrium of the track without the vehicle and its
+//! wheels, the zone under the pattern's contact rule, solved on a system of its own so that the
+//! passage's own start is untouched.
 
+use crate::SolveError;
 use crate::fe::InternalForces;
 use crate::outputs::STRUCTURE;
 use crate::params::{Pattern, Scenario, TrackParams};
@@ -171,16 +177,33 @@ impl StructureFields {
     }
 }
 
-/// The least, the largest and the first value of a quantity at each of its points over the
-/// updates taken.
+impl StructureFields {
+    /// The structure of the settled track of `scenario` at rest under gravity alone, before
+    /// the train arrives: the static equilibrium of the track built on its own, without the
+    /// vehicle and without wheels, the zone under the pattern's contact rule. Returns its fields
+    /// (for [`Envelope::push_static`]) and its [`STRUCTURE`] columns. Builds a system: once,
+    /// before a run.
+    pub fn at_rest(scenario: &Scenario) -> Result<(Self, [f64; COLUMNS]), SolveError> {
+        let mut system = System::new(scenario, false, 0);
+        system.equilibrate_loads(&[], &[])?;
+        let mut fields = Self::new(&system, scenario);
+        let mut row = [f64::NAN; COLUMNS];
+        fields.update(&system, &[], &mut row);
+        Ok((fields, row))
+    }
+}
+
+/// The least and the largest value of a quantity at each of its points over the updates taken,
+/// and its value in the static state.
 #[derive(Clone, Debug)]
 pub struct Band {
     /// Least value at each point.
     pub min: Vec<f64>,
     /// Largest value at each point.
     pub max: Vec<f64>,
-    /// The first update's value (the static state).
-    pub first: Vec<f64>,
+    /// The value in the static state under gravity alone ([`Envelope::push_static`]; NaN
+    /// until then).
+    pub at_rest: Vec<f64>,
 }
 
 impl Band {
@@ -188,15 +211,12 @@ impl Band {
         Band {
             min: vec![f64::NAN; n],
             max: vec![f64::NAN; n],
-            first: vec![f64::NAN; n],
+            at_rest: vec![f64::NAN; n],
         }
     }
 
-    fn push(&mut self, v: &[f64], first: bool) {
+    fn push(&mut self, v: &[f64]) {
         for (i, &x) in v.iter().enumerate() {
-            if first {
-                self.first[i] = x;
-            }
             if x.is_finite() {
                 if self.min[i].is_nan() || x < self.min[i] {
                     self.min[i] = x;
@@ -211,7 +231,7 @@ impl Band {
 
 /// The envelopes along the track over a passage (finite elements): each beam's moment and the
 /// mortar pressure at the nodes, the fastener forces at the fasteners, the gap s − u_h at the
-/// zone points; the first update's values are the static state.
+/// zone points; and their values in the static state under gravity alone.
 #[derive(Clone, Debug)]
 pub struct Envelope {
     /// Node positions, m.
@@ -261,14 +281,25 @@ impl Envelope {
     /// Takes the state of the last [`StructureFields::update`] (nothing allocates).
     pub fn push(&mut self, fields: &StructureFields) {
         let Some(f) = fields.forces() else { return };
-        let first = self.updates == 0;
-        self.rail.push(&f.rail, first);
-        self.slab.push(&f.slab, first);
-        self.base.push(&f.base, first);
-        self.mortar.push(&f.mortar, first);
-        self.fastener.push(&f.fastener, first);
-        self.gap.push(fields.zone_gap(), first);
+        self.rail.push(&f.rail);
+        self.slab.push(&f.slab);
+        self.base.push(&f.base);
+        self.mortar.push(&f.mortar);
+        self.fastener.push(&f.fastener);
+        self.gap.push(fields.zone_gap());
         self.updates += 1;
+    }
+
+    /// Takes the state of `fields` ([`StructureFields::at_rest`]) as the static state (it does
+    /// not count in the least and the largest values).
+    pub fn push_static(&mut self, fields: &StructureFields) {
+        let Some(f) = fields.forces() else { return };
+        self.rail.at_rest.copy_from_slice(&f.rail);
+        self.slab.at_rest.copy_from_slice(&f.slab);
+        self.base.at_rest.copy_from_slice(&f.base);
+        self.mortar.at_rest.copy_from_slice(&f.mortar);
+        self.fastener.at_rest.copy_from_slice(&f.fastener);
+        self.gap.at_rest.copy_from_slice(fields.zone_gap());
     }
 
     /// Updates taken.

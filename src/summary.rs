@@ -18,7 +18,13 @@
 //! | `steps`, `simulated_s` | `time` | | rows − 1, last − first time |
 //!
 //! | `rail_stress_max_Pa`, … (`outputs::STRUCTURE_PEAKS`) | `track.*_max`, `zone.void_*` | every | max, with the row's `…_x` column and time |
-//! | `static_rail_stress_max_Pa`, … | the same | the first | its value and `…_x` |
+//! | `static_rail_stress_max_Pa`, … | `static.track.*_max`, `static.zone.void_*` | the first | its value and `…_x` |
+//!
+//! The static state is the settled track at rest under gravity alone, before the train
+//! arrives ([`crate::structure::StructureFields::at_rest`]), not the run's first row
+//! (where the vehicle already stands on the track): a co-simulation's rows carry it in the
+//! SlabTrack FMU's `static.…` outputs; the monolithic solver, whose rows do not, hands it over
+//! with [`Figures::set_static`]. Without either it is NaN.
 //!
 //! A column may carry a `Component.` prefix (a co-simulation's columns); non-finite values are
 //! left out; a figure whose column is absent (or never finite) is NaN (`null` in JSON) or
@@ -77,8 +83,8 @@ pub struct Summary {
     pub structure: StructurePeaks,
 }
 
-/// One structural peak: its largest value over the rows, where and when; the first row's value
-/// and where (NaN when the columns are absent).
+/// One structural peak: its largest value over the rows, where and when; its value in the
+/// static state under gravity alone and where (NaN when the columns are absent).
 #[derive(Clone, Copy, Debug)]
 pub struct Peak {
     /// The largest value.
@@ -87,9 +93,9 @@ pub struct Peak {
     pub x: f64,
     /// When, s.
     pub t: f64,
-    /// The first row's value.
+    /// The value in the static state under gravity alone.
     pub static_value: f64,
-    /// Where the first row's value was, m.
+    /// Where the static value was, m.
     pub static_x: f64,
 }
 
@@ -200,23 +206,26 @@ impl<'de> Deserialize<'de> for StructurePeaks {
     }
 }
 
-/// A running peak of one column with its position column and the row's time.
+/// A running peak of one column with its position column and the row's time, and the columns
+/// of its static value and position.
 #[derive(Clone, Debug)]
 struct PeakReduction {
     col: Option<usize>,
     col_x: Option<usize>,
+    static_col: Option<usize>,
+    static_col_x: Option<usize>,
     peak: Peak,
 }
 
 impl PeakReduction {
     fn push(&mut self, row: &[f64], first: bool) {
+        if first && let Some(c) = self.static_col {
+            self.peak.static_value = row[c];
+            self.peak.static_x = self.static_col_x.map_or(f64::NAN, |i| row[i]);
+        }
         let Some(c) = self.col else { return };
         let v = row[c];
         let x = self.col_x.map_or(f64::NAN, |i| row[i]);
-        if first {
-            self.peak.static_value = v;
-            self.peak.static_x = x;
-        }
         if v.is_finite() && (self.peak.value.is_nan() || v > self.peak.value) {
             self.peak.value = v;
             self.peak.x = x;
@@ -320,6 +329,11 @@ impl Figures {
         let ratio = find(&|n| n == outputs::ZONE_CONTACT_RATIO);
         let iterations = find(&|n| n == outputs::SOLVER_ITERATIONS);
         let first_wheel = outputs::wheel(1, "F");
+        let at_rest = |c: &str| {
+            find(&|n| n.strip_prefix("static.") == Some(c))
+                .first()
+                .copied()
+        };
         let structure = outputs::STRUCTURE_PEAKS
             .iter()
             .map(|k| PeakReduction {
@@ -327,6 +341,8 @@ impl Figures {
                 col_x: k
                     .column_x
                     .and_then(|cx| find(&|n| n == cx).first().copied()),
+                static_col: at_rest(k.column),
+                static_col_x: k.column_x.and_then(at_rest),
                 peak: Peak::default(),
             })
             .collect();
@@ -373,6 +389,21 @@ impl Figures {
             &mut self.ratio_max,
         ] {
             r.push(row);
+        }
+    }
+
+    /// Takes the static state under gravity alone, the values of [`outputs::STRUCTURE`]
+    /// ([`crate::structure::StructureFields::at_rest`]), for rows that do not carry it.
+    pub fn set_static(&mut self, values: &[f64; outputs::STRUCTURE.len()]) {
+        let at = |c: &str| {
+            outputs::STRUCTURE
+                .iter()
+                .position(|o| o.name == c)
+                .map_or(f64::NAN, |i| values[i])
+        };
+        for (p, k) in self.structure.iter_mut().zip(&outputs::STRUCTURE_PEAKS) {
+            p.peak.static_value = at(k.column);
+            p.peak.static_x = k.column_x.map_or(f64::NAN, at);
         }
     }
 
@@ -459,20 +490,27 @@ mod tests {
     }
 
     /// A structural peak is the largest value over every row with its row's position and time;
-    /// its static value is the first row's; the serialized summary carries them under their
-    /// keys and reads them back.
+    /// its static value is the `static.` columns' of the first row (a co-simulation's, here
+    /// prefixed), not the first row's own, or the one [`Figures::set_static`] hands over; the
+    /// serialized summary carries them under their keys and reads them back.
     #[test]
     fn structural_peaks_with_position_and_time() {
-        let cols = columns(&["time", "track.base_stress_max", "track.base_stress_max_x"]);
+        let cols = columns(&[
+            "time",
+            "track.base_stress_max",
+            "track.base_stress_max_x",
+            "SlabTrack.static.track.base_stress_max",
+            "SlabTrack.static.track.base_stress_max_x",
+        ]);
         let mut f = Figures::new(&cols);
-        f.push(&[0.0, 1.5e6, 60.3]);
-        f.push(&[0.1, 4.0e6, 60.4]);
-        f.push(&[0.2, 3.0e6, 61.0]);
+        f.push(&[0.0, 1.5e6, 60.3, 1.2e6, 60.1]);
+        f.push(&[0.1, 4.0e6, 60.4, 1.2e6, 60.1]);
+        f.push(&[0.2, 3.0e6, 61.0, 7.0e6, 10.0]);
         let mut s = Summary::default();
         f.fill(&mut s);
         let p = s.structure.get("base_stress_max_Pa").unwrap();
         assert_eq!((p.value, p.x, p.t), (4.0e6, 60.4, 0.1));
-        assert_eq!((p.static_value, p.static_x), (1.5e6, 60.3));
+        assert_eq!((p.static_value, p.static_x), (1.2e6, 60.1));
         assert!(
             s.structure
                 .get("rail_stress_max_Pa")
@@ -480,9 +518,20 @@ mod tests {
                 .value
                 .is_nan()
         );
+        let mut g = Figures::new(&cols[..3]);
+        g.push(&[0.0, 1.5e6, 60.3]);
+        let mut values = [f64::NAN; crate::outputs::STRUCTURE.len()];
+        values[8] = 0.9e6;
+        values[9] = 59.0;
+        g.set_static(&values);
+        let mut s2 = Summary::default();
+        g.fill(&mut s2);
+        let p = s2.structure.get("base_stress_max_Pa").unwrap();
+        assert_eq!((p.static_value, p.static_x), (0.9e6, 59.0));
+        assert_eq!(crate::outputs::STRUCTURE[8].name, "track.base_stress_max");
         let value = toml::Value::try_from(&s).unwrap();
         assert_eq!(value["base_stress_max_x_m"].as_float(), Some(60.4));
-        assert_eq!(value["static_base_stress_max_Pa"].as_float(), Some(1.5e6));
+        assert_eq!(value["static_base_stress_max_Pa"].as_float(), Some(1.2e6));
         assert!(value["rail_stress_max_Pa"].as_float().unwrap().is_nan());
         let back: Summary = value.try_into().unwrap();
         assert_eq!(back.structure, s.structure);

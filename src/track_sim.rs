@@ -72,6 +72,9 @@ pub struct TrackOutputs {
     pub base_z_max: f64,
     /// The structure's peaks and the void, the values of [`crate::outputs::STRUCTURE`].
     pub structure: [f64; structure::COLUMNS],
+    /// The same of the settled track at rest under gravity alone, before the train arrives
+    /// ([`crate::outputs::STRUCTURE_STATIC`]; NaN before the first static equilibrium).
+    pub structure_static: [f64; structure::COLUMNS],
 }
 
 /// Everything a restart of [`TrackSim`] needs.
@@ -110,6 +113,10 @@ pub struct TrackSim {
     /// Where the outputs are read.
     fields: ZoneFields,
     structure: StructureFields,
+    /// The structure at rest under gravity alone (computed with the first static equilibrium:
+    /// it depends on the track only), and the scenario it is computed for until then.
+    at_rest: Option<[f64; structure::COLUMNS]>,
+    rest_scenario: Option<Box<Scenario>>,
     dt: f64,
     is_static: bool,
     last: StepInfo,
@@ -181,6 +188,8 @@ impl TrackSim {
             system,
             fields,
             structure,
+            at_rest: None,
+            rest_scenario: Some(Box::new(scenario.clone())),
             dt: scenario.numerics.dt,
             is_static: true,
             last: StepInfo::default(),
@@ -283,6 +292,7 @@ impl TrackSim {
             self.x[k] = w.x;
             self.z[k] = w.z;
         }
+        self.settle_at_rest()?;
         let info = self
             .system
             .start_moving(&self.x, Some(&self.z), self.speed)?;
@@ -335,6 +345,7 @@ impl TrackSim {
             self.last = info;
             return Ok(info);
         }
+        self.settle_at_rest()?;
         let info = self.system.start_moving_loads(x, loads, self.speed)?;
         let spring = self.system.spring();
         for k in 0..n {
@@ -590,15 +601,30 @@ impl TrackSim {
         self.system.wheel_contact(Some(k), x, z).0
     }
 
+    /// The structure at rest under gravity alone, once ([`StructureFields::at_rest`]: a track
+    /// of its own, the system is left as it is).
+    fn settle_at_rest(&mut self) -> Result<(), SolveError> {
+        if let Some(scenario) = self.rest_scenario.take() {
+            self.at_rest = Some(StructureFields::at_rest(&scenario)?.1);
+        }
+        Ok(())
+    }
+
     /// Zone, probe and structure outputs (the structure's with the wheels where the last
-    /// solve put them).
+    /// solve put them, and at rest under gravity alone).
     pub fn outputs(&mut self) -> TrackOutputs {
         if let Some(t) = &self.two {
             return two_rail_outputs(t);
         }
+        // A restored state may precede any static equilibrium of this track; a failure is left
+        // to the static equilibrium to report (the outputs are then NaN).
+        if self.settle_at_rest().is_err() {
+            self.at_rest = None;
+        }
         let mut out = self.fields.outputs(&self.system);
         self.structure
             .update(&self.system, &self.x, &mut out.structure);
+        out.structure_static = self.at_rest.unwrap_or([f64::NAN; structure::COLUMNS]);
         out
     }
 
@@ -729,6 +755,7 @@ fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
         slab_z_max: f64::NAN,
         base_z_max: f64::NAN,
         structure: [f64::NAN; structure::COLUMNS],
+        structure_static: [f64::NAN; structure::COLUMNS],
     }
 }
 
@@ -836,6 +863,7 @@ impl ZoneFields {
             slab_z_max: nan_if_empty(peak(Beam::Slab)),
             base_z_max: nan_if_empty(zone_u.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
             structure: [f64::NAN; structure::COLUMNS],
+            structure_static: [f64::NAN; structure::COLUMNS],
         }
     }
 }

@@ -291,3 +291,91 @@ fn the_void_under_a_deep_trough() {
     let (two, _, _) = void(&s);
     assert!((two - length).abs() < 0.2, "{two} vs {length}");
 }
+
+/// The static state of a passage (the summary's `static_…`, `envelope.csv`'s static curves) is
+/// the settled track at rest under gravity alone, before the train arrives
+/// (`StructureFields::at_rest`), not the first row, where the vehicle already stands on the
+/// rail. Checks: on a flat track its slab and base stresses are the flat track's self-weight
+/// statics above (`statics` without wheels, a system built apart from the passage's) to 1e-9;
+/// on the default trough the subgrade and the end supports carry the weights to 1e-9 and the
+/// fasteners the rail's weight less what the rail's end supports take, to 1e-9; the static base
+/// stress over the default trough is below the passage's peak; and the static rail and fastener
+/// peaks carry no wheel (the rail's stress far below the 46.7 MPa under a standing wheel).
+#[test]
+fn the_static_state_is_gravity_alone() {
+    let summary = |s: &Scenario, whole: bool| {
+        let mut c = slabtrack::Coupled::new(s).expect("scenario");
+        let mut summary = slabtrack::summary::Summary::default();
+        c.run_into(
+            &mut summary,
+            |_| {
+                if whole {
+                    std::ops::ControlFlow::Continue(())
+                } else {
+                    std::ops::ControlFlow::Break(())
+                }
+            },
+            |_| {},
+        )
+        .expect("passage");
+        summary.structure
+    };
+    let s = flat(Scenario::default());
+    let (system, f) = statics(&s, &[], &[]);
+    let t = &s.track;
+    let largest_stress = |m: &[f64], w: f64| largest(m) / w;
+    let flat_peaks = summary(&s, false);
+    for (key, want) in [
+        (
+            "slab_stress_max_Pa",
+            largest_stress(&f.slab, t.slab_section_modulus()),
+        ),
+        (
+            "base_stress_max_Pa",
+            largest_stress(&f.base, t.base_section_modulus()),
+        ),
+    ] {
+        let got = flat_peaks.get(key).unwrap().static_value;
+        println!("flat track at rest: {key} {got:.1} Pa");
+        assert!((got - want).abs() <= 1e-9 * want, "{key}: {got} vs {want}");
+    }
+    drop(system);
+
+    let s = Scenario::default();
+    let (rest, row) = slabtrack::structure::StructureFields::at_rest(&s).expect("at rest");
+    let r = rest.forces().expect("finite elements");
+    let weight = GRAVITY
+        * (t.rail_mass * t.length()
+            + t.slab_mass() * t.slab_length * t.slabs as f64
+            + t.base_mass() * t.length());
+    let carried = r.subgrade + r.supports.iter().flatten().sum::<f64>();
+    assert!(
+        (carried - weight).abs() < 1e-9 * weight,
+        "{carried} vs {weight}"
+    );
+    let rail = GRAVITY * t.rail_mass * t.length() - r.supports[0].iter().sum::<f64>();
+    let fasteners: f64 = r.fastener.iter().sum();
+    assert!(
+        (fasteners - rail).abs() < 1e-9 * rail,
+        "{fasteners} vs {rail}"
+    );
+    let peaks = summary(&s, true);
+    for (i, k) in slabtrack::outputs::STRUCTURE_PEAKS.iter().enumerate() {
+        let j = slabtrack::outputs::STRUCTURE
+            .iter()
+            .position(|o| o.name == k.column)
+            .unwrap();
+        assert_eq!(peaks.0[i].static_value, row[j], "{}", k.static_value);
+    }
+    let base = peaks.get("base_stress_max_Pa").unwrap();
+    let rail = peaks.get("rail_stress_max_Pa").unwrap();
+    println!(
+        "default trough: base at rest {:.3} MPa at {:.2} m, passage {:.3} MPa; rail at rest {:.2} MPa",
+        base.static_value / 1e6,
+        base.static_x,
+        base.value / 1e6,
+        rail.static_value / 1e6
+    );
+    assert!(base.static_value < base.value, "{base:?}");
+    assert!(rail.static_value < 0.25 * rail.value, "{rail:?}");
+}

@@ -203,7 +203,7 @@ fn write_irregularity(path: &std::path::Path, model: &Coupled, length: f64) -> s
 }
 
 /// The columns of `envelope.csv`: each quantity's least and largest value over the passage and
-/// its static value (the first row's), and the extreme-fibre stresses of the moments' envelope.
+/// its static value (at rest under gravity alone, before the train arrives), and the extreme-fibre stresses of the moments' envelope.
 const ENVELOPE_COLUMNS: &str = "x_m,rail_moment_min_Nm,rail_moment_max_Nm,rail_moment_static_Nm,rail_stress_max_Pa,\
 slab_moment_min_Nm,slab_moment_max_Nm,slab_moment_static_Nm,slab_stress_max_Pa,\
 base_moment_min_Nm,base_moment_max_Nm,base_moment_static_Nm,base_stress_max_Pa,\
@@ -238,7 +238,7 @@ fn write_envelope(
                 "{},{},{}",
                 cell(e.fastener.min[k]),
                 cell(e.fastener.max[k]),
-                cell(e.fastener.first[k])
+                cell(e.fastener.at_rest[k])
             )
         });
         let mut line = format!("{x}");
@@ -251,7 +251,7 @@ fn write_envelope(
                 ",{},{},{},{}",
                 cell(b.min[i]),
                 cell(b.max[i]),
-                cell(b.first[i]),
+                cell(b.at_rest[i]),
                 cell(stress(b, i, w))
             );
         }
@@ -259,7 +259,7 @@ fn write_envelope(
             ",{},{},{},{fastener},,,,",
             cell(e.mortar.min[i]),
             cell(e.mortar.max[i]),
-            cell(e.mortar.first[i])
+            cell(e.mortar.at_rest[i])
         );
         rows.push((x, line));
     }
@@ -269,7 +269,7 @@ fn write_envelope(
             ",".repeat(18),
             cell(e.gap.min[j]),
             cell(e.gap.max[j]),
-            cell(e.gap.first[j]),
+            cell(e.gap.at_rest[j]),
             cell(e.zone_surface[j])
         );
         rows.push((x, line));
@@ -319,7 +319,7 @@ fn draw_envelope(
             vec![
                 (pick(&e.base.max, 1e-3), RED, "largest over the passage"),
                 (pick(&e.base.min, 1e-3), BLUE, "least over the passage"),
-                (pick(&e.base.first, 1e-3), BLACK, "static"),
+                (pick(&e.base.at_rest, 1e-3), BLACK, "static, gravity alone"),
             ],
         ),
         (
@@ -328,7 +328,7 @@ fn draw_envelope(
             vec![
                 (pick(&e.slab.max, 1e-3), RED, "largest over the passage"),
                 (pick(&e.slab.min, 1e-3), BLUE, "least over the passage"),
-                (pick(&e.slab.first, 1e-3), BLACK, "static"),
+                (pick(&e.slab.at_rest, 1e-3), BLACK, "static, gravity alone"),
             ],
         ),
         (
@@ -351,7 +351,7 @@ fn draw_envelope(
                     "base, highest",
                 ),
                 (
-                    zone_pick(&|j| -1e3 * (e.zone_surface[j] - e.gap.first[j])),
+                    zone_pick(&|j| -1e3 * (e.zone_surface[j] - e.gap.at_rest[j])),
                     BLACK,
                     "base, static",
                 ),

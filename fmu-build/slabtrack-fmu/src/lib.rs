@@ -185,7 +185,7 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
 
 /// Scalar outputs: value reference, name, unit, description (the quantities of
 /// [`slabtrack::outputs`], named and described there).
-const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 33] = [
+const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 49] = [
     scalar(1, outputs::ZONE[0]),
     scalar(2, outputs::ZONE[1]),
     scalar(3, outputs::ZONE[2]),
@@ -219,10 +219,30 @@ const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 33] = [
     scalar(32, outputs::STRUCTURE[13]),
     scalar(33, outputs::STRUCTURE[14]),
     scalar(34, outputs::STRUCTURE[15]),
+    scalar(35, outputs::STRUCTURE_STATIC[0]),
+    scalar(36, outputs::STRUCTURE_STATIC[1]),
+    scalar(37, outputs::STRUCTURE_STATIC[2]),
+    scalar(38, outputs::STRUCTURE_STATIC[3]),
+    scalar(39, outputs::STRUCTURE_STATIC[4]),
+    scalar(40, outputs::STRUCTURE_STATIC[5]),
+    scalar(41, outputs::STRUCTURE_STATIC[6]),
+    scalar(42, outputs::STRUCTURE_STATIC[7]),
+    scalar(43, outputs::STRUCTURE_STATIC[8]),
+    scalar(44, outputs::STRUCTURE_STATIC[9]),
+    scalar(45, outputs::STRUCTURE_STATIC[10]),
+    scalar(46, outputs::STRUCTURE_STATIC[11]),
+    scalar(47, outputs::STRUCTURE_STATIC[12]),
+    scalar(48, outputs::STRUCTURE_STATIC[13]),
+    scalar(49, outputs::STRUCTURE_STATIC[14]),
+    scalar(50, outputs::STRUCTURE_STATIC[15]),
 ];
 
 /// Value reference of the first of the structure's outputs ([`outputs::STRUCTURE`]).
 pub const VR_STRUCTURE0: u32 = 19;
+
+/// Value reference of the first of the structure's outputs at rest under gravity alone
+/// ([`outputs::STRUCTURE_STATIC`]).
+pub const VR_STRUCTURE_STATIC0: u32 = 35;
 
 const fn scalar(vr: u32, o: outputs::Output) -> (u32, &'static str, &'static str, &'static str) {
     (vr, o.name, o.unit, o.description)
@@ -1643,6 +1663,7 @@ impl Model for SlabTrackModel {
             17 => o.slab_z_max,
             18 => o.base_z_max,
             VR_STRUCTURE0..=34 => o.structure[(vr - VR_STRUCTURE0) as usize],
+            VR_STRUCTURE_STATIC0..=50 => o.structure_static[(vr - VR_STRUCTURE_STATIC0) as usize],
             _ if split_compliance(vr).is_some() => {
                 let (i, j) = split_compliance(vr).expect("matched");
                 self.compliance[i * self.n + j]
