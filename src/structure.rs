@@ -2,8 +2,9 @@
 //! the settlement zone's void, and their envelopes along the track over a passage.
 //!
 //! The internal forces are the finite-element track's ([`crate::fe::InternalForces`]: each
-//! beam's moment from its elements' end forces, the fasteners' and the mortar's forces); the
-//! modal track gives NaN for them. Stresses are extreme-fibre bending stresses σ = |M| / W:
+//! beam's moment from its elements' end forces, the fasteners' and the mortar's forces) or the
+//! modal track's ([`crate::modal::ModalSystem::internal_forces`]: each beam's moment from its
+//! modes' second derivatives, read at the fasteners and midway between them). Stresses are extreme-fibre bending stresses σ = |M| / W:
 //! the rail's larger of |M| / W_head and |M| / W_foot (sagging, M > 0, compresses the head and
 //! pulls the foot; hogging the reverse), the slab's and the base's |M| b h² / 6 (a rectangle:
 //! tension at one face, the same compression at the other).
@@ -59,10 +60,13 @@ impl StructureFields {
         let t: &TrackParams = &scenario.track;
         let nz = system.zone_x().len();
         Self {
-            forces: match system {
-                System::Fe(fe) => Some(InternalForces::new(fe)),
-                System::Modal(_) => None,
-            },
+            forces: Some(match system {
+                System::Fe(fe) => InternalForces::new(fe),
+                System::Modal(m) => {
+                    let (x, fastener_x) = m.force_points();
+                    InternalForces::on_points(x, fastener_x, m.n_wheels())
+                }
+            }),
             w_head: t.rail_section_modulus_head,
             w_foot: t.rail_section_modulus_foot,
             w_slab: t.slab_section_modulus(),
@@ -102,8 +106,10 @@ impl StructureFields {
     /// columns into `out` (nothing allocates).
     pub fn update(&mut self, system: &System, x: &[f64], out: &mut [f64; COLUMNS]) {
         out.fill(f64::NAN);
-        if let (Some(f), System::Fe(fe)) = (self.forces.as_mut(), system) {
-            fe.internal_forces(x, f);
+        match (self.forces.as_mut(), system) {
+            (Some(f), System::Fe(fe)) => fe.internal_forces(x, f),
+            (Some(f), System::Modal(m)) => m.internal_forces(x, f),
+            (None, _) => {}
         }
         if let Some(f) = &self.forces {
             let rail = peak(
@@ -258,7 +264,7 @@ pub struct Envelope {
 }
 
 impl Envelope {
-    /// The envelopes of `fields` on `system` (`None` for the modal track).
+    /// The envelopes of `fields` on `system` (`None` without internal forces).
     pub fn new(fields: &StructureFields, system: &System) -> Option<Self> {
         let f = fields.forces()?;
         let n = f.x.len();

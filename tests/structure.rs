@@ -379,3 +379,100 @@ fn the_static_state_is_gravity_alone() {
     assert!(base.static_value < base.value, "{base:?}");
     assert!(rail.static_value < 0.25 * rail.value, "{rail:?}");
 }
+
+/// The modal and the finite-element track agree on the moments both represent: a static wheel
+/// of 70 kN at x = 60 m on the flat default track and a gapped 5 m void under self-weight, each
+/// solved in both discretizations, the finite elements on 8 elements per bay (converged to
+/// 2.7e-6, above), the moments compared at the same points.
+///
+/// - The rail's moment under the wheel converges slowly with the rail's modes, its error
+///   roughly halving as they double (the series of a point load's moment falls as 1/k²):
+///   measured −11.8 % on the default 480 modes, −6.6 % on 960, −3.8 % on 1 920, −1.7 % on
+///   3 840. Required: the error shrinks with every doubling and is within 2.5 % on 3 840.
+/// - The base's moment there depends on the base's modes: −5.2 % on the default 120, +0.17 %
+///   on 480 (with 12 slab modes); over the void −2.6 % on 120, −0.11 % on 480. Required on
+///   480: within 0.5 %.
+/// - The slab's moment under the wheel is not represented: a slab's few free–free modes (4 by
+///   default, at most 12) cannot bend it between its fasteners, and the modal slab's moment at
+///   the fastener next to the wheel is 91 % (4 modes) and 66 % (12 modes) below the finite
+///   elements'. Required only that it is below them.
+#[test]
+fn modal_moments_against_the_finite_elements() {
+    let state = |s: &Scenario, x: &[f64], loads: &[f64]| {
+        let mut system = System::new(s, false, x.len());
+        system
+            .equilibrate_loads(x, loads)
+            .expect("static equilibrium");
+        let mut fields = slabtrack::structure::StructureFields::new(&system, s);
+        let mut out = [0.0; slabtrack::structure::COLUMNS];
+        fields.update(&system, x, &mut out);
+        fields.forces().expect("internal forces").clone()
+    };
+    let at = |f: &InternalForces, m: &[f64], x: f64| {
+        let i =
+            f.x.iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - x).abs().total_cmp(&(b.1 - x).abs()))
+                .unwrap()
+                .0;
+        (f.x[i], m[i])
+    };
+    let modal = |s: &Scenario, rail: usize, slab: usize, base: usize| {
+        let mut s = s.clone();
+        s.numerics.discretization = Discretization::Modal;
+        s.numerics.rail_modes = rail;
+        s.numerics.slab_modes = slab;
+        s.numerics.base_modes = base;
+        s
+    };
+    let error = |a: f64, b: f64| a / b - 1.0;
+    let mut wheel = flat(Scenario::default());
+    wheel.numerics.elements_per_bay = 8;
+    let x = [60.0];
+    let fe = state(&wheel, &x, &[P]);
+    let (xb, fe_base) = at(&fe, &fe.base, 60.0);
+    let (xs, fe_slab) = at(&fe, &fe.slab, 60.0);
+    let mut last = f64::INFINITY;
+    for modes in [480, 960, 1920, 3840] {
+        let m = state(&modal(&wheel, modes, 4, 120), &x, &[P]);
+        let e = error(m.rail_wheel[0], fe.rail_wheel[0]);
+        println!(
+            "{modes} rail modes: rail {:.1} N·m against {:.1} ({:+.2} %)",
+            m.rail_wheel[0],
+            fe.rail_wheel[0],
+            100.0 * e
+        );
+        assert!(e.abs() < last, "{modes}: {e}");
+        last = e.abs();
+        let (xm, slab) = at(&m, &m.slab, xs);
+        assert_eq!(xm, xs);
+        assert!(slab.abs() < fe_slab.abs(), "slab {slab} vs {fe_slab}");
+    }
+    assert!(last < 0.025, "{last}");
+    let m = state(&modal(&wheel, 480, 12, 480), &x, &[P]);
+    let (xm, base) = at(&m, &m.base, xb);
+    assert_eq!(xm, xb);
+    let (_, slab) = at(&m, &m.slab, xs);
+    println!(
+        "480 base modes: base {base:.1} against {fe_base:.1} N·m ({:+.2} %); 12 slab modes: slab {slab:.1} against {fe_slab:.1} ({:+.1} %)",
+        100.0 * error(base, fe_base),
+        100.0 * error(slab, fe_slab)
+    );
+    assert!(error(base, fe_base).abs() < 0.005);
+    assert!(slab.abs() < fe_slab.abs(), "slab {slab} vs {fe_slab}");
+
+    let mut void = flat(Scenario::default());
+    void.settlement.pattern = Pattern::Gapped;
+    void.settlement.depth = 0.1;
+    void.settlement.start = 57.5;
+    void.numerics.elements_per_bay = 8;
+    let fe = state(&void, &[], &[]);
+    let (xb, fe_base) = at(&fe, &fe.base, 60.0);
+    let m = state(&modal(&void, 480, 4, 480), &[], &[]);
+    let (_, base) = at(&m, &m.base, xb);
+    println!(
+        "void: base {base:.1} against {fe_base:.1} N·m ({:+.2} %)",
+        100.0 * error(base, fe_base)
+    );
+    assert!(error(base, fe_base).abs() < 0.005);
+}

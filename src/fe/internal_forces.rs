@@ -159,6 +159,35 @@ impl InternalForces {
     }
 }
 
+impl InternalForces {
+    /// Workspaces for a track read at the points `x` (increasing) with its fasteners at
+    /// `fastener_x` and `nw` wheels, without the finite elements' recovery: the modal track's
+    /// ([`crate::modal::ModalSystem::internal_forces`]), whose `supports`, `subgrade` and
+    /// `mismatch` are NaN.
+    pub(crate) fn on_points(x: Vec<f64>, fastener_x: Vec<f64>, nw: usize) -> Self {
+        let n = x.len();
+        Self {
+            x,
+            rail: vec![0.0; n],
+            slab: vec![f64::NAN; n],
+            base: vec![0.0; n],
+            rail_wheel: vec![0.0; nw],
+            fastener: vec![0.0; fastener_x.len()],
+            fastener_x,
+            mortar: vec![f64::NAN; n],
+            supports: [[f64::NAN; 2]; 2],
+            subgrade: f64::NAN,
+            mismatch: f64::NAN,
+            wheel_elem: Vec::new(),
+            wheel_xi: Vec::new(),
+            rec: Recovery {
+                winkler: Vec::new(),
+                zone_range: Vec::new(),
+            },
+        }
+    }
+}
+
 impl FeSystem {
     /// The internal forces of the current state with the wheels at `x` bearing the state's
     /// wheel forces (into `out`, sized by [`InternalForces::new`]; nothing allocates).

@@ -55,6 +55,24 @@ impl SimplySupportedBeam {
         }
     }
 
+    /// The bending moment −EI w″(x) of the field w = Σ φ_k q_k, N·m (sagging positive with w
+    /// downward): EI Σ (kπ/L)² φ_k(x) q_k, by the same recurrence (no allocation).
+    pub fn moment(&self, x: f64, q: &[f64]) -> f64 {
+        let theta = PI * x / self.length;
+        let (s1, c1) = theta.sin_cos();
+        let two_c = 2.0 * c1;
+        let (mut prev, mut cur) = (0.0, s1);
+        let mut sum = 0.0;
+        for (i, qk) in q.iter().enumerate() {
+            let a = (i + 1) as f64 * PI / self.length;
+            sum += a * a * cur * qk;
+            let next = two_c * cur - prev;
+            prev = cur;
+            cur = next;
+        }
+        self.ei * self.amplitude() * sum
+    }
+
     /// ∫_0^L m φ_k dx for every mode; times g, the generalised force of the beam's own weight.
     pub fn mass_integrals(&self, out: &mut [f64]) {
         let a = self.amplitude();
@@ -162,6 +180,24 @@ impl FreeFreeBeam {
         hyper + bx.cos() - sigma * bx.sin()
     }
 
+    /// The bending moment −EI w″(ξ) of the field w = Σ φ_j q_j (`q` the slab's generalised
+    /// coordinates, rigid ones first), N·m, sagging positive with w downward: the rigid modes
+    /// do not bend; a flexible shape's second derivative is β² (cosh βξ − σ sinh βξ − cos βξ +
+    /// σ sin βξ).
+    pub fn moment(&self, xi: f64, q: &[f64]) -> f64 {
+        let mut sum = 0.0;
+        for (j, qj) in q.iter().enumerate().skip(2).take(self.beta_l.len()) {
+            let j = j - 2;
+            let b = self.beta_l[j] / self.length;
+            let bx = b * xi;
+            let oms = self.one_minus_sigma[j];
+            let sigma = 1.0 - oms;
+            let hyper = 0.5 * bx.exp() * oms + 0.5 * (-bx).exp() * (1.0 + sigma);
+            sum += self.norm[j] * b * b * (hyper - bx.cos() + sigma * bx.sin()) * qj;
+        }
+        -self.ei * sum
+    }
+
     /// Writes every mode shape at local coordinate `xi` into `out` (length [`Self::modes`]).
     pub fn shapes(&self, xi: f64, out: &mut [f64]) {
         assert_eq!(out.len(), self.modes(), "shape buffer length");
@@ -214,6 +250,53 @@ mod tests {
         let r = free_free_roots(3);
         for (got, want) in r.iter().zip([4.730_040_7, 7.853_204_6, 10.995_607_8]) {
             assert!((got - want).abs() < 1e-7, "{got} vs {want}");
+        }
+    }
+
+    /// The moments −EI w″ of both beams against a central second difference of their shapes
+    /// (h = 1e-5 of the length: the difference's truncation error (βh)²/12 is 1.3e-7 for the
+    /// rail's 40th mode and 4e-9 for the slab's, its round-off 1e-16 / (βh)² below 1e-7: both
+    /// well below the 1e-6 of the moment required).
+    #[test]
+    fn moments_are_the_shapes_second_derivatives() {
+        let seeded = |i: usize| ((i * 7919 % 13) as f64 - 6.0) * 1e-4;
+        let rail = SimplySupportedBeam {
+            length: 120.0,
+            ei: 6.625e6,
+            mass: 60.64,
+            modes: 40,
+        };
+        let q: Vec<f64> = (0..rail.modes).map(seeded).collect();
+        let w = |x: f64| {
+            let mut phi = vec![0.0; rail.modes];
+            rail.shapes(x, &mut phi);
+            phi.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>()
+        };
+        let slab = FreeFreeBeam::new(4.962, 2.469e7, 570.0, 6);
+        let qs: Vec<f64> = (0..slab.modes()).map(|i| seeded(i + 3)).collect();
+        let ws = |x: f64| {
+            let mut phi = vec![0.0; slab.modes()];
+            slab.shapes(x, &mut phi);
+            phi.iter().zip(&qs).map(|(a, b)| a * b).sum::<f64>()
+        };
+        for (beam_w, moment, ei, length, x) in [
+            (
+                &w as &dyn Fn(f64) -> f64,
+                rail.moment(37.3, &q),
+                rail.ei,
+                120.0,
+                37.3,
+            ),
+            (&ws, slab.moment(1.3, &qs), slab.ei, 4.962, 1.3),
+            (&ws, slab.moment(4.5, &qs), slab.ei, 4.962, 4.5),
+        ] {
+            let h = 1e-5 * length;
+            let d2 = (beam_w(x + h) - 2.0 * beam_w(x) + beam_w(x - h)) / (h * h);
+            let want = -ei * d2;
+            assert!(
+                (moment - want).abs() < 1e-6 * want.abs().max(1.0),
+                "{moment} vs {want}"
+            );
         }
     }
 

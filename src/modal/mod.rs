@@ -23,6 +23,7 @@ pub(crate) mod assembly;
 mod beams;
 mod damping;
 mod interface;
+mod internal_forces;
 mod kernels;
 mod track;
 
