@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{4c0371e8-ecf6-e89d-4cfb-b0f7ae8834b0}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrack" instantiationToken="{78a23986-1fc5-1da6-0156-f8c3020cfff5}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -28,6 +28,9 @@
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
     </Unit>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
+    </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
     </Unit>
@@ -52,6 +55,10 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <EnumerationType name="RailTheory">
+      <Item name="euler" value="1" description="Euler-Bernoulli beam (the paper's)"/>
+      <Item name="timoshenko" value="2" description="Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia rail.rotary_inertia"/>
+    </EnumerationType>
     <EnumerationType name="ContactLaw">
       <Item name="linear" value="1" description="The linear spring contact.stiffness (the paper's)"/>
       <Item name="hertz-conical" value="2" description="Hertz, P = (d/G)^1.5, G = 4.57 R^-0.149 1e-8 m/N^(2/3) (conical tread)"/>
@@ -126,6 +133,7 @@
     <Float64 name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Enumeration name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact" declaredType="RailTheory" start="1"/>
     <Enumeration name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactLaw" start="1"/>
     <Enumeration name="irregularity.spectrum" valueReference="95" description="The rail's vertical irregularity, sampled with irregularity.seed over irregularity.lambda_min to lambda_max: none / cn-hsr / de-low / de-high" causality="parameter" variability="fixed" initial="exact" declaredType="Spectrum" start="1"/>
     <Enumeration name="numerics.discretization" valueReference="96" description="How rail, slabs and base are discretized: fe / modal (default fe)" causality="parameter" variability="fixed" initial="exact" declaredType="Discretization" start="1"/>
@@ -183,6 +191,9 @@
     <Float64 name="base.poisson" valueReference="178" description="Concrete base Poisson's ratio; the base's torsion takes G = E / (2 (1 + nu)). Default 0.2 (uncracked concrete, EN 1992-1-1 3.1.3)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.2" min="0.0" max="0.49"/>
     <Int32 name="numerics.zone_points_across" valueReference="179" description="Subgrade contact points across the base's width at each zone point along it, with track.rails = 2 (Gauss-Legendre: exact for the layer's bounce and roll stiffness when all bear). Default 8 (a one-sided trough's peaks within 0.3 % of 16 points': docs/results.md)." causality="parameter" variability="fixed" initial="exact" start="8" min="2" max="16"/>
     <Float64 name="settlement.cross_ratio" valueReference="180" description="How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.0" min="-1.0" max="1.0"/>
+    <Float64 name="rail.shear_coefficient" valueReference="181" description="Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.4" min="0.1" max="1.0"/>
+    <Float64 name="rail.GA" valueReference="182" description="Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." causality="parameter" variability="fixed" initial="exact" unit="N" displayUnit="kN" start="613000000.0" min="10000000.0" max="10000000000.0"/>
+    <Float64 name="rail.rotary_inertia" valueReference="183" description="Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." causality="parameter" variability="fixed" initial="exact" unit="kg.m" start="0.2525" min="0.0" max="10.0"/>
     <Float64 name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous" unit="m" start="22.0" min="0.0" nominal="10.0"/>
     <Float64 name="wheel[1].z" valueReference="10001" description="Vertical displacement of wheel 1 (positive downward, at most 1 m either way)" causality="input" variability="continuous" unit="m" displayUnit="mm" start="0.000807355052151187" min="-1.0" max="1.0" nominal="0.001"/>
     <Float64 name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step; at most 150 m/s either way)" causality="input" variability="continuous" unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>

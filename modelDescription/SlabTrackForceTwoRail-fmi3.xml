@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForceTwoRail" instantiationToken="{8c447092-e7d4-3ef0-e597-e54f19171e83}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForceTwoRail" instantiationToken="{4dbf6e5b-59dc-eb33-8bc6-07df98dfe7f6}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -28,6 +28,9 @@
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
     </Unit>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
+    </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
     </Unit>
@@ -55,6 +58,10 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <EnumerationType name="RailTheory">
+      <Item name="euler" value="1" description="Euler-Bernoulli beam (the paper's)"/>
+      <Item name="timoshenko" value="2" description="Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia rail.rotary_inertia"/>
+    </EnumerationType>
     <EnumerationType name="RailReference">
       <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
       <Item name="absolute" value="2" description="rail_z the running surface's height itself"/>
@@ -129,6 +136,7 @@
     <Float64 name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Enumeration name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact" declaredType="RailTheory" start="1"/>
     <Enumeration name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact" declaredType="RailReference" start="1"/>
     <Enumeration name="contact.law" valueReference="94" description="Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = contact.wheel_radius)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactLaw" start="1"/>
     <Enumeration name="irregularity.spectrum" valueReference="95" description="The rail's vertical irregularity, sampled with irregularity.seed over irregularity.lambda_min to lambda_max: none / cn-hsr / de-low / de-high" causality="parameter" variability="fixed" initial="exact" declaredType="Spectrum" start="1"/>
@@ -186,6 +194,9 @@
     <Float64 name="base.poisson" valueReference="178" description="Concrete base Poisson's ratio; the base's torsion takes G = E / (2 (1 + nu)). Default 0.2 (uncracked concrete, EN 1992-1-1 3.1.3)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.2" min="0.0" max="0.49"/>
     <Int32 name="numerics.zone_points_across" valueReference="179" description="Subgrade contact points across the base's width at each zone point along it, with track.rails = 2 (Gauss-Legendre: exact for the layer's bounce and roll stiffness when all bear). Default 8 (a one-sided trough's peaks within 0.3 % of 16 points': docs/results.md)." causality="parameter" variability="fixed" initial="exact" start="8" min="2" max="16"/>
     <Float64 name="settlement.cross_ratio" valueReference="180" description="How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.0" min="-1.0" max="1.0"/>
+    <Float64 name="rail.shear_coefficient" valueReference="181" description="Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." causality="parameter" variability="fixed" initial="exact" unit="1" start="0.4" min="0.1" max="1.0"/>
+    <Float64 name="rail.GA" valueReference="182" description="Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." causality="parameter" variability="fixed" initial="exact" unit="N" displayUnit="kN" start="613000000.0" min="10000000.0" max="10000000000.0"/>
+    <Float64 name="rail.rotary_inertia" valueReference="183" description="Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." causality="parameter" variability="fixed" initial="exact" unit="kg.m" start="0.2525" min="0.0" max="10.0"/>
     <Float64 name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous" unit="m" start="22.0" min="0.0" nominal="10.0"/>
     <Float64 name="wheel[1].F" valueReference="10003" description="Contact force wheel 1 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 1 runs on the left rail (track rail 0)" causality="input" variability="continuous" unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     <Float64 name="wheel[1].rail_z" valueReference="10004" description="Height of the running surface under wheel 1 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[1].x); wheel 1 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" nominal="0.001"/>

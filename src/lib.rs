@@ -45,8 +45,8 @@ pub mod vehicle;
 
 pub use coupled::{Coupled, RunResult};
 pub use params::{
-    ContactLaw, Discretization, ParamError, ParamKind, ParamSpec, Pattern, Scenario, ScenarioError,
-    Spectrum, VehicleModel,
+    ContactLaw, Discretization, ParamError, ParamKind, ParamSpec, Pattern, RailTheory, Scenario,
+    ScenarioError, Spectrum, VehicleModel,
 };
 pub use summary::Summary;
 pub use track_sim::{Probe, TrackOutputs, TrackSim, TrackState};

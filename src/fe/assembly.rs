@@ -12,6 +12,7 @@ use super::chain::{B, BlockTridiagonal, Slot};
 use super::hermite;
 use super::inertia::{self, MassDamping};
 use super::mesh::Mesh;
+use super::rail_beam::{RailBeam, Shear};
 use crate::params::{GRAVITY, Settlement, TrackParams};
 
 /// The coefficients of one chain of unknowns: the one-rail track, or the symmetric or the
@@ -28,6 +29,8 @@ pub struct Layers {
     /// Rail bending stiffness, N·m², and mass, kg/m.
     pub rail_ei: f64,
     pub rail_mass: f64,
+    /// The rail's shear and rotary inertia (`None`: the Euler–Bernoulli rail).
+    pub rail_shear: Option<Shear>,
     /// Slab bending and torsional stiffness, N·m², and mass, kg/m.
     pub slab_ei: f64,
     pub slab_gj: f64,
@@ -56,12 +59,22 @@ pub enum Part {
 }
 
 impl Layers {
+    /// The rail's beam.
+    pub fn rail(&self) -> RailBeam {
+        RailBeam {
+            ei: self.rail_ei,
+            mass: self.rail_mass,
+            shear: self.rail_shear,
+        }
+    }
+
     /// The coefficients of `part` of the track `p`.
     pub fn new(p: &TrackParams, part: Part) -> Self {
         match part {
             Part::Symmetric => Self {
                 rail_ei: p.rail_ei,
                 rail_mass: p.rail_mass,
+                rail_shear: RailBeam::new(p).shear,
                 slab_ei: p.slab_ei(),
                 slab_gj: 0.0,
                 slab_mass: p.slab_mass(),
@@ -83,6 +96,7 @@ impl Layers {
                 Self {
                     rail_ei: p.rail_ei,
                     rail_mass: p.rail_mass,
+                    rail_shear: RailBeam::new(p).shear,
                     slab_ei: 0.0,
                     slab_gj: p.slab_gj() * per_rail,
                     slab_mass: p.slab_polar_mass() * per_rail,
@@ -133,7 +147,8 @@ pub(super) fn assemble(
     for e in 0..nodes - 1 {
         let l = mesh.length(e);
         let mut el = [[[0.0; 4]; 4]; 5];
-        el[inertia::RAIL] = hermite::mass(mr, l);
+        let rail = lay.rail();
+        el[inertia::RAIL] = rail.mass(l);
         el[inertia::BASE] = hermite::mass(mh, l);
         let beam = |m: &mut BlockTridiagonal,
                     k: &mut BlockTridiagonal,
@@ -153,7 +168,14 @@ pub(super) fn assemble(
             g[(e + 1) * B + slot] += f[2];
             g[(e + 1) * B + slot + 1] += f[3];
         };
-        beam(&mut m, &mut k, &mut g, rw, lay.rail_ei, 0.0, mr);
+        // The rail: its own element (Euler–Bernoulli or Timoshenko), the same consistent weight.
+        k.add_element(e, rw, rw, &rail.stiffness(l), 1.0);
+        m.add_element(e, rw, rw, &el[inertia::RAIL], 1.0);
+        let f = hermite::load(mr * weight, l);
+        g[e * B + rw] += f[0];
+        g[e * B + rw + 1] += f[1];
+        g[(e + 1) * B + rw] += f[2];
+        g[(e + 1) * B + rw + 1] += f[3];
         beam(&mut m, &mut k, &mut g, hw, lay.base_ei, lay.base_gj, mh);
         if mesh.element_slab[e].is_some() {
             beam(&mut m, &mut k, &mut g, sw, lay.slab_ei, lay.slab_gj, ms);

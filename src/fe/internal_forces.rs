@@ -9,7 +9,8 @@
 //! p = K_b u − f,   f = ∫ N q dx + Σ P_k N(ξ_k)
 //! ```
 //!
-//! with K_b the element's bending stiffness and f the consistent load of everything that acts
+//! with K_b the element's stiffness (the rail's own element, Euler–Bernoulli or Timoshenko:
+//! its end actions are the element's equilibrium either way) and f the consistent load of everything that acts
 //! along it: the weight m g, the inertia −m ü, the CA mortar's −k_sh (w_s − w_h) − c_sh
 //! (ẇ_s − ẇ_h) on the slab (and its opposite on the base), the subgrade's −k_g w_h − c_g ẇ_h
 //! outside the settlement zone, the zone points' forces and the wheels' loads as point loads.
@@ -192,6 +193,7 @@ impl FeSystem {
             }
             m[e + 1] = right;
         };
+        let rail = self.layers.rail();
         for e in 0..nodes - 1 {
             let l = self.mesh.length(e);
             let on_slab = self.mesh.element_slab[e].is_some();
@@ -208,20 +210,20 @@ impl FeSystem {
             );
             // Rail: weight, inertia, the wheels in the element.
             let mut f = hermite::load(p.rail_mass * GRAVITY, l);
-            let inertia = mat_vec(&hermite::mass(p.rail_mass, l), &ar);
+            let inertia = mat_vec(&rail.mass(l), &ar);
             for (fi, ii) in f.iter_mut().zip(&inertia) {
                 *fi -= ii;
             }
             let mean = (f[0] + f[2]) / l;
             for w in 0..x.len() {
                 if out.wheel_elem[w] == e {
-                    let n = hermite::shapes(l, out.wheel_xi[w]);
+                    let n = rail.shapes(l, out.wheel_xi[w]);
                     for (fi, ni) in f.iter_mut().zip(&n) {
                         *fi += s.wheel_force[w] * ni;
                     }
                 }
             }
-            let end = sub(mat_vec(&hermite::stiffness(p.rail_ei, l), &ur), f);
+            let end = sub(mat_vec(&rail.stiffness(l), &ur), f);
             record(&mut out.rail, e, end[1], -end[3], e == 0);
             if e == 0 {
                 supports[0][0] = -end[0];

@@ -3,7 +3,10 @@
 //! Rail, slabs and concrete base are Euler–Bernoulli beams of Hermite cubic elements on one
 //! shared mesh (`mesh`): nodes at the track ends, the slab ends and every fastener, and no
 //! element longer than the fastener spacing over `numerics.elements_per_bay`. Each node
-//! carries the rail's, its slab's and the base's deflection and slope (`chain::Slot`).
+//! carries the rail's, its slab's and the base's deflection and slope (`chain::Slot`). With
+//! `rail.theory = timoshenko` the rail's elements are Timoshenko beams (`rail_beam`: shear and
+//! rotary inertia, the slope slot then the section's rotation, the wheels' shapes and interior
+//! compliance the element's own).
 //!
 //! ```text
 //! rail:   EI_r w'''' + m_r ẅ = Σ wheels − Σ fasteners + m_r g      K, M consistent (Hermite)
@@ -32,7 +35,8 @@
 //!
 //! A wheel between two nodes sees, besides the cubic interpolation of the rail's nodal
 //! deflections, the rail's deflection inside the element clamped at its nodes under its own
-//! load, a³b³/(3 EI l³) per newton (`hermite::interior_compliance`): the Hertz spring and
+//! load, a³b³/(3 EI l³) per newton (`hermite::interior_compliance`; the Timoshenko rail's in
+//! `rail_beam`): the Hertz spring and
 //! this compliance act in series, κ = 1/(1/K_H + c), so the wheel feels no element boundaries.
 //! The vehicle, when part of the system, is its own small dense block, meeting the track only
 //! through the wheels.
@@ -44,6 +48,7 @@ mod hermite;
 mod inertia;
 mod internal_forces;
 mod mesh;
+mod rail_beam;
 pub mod rails;
 mod receptance;
 mod solve;
@@ -88,6 +93,8 @@ const PATH_TOLERANCE: f64 = 1e-17;
 pub struct FePoint {
     elem: usize,
     shape: [f64; 4],
+    /// The rail's shapes (the Timoshenko rail's deflection shapes differ from the others').
+    rail_shape: [f64; 4],
     slab: (usize, [f64; 4]),
 }
 
@@ -488,7 +495,7 @@ impl FeSystem {
     /// The rail's shape functions in element `e` at ξ, without the deflection of a simply
     /// supported end (held at zero: a load there goes into the support).
     fn rail_shapes(&self, e: usize, xi: f64) -> [f64; 4] {
-        let mut n = hermite::shapes(self.mesh.length(e), xi);
+        let mut n = self.layers.rail().shapes(self.mesh.length(e), xi);
         if e == 0 {
             n[0] = 0.0;
         }
@@ -499,12 +506,12 @@ impl FeSystem {
     }
 
     fn locate_wheels(&mut self, x: &[f64]) {
-        let ei = self.params.rail_ei;
+        let rail = self.layers.rail();
         let kh = self.contact_stiffness;
         for (w, &xw) in x.iter().enumerate() {
             let (e, xi) = self.mesh.locate(xw);
             let l = self.mesh.length(e);
-            let c = hermite::interior_compliance(ei, l, xi);
+            let c = rail.interior_compliance(l, xi);
             self.wheel.elem[w] = e;
             self.wheel.shape[w] = self.rail_shapes(e, xi);
             self.wheel.interior[w] = c;
@@ -549,7 +556,9 @@ impl FeSystem {
     /// The rail's element-interior compliance under a wheel at `x`, m/N.
     pub fn interior_compliance(&self, x: f64) -> f64 {
         let (e, xi) = self.mesh.locate(x);
-        hermite::interior_compliance(self.params.rail_ei, self.mesh.length(e), xi)
+        self.layers
+            .rail()
+            .interior_compliance(self.mesh.length(e), xi)
     }
 
     /// ∂F/∂z of a wheel at (x, z) with the nodes held: the contact law's tangent in series with
@@ -577,10 +586,11 @@ impl FeSystem {
     /// Where `x` sits in the mesh, for [`FeSystem::field_at`].
     pub fn point(&self, x: f64) -> FePoint {
         let (e, xi) = self.mesh.locate(x);
-        let shape = hermite::shapes(self.mesh.length(e), xi);
+        let l = self.mesh.length(e);
         FePoint {
             elem: e,
-            shape,
+            shape: hermite::shapes(l, xi),
+            rail_shape: self.layers.rail().shapes(l, xi),
             slab: self.slab_point(x),
         }
     }
@@ -604,7 +614,7 @@ impl FeSystem {
     pub fn field_at(&self, p: &FePoint, block: Beam, v: &[f64]) -> f64 {
         let t = &v[self.nv..];
         let (e, n, s) = match block {
-            Beam::Rail => (p.elem, &p.shape, Slot::RailW),
+            Beam::Rail => (p.elem, &p.rail_shape, Slot::RailW),
             Beam::Base => (p.elem, &p.shape, Slot::BaseW),
             Beam::Slab => (p.slab.0, &p.slab.1, Slot::SlabW),
         };

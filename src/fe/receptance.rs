@@ -98,11 +98,11 @@ impl Harmonic {
         let rhs = |i: usize| -> [c64; B] {
             let mut b = [zero; B];
             if i == load.elem {
-                b[r] = c64::new(load.shape[0], 0.0);
-                b[r + 1] = c64::new(load.shape[1], 0.0);
+                b[r] = c64::new(load.rail_shape[0], 0.0);
+                b[r + 1] = c64::new(load.rail_shape[1], 0.0);
             } else if i == load.elem + 1 {
-                b[r] = c64::new(load.shape[2], 0.0);
-                b[r + 1] = c64::new(load.shape[3], 0.0);
+                b[r] = c64::new(load.rail_shape[2], 0.0);
+                b[r + 1] = c64::new(load.rail_shape[3], 0.0);
             }
             b
         };
@@ -174,10 +174,10 @@ impl Harmonic {
         }
         for (o, p) in out.iter_mut().zip(at) {
             let (ua, ub) = (&self.y[p.elem], &self.y[p.elem + 1]);
-            let v = ua[r] * p.shape[0]
-                + ua[r + 1] * p.shape[1]
-                + ub[r] * p.shape[2]
-                + ub[r + 1] * p.shape[3];
+            let v = ua[r] * p.rail_shape[0]
+                + ua[r + 1] * p.rail_shape[1]
+                + ub[r] * p.rail_shape[2]
+                + ub[r + 1] * p.rail_shape[3];
             if !(v.re.is_finite() && v.im.is_finite()) {
                 return Err(SolveError::Unsupported(
                     "the harmonic system is singular at this frequency (a mode without damping)",

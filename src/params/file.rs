@@ -92,6 +92,9 @@ pub const IRREGULARITY_FILE: &str = "irregularity.file";
 /// The wheel–rail contact law.
 pub const CONTACT_LAW: &str = "contact.law";
 
+/// The rail's beam theory.
+pub const RAIL_THEORY: &str = "rail.theory";
+
 /// A measured settlement profile's CSV file (x, s in m).
 pub const SETTLEMENT_FILE: &str = "settlement.file";
 
@@ -111,6 +114,7 @@ pub const TEXT_PARAMETERS: &[(&str, &str)] = &[
         "the CSV file of a measured profile (x, z in m, or x, z_left, z_right with a column per rail)",
     ),
     (CONTACT_LAW, "linear, hertz-conical or hertz-worn"),
+    (RAIL_THEORY, "euler or timoshenko"),
     (
         SETTLEMENT_FILE,
         "the CSV file of a measured settlement profile (x, s in m)",
@@ -153,6 +157,7 @@ impl Scenario {
                 self.numerics.discretization = value.parse().map_err(|_| expected(what))?
             }
             CONTACT_LAW => self.track.contact_law = value.parse().map_err(|_| expected(what))?,
+            RAIL_THEORY => self.track.rail_theory = value.parse().map_err(|_| expected(what))?,
             VEHICLE_MODEL => self.vehicle.model = value.parse().map_err(|_| expected(what))?,
             SPECTRUM => match value.parse::<Spectrum>() {
                 Ok(Spectrum::Measured) => {
@@ -191,6 +196,7 @@ impl Scenario {
             PATTERN => self.pattern().as_str().to_owned(),
             DISCRETIZATION => self.numerics.discretization.as_str().to_owned(),
             CONTACT_LAW => self.track.contact_law.as_str().to_owned(),
+            RAIL_THEORY => self.track.rail_theory.as_str().to_owned(),
             VEHICLE_MODEL => self.vehicle.model.as_str().to_owned(),
             SPECTRUM => self.irregularity.spectrum.as_str().to_owned(),
             IRREGULARITY_FILE => self.irregularity.measured.as_ref()?.file.clone(),
@@ -415,6 +421,7 @@ impl Scenario {
                 PATTERN,
                 DISCRETIZATION,
                 CONTACT_LAW,
+                RAIL_THEORY,
                 VEHICLE_MODEL,
             ]
             .contains(&name)

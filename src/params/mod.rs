@@ -24,9 +24,9 @@ mod registry;
 mod validate;
 
 pub use file::{
-    CONTACT_LAW, DISCRETIZATION, IRREGULARITY_FILE, MAX_SCENARIO_BYTES, PATTERN, SETTLEMENT_FILE,
-    SETTLEMENT_START, SLAB_COUNT, SPECTRUM, ScenarioError, ScenarioFile, TEXT_PARAMETERS,
-    VEHICLE_MODEL,
+    CONTACT_LAW, DISCRETIZATION, IRREGULARITY_FILE, MAX_SCENARIO_BYTES, PATTERN, RAIL_THEORY,
+    SETTLEMENT_FILE, SETTLEMENT_START, SLAB_COUNT, SPECTRUM, ScenarioError, ScenarioFile,
+    TEXT_PARAMETERS, VEHICLE_MODEL,
 };
 pub use registry::{ParamError, ParamKind, ParamSpec, number};
 pub use validate::{sig_down, sig_up};
@@ -296,6 +296,14 @@ pub struct TrackParams {
     pub rail_ei: f64,
     /// Rail mass per metre m_r (CHN60), kg/m.
     pub rail_mass: f64,
+    /// The rail's beam theory: Euler–Bernoulli (the paper's) or Timoshenko.
+    pub rail_theory: RailTheory,
+    /// The rail's shear coefficient κ for vertical bending (Timoshenko rail), 1.
+    pub rail_shear_coefficient: f64,
+    /// The rail section's shear stiffness G A (without κ), N.
+    pub rail_shear_stiffness: f64,
+    /// The rail's rotary inertia per metre ρ I, kg·m (Timoshenko rail).
+    pub rail_rotary_inertia: f64,
     /// Linear Hertz wheel–rail contact stiffness K_H, N/m.
     pub contact_stiffness: f64,
     /// The wheel–rail contact law: the paper's linear spring or Hertz's.
@@ -367,6 +375,10 @@ impl TrackParams {
         Self {
             rail_ei: 6.625e6,
             rail_mass: 60.64,
+            rail_theory: RailTheory::Euler,
+            rail_shear_coefficient: 0.4,
+            rail_shear_stiffness: 6.13e8,
+            rail_rotary_inertia: 0.2525,
             contact_stiffness: 1.2e9,
             contact_law: ContactLaw::Linear,
             wheel_radius: 0.46,
@@ -748,6 +760,72 @@ impl Settlement {
     pub fn centre(&self) -> f64 {
         let (a, b) = self.intervals()[0];
         0.5 * (a + b)
+    }
+}
+
+/// The rail's beam theory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RailTheory {
+    /// Euler–Bernoulli: plane sections stay normal to the axis, no rotary inertia (the paper's).
+    #[default]
+    Euler,
+    /// Timoshenko: the shear deformation κ G A and the rotary inertia ρ I of the section.
+    Timoshenko,
+}
+
+impl RailTheory {
+    /// Both theories.
+    pub const ALL: [RailTheory; 2] = [RailTheory::Euler, RailTheory::Timoshenko];
+
+    /// The name used in files, on the command line and in the FMUs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RailTheory::Euler => "euler",
+            RailTheory::Timoshenko => "timoshenko",
+        }
+    }
+
+    /// Its place in [`RailTheory::ALL`], from 0 (the FMI enumeration's value less one).
+    pub fn position(self) -> usize {
+        RailTheory::ALL
+            .iter()
+            .position(|l| *l == self)
+            .expect("every theory is in ALL")
+    }
+
+    /// Every theory as (name, what it is), in the order of [`RailTheory::ALL`].
+    pub fn items() -> Vec<(String, String)> {
+        RailTheory::ALL
+            .iter()
+            .map(|l| (l.as_str().into(), l.describe().into()))
+            .collect()
+    }
+
+    /// What the theory is, in a line.
+    pub fn describe(self) -> &'static str {
+        match self {
+            RailTheory::Euler => "Euler-Bernoulli beam (the paper's)",
+            RailTheory::Timoshenko => {
+                "Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia \
+                 rail.rotary_inertia"
+            }
+        }
+    }
+}
+
+impl fmt::Display for RailTheory {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for RailTheory {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        RailTheory::ALL
+            .into_iter()
+            .find(|p| p.as_str() == s)
+            .ok_or_else(|| format!("unknown rail theory '{s}': expected euler or timoshenko"))
     }
 }
 

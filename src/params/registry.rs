@@ -323,6 +323,12 @@ registry! {
         "Subgrade contact points across the base's width at each zone point along it, with track.rails = 2 (Gauss-Legendre: exact for the layer's bounce and roll stiffness when all bear). Default 8 (a one-sided trough's peaks within 0.3 % of 16 points': docs/results.md)." => numerics.zone_points_across;
     "settlement.cross_ratio", Real, "1", -1.0, 1.0, true, false,
         "How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." => settlement.cross_ratio;
+    "rail.shear_coefficient", Real, "1", 0.1, 1.0, true, false,
+        "Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." => track.rail_shear_coefficient;
+    "rail.GA", Real, "N", 1e7, 1e10, true, false,
+        "Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." => track.rail_shear_stiffness;
+    "rail.rotary_inertia", Real, "kg.m", 0.0, 10.0, true, false,
+        "Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." => track.rail_rotary_inertia;
 }
 
 impl Scenario {

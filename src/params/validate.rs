@@ -124,6 +124,15 @@ impl Scenario {
                 "needs numerics.discretization = fe (the modal track takes the linear spring only)",
             ));
         }
+        if t.rail_theory == super::RailTheory::Timoshenko
+            && self.numerics.discretization == Discretization::Modal
+        {
+            return Err(ParamError::text(
+                super::RAIL_THEORY,
+                t.rail_theory.as_str(),
+                "needs numerics.discretization = fe (the modal track's rail is an Euler beam)",
+            ));
+        }
         if t.rails == 1 && self.settlement.cross_ratio != 0.0 {
             return Err(spec("settlement.cross_ratio").error(
                 self.settlement.cross_ratio,

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use slabtrack::fe::{FeSystem, c64};
-use slabtrack::{Discretization, Pattern};
+use slabtrack::{Discretization, Pattern, RailTheory};
 use slabtrack_studies::case::{Flags, scenario};
 
 use crate::report::font_available;
@@ -59,9 +59,10 @@ pub struct ReceptanceArgs {
     pub points: usize,
     /// Finite elements per fastener bay of the receptance's mesh, in place of
     /// `numerics.elements_per_bay` (the time solver's default 2 does not resolve the rail's
-    /// bending waves above about 1 kHz).
-    #[arg(long, default_value_t = 8)]
-    pub elements_per_bay: usize,
+    /// bending waves above about 1 kHz); default 8 for the Euler rail, 32 for the Timoshenko
+    /// rail (whose elements converge more slowly, docs/model.md).
+    #[arg(long)]
+    pub elements_per_bay: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "out/receptance")]
     pub out: PathBuf,
@@ -76,7 +77,12 @@ pub const F_LIMIT: f64 = 20_000.0;
 /// Most frequencies the command takes.
 pub const POINTS_LIMIT: usize = 100_000;
 /// Most elements per fastener bay the command takes.
-pub const ELEMENTS_LIMIT: usize = 16;
+pub const ELEMENTS_LIMIT: usize = 64;
+/// Elements per fastener bay by default for the Euler rail (converged to 1 % up to 3 kHz).
+pub const EULER_ELEMENTS: usize = 8;
+/// Elements per fastener bay by default for the Timoshenko rail (converged to 1 % up to
+/// 2.5 kHz outside the pinned–pinned peak).
+pub const TIMOSHENKO_ELEMENTS: usize = 32;
 /// The transfer receptances' distances from the loaded fastener, in fastener bays.
 pub const TRANSFER_BAYS: [usize; 3] = [1, 4, 16];
 
@@ -177,14 +183,17 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         ));
     }
     let freqs = band(args.fmin, args.fmax, args.points)?;
-    if !(1..=ELEMENTS_LIMIT).contains(&args.elements_per_bay) {
+    let elements_per_bay = args.elements_per_bay.unwrap_or(match s.track.rail_theory {
+        RailTheory::Euler => EULER_ELEMENTS,
+        RailTheory::Timoshenko => TIMOSHENKO_ELEMENTS,
+    });
+    if !(1..=ELEMENTS_LIMIT).contains(&elements_per_bay) {
         return Err(format!(
-            "--elements-per-bay {}: must be in [1, {ELEMENTS_LIMIT}]",
-            args.elements_per_bay
+            "--elements-per-bay {elements_per_bay}: must be in [1, {ELEMENTS_LIMIT}]"
         ));
     }
     let mut numerics = s.numerics.clone();
-    numerics.elements_per_bay = args.elements_per_bay;
+    numerics.elements_per_bay = elements_per_bay;
     crate::report::check_out_dir(&args.out).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut settlement = s.settlement.clone();

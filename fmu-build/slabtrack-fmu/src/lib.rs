@@ -73,8 +73,8 @@ use serde::{Deserialize, Serialize};
 use slabtrack::outputs;
 use slabtrack::params::interface::{DISPLACEMENT_MAX, FORCE_MAX, VELOCITY_MAX};
 use slabtrack::{
-    ContactLaw, Discretization, ParamKind, Pattern, Scenario, Spectrum, TrackOutputs, TrackSim,
-    TrackState, WheelInput, nominal,
+    ContactLaw, Discretization, ParamKind, Pattern, RailTheory, Scenario, Spectrum, TrackOutputs,
+    TrackSim, TrackState, WheelInput, nominal,
 };
 use slabtrack_fmi_export::wheels::{Coupling, compliance_vr, split_compliance};
 use slabtrack_fmi_export::{
@@ -94,6 +94,8 @@ pub const VR_DISCRETIZATION: u32 = 96;
 pub const VR_SPECTRUM: u32 = 95;
 /// Value reference of `contact.law`.
 pub const VR_CONTACT_LAW: u32 = 94;
+/// Value reference of `rail.theory`.
+pub const VR_RAIL_THEORY: u32 = 92;
 /// Value reference of `rail_z.reference` (force coupling).
 pub const VR_RAIL_REFERENCE: u32 = 93;
 
@@ -562,6 +564,14 @@ pub fn variables(config: &Config) -> VariableTable {
         "Wheel-rail contact law: linear / hertz-conical / hertz-worn (R = \
          contact.wheel_radius)",
     ));
+    t.push(Variable::enumeration_parameter(
+        "rail.theory",
+        VR_RAIL_THEORY,
+        "RailTheory",
+        RailTheory::items(),
+        defaults.track.rail_theory.position() as i32 + 1,
+        "The rail's beam theory: euler / timoshenko (numerics.discretization = fe)",
+    ));
     for i in track_params() {
         let s = &Scenario::specs()[i];
         let bound = |x: f64| x.is_finite().then_some(x);
@@ -865,6 +875,7 @@ pub struct SlabTrackState {
     discretization: Discretization,
     spectrum: i32,
     contact_law: i32,
+    rail_theory: i32,
     phase: Phase,
     time: f64,
     wheels: Vec<[f64; 3]>,
@@ -1691,6 +1702,7 @@ impl Model for SlabTrackModel {
             VR_DISCRETIZATION => discretization_number(self.scenario.numerics.discretization),
             VR_SPECTRUM => spectrum_number(self.scenario.irregularity.spectrum),
             VR_CONTACT_LAW => self.scenario.track.contact_law.position() as i32 + 1,
+            VR_RAIL_THEORY => self.scenario.track.rail_theory.position() as i32 + 1,
             VR_RAIL_REFERENCE => {
                 if self.relative {
                     1
@@ -1741,6 +1753,8 @@ impl Model for SlabTrackModel {
             return Ok(Outcome::Ok);
         } else if vr == VR_CONTACT_LAW {
             self.scenario.track.contact_law = ContactLaw::ALL[(value - 1) as usize];
+        } else if vr == VR_RAIL_THEORY {
+            self.scenario.track.rail_theory = RailTheory::ALL[(value - 1) as usize];
         } else if vr == VR_TIMING {
             self.timing = if value == 2 {
                 Timing::End
@@ -1834,6 +1848,7 @@ impl Model for SlabTrackModel {
             discretization: self.scenario.numerics.discretization,
             spectrum: spectrum_number(self.scenario.irregularity.spectrum),
             contact_law: self.scenario.track.contact_law.position() as i32 + 1,
+            rail_theory: self.scenario.track.rail_theory.position() as i32 + 1,
             phase: self.phase,
             time: self.time,
             wheels: wheel_array(&self.wheels),
@@ -1893,6 +1908,7 @@ impl Model for SlabTrackModel {
         scenario.irregularity.spectrum = FMU_SPECTRA[index(s.spectrum, FMU_SPECTRA.len())?];
         scenario.irregularity.measured = self.measured_for(scenario.irregularity.spectrum)?;
         scenario.track.contact_law = ContactLaw::ALL[index(s.contact_law, ContactLaw::ALL.len())?];
+        scenario.track.rail_theory = RailTheory::ALL[index(s.rail_theory, RailTheory::ALL.len())?];
         if let Some(track) = &s.track {
             // Assemble first (the only step that can fail), then change nothing else on failure.
             if !self.built.as_ref().is_some_and(|b| b.scenario == scenario) {
