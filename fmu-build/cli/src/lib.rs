@@ -9,6 +9,7 @@
 
 pub mod allowable;
 pub mod bench;
+pub mod calibrate;
 pub mod compatibility;
 pub mod cosim;
 pub mod fmu_package;

@@ -19,9 +19,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use slabtrack::fe::{FeSystem, c64};
+use slabtrack::params::{Scenario, Settlement};
 use slabtrack::{Discretization, Pattern, RailTheory};
 use slabtrack_studies::case::{Flags, scenario};
 
+use crate::calibrate::{self, FitAt};
 use crate::report::font_available;
 
 /// Arguments of `slabtrack receptance`.
@@ -63,9 +65,32 @@ pub struct ReceptanceArgs {
     /// rail (whose elements converge more slowly, docs/model.md).
     #[arg(long)]
     pub elements_per_bay: Option<usize>,
+    /// A measured point receptance to fit the parameters of `--fit` to: CSV rows of
+    /// frequency (Hz), magnitude (m/N) and optionally phase (degrees), a header line allowed.
+    #[arg(long, value_name = "FILE.csv", requires = "fit")]
+    pub measured: Option<PathBuf>,
+    /// The track parameters to fit to `--measured`, by dotted name, comma-separated (each
+    /// bounded by its range of `slabtrack params`).
+    #[arg(long, value_name = "NAME[,NAME...]", requires = "measured")]
+    pub fit: Option<String>,
+    /// The band of the fit, Hz (default: every measured frequency).
+    #[arg(long, value_name = "FMIN,FMAX", requires = "measured")]
+    pub band: Option<String>,
+    /// Where the measured receptance was taken: `fastener` (above the loaded fastener) or
+    /// `mid-span` (the middle of the bay beside it).
+    #[arg(long, default_value = "fastener", value_parser = parse_fit_at)]
+    pub fit_at: FitAt,
     /// Output folder.
     #[arg(long, default_value = "out/receptance")]
     pub out: PathBuf,
+}
+
+fn parse_fit_at(s: &str) -> Result<FitAt, String> {
+    match s {
+        "fastener" => Ok(FitAt::Fastener),
+        "mid-span" => Ok(FitAt::MidSpan),
+        _ => Err(format!("'{s}': expected fastener or mid-span")),
+    }
 }
 
 fn parse_pattern(s: &str) -> Result<Pattern, String> {
@@ -157,10 +182,160 @@ pub fn band(fmin: f64, fmax: f64, points: usize) -> Result<Vec<f64>, String> {
         .collect())
 }
 
+/// The loaded fastener's index: nearest the zone's middle (the track's on a flat track), with
+/// the next fastener on the same slab (so the bay's middle is a node, with an even number of
+/// elements per bay) and the farthest transfer point on the track.
+pub fn loaded_fastener(
+    sys: &FeSystem,
+    s: &Scenario,
+    settlement: &Settlement,
+    flat: bool,
+) -> Result<usize, String> {
+    let fx: Vec<f64> = sys
+        .mesh
+        .fastener_node
+        .iter()
+        .map(|&i| sys.mesh.x[i])
+        .collect();
+    let far = TRANSFER_BAYS[TRANSFER_BAYS.len() - 1];
+    let aim = if flat {
+        0.5 * s.track.length()
+    } else {
+        let z = settlement.intervals();
+        0.5 * (z[0].0 + z[0].1)
+    };
+    let per = s.track.fasteners_per_slab;
+    (0..fx.len().saturating_sub(far))
+        .filter(|k| (k + 1) % per != 0)
+        .min_by(|&a, &b| (fx[a] - aim).abs().total_cmp(&(fx[b] - aim).abs()))
+        .ok_or_else(|| format!("the track has fewer than {} fasteners", far + 2))
+}
+
+/// The loaded fastener's position and the middle of the bay beside it, m.
+pub fn loaded_bay(
+    sys: &FeSystem,
+    s: &Scenario,
+    settlement: &Settlement,
+    flat: bool,
+) -> Result<(f64, f64), String> {
+    let k = loaded_fastener(sys, s, settlement, flat)?;
+    let x = |k: usize| sys.mesh.x[sys.mesh.fastener_node[k]];
+    Ok((x(k), 0.5 * (x(k) + x(k + 1))))
+}
+
 /// One curve: its name (the CSV's column stem and the legend's text) and its values.
 struct Curve {
     name: String,
     values: Vec<c64>,
+    /// Whether its phase is known (drawn).
+    phase: bool,
+}
+
+/// `--measured … --fit …`: fits, prints the values with their uncertainty, writes `fit.toml`
+/// (the scenario with the fitted values, which `solve` takes), `fit.csv` and `fit.png`.
+fn run_fit(
+    model: &calibrate::Model,
+    params: &[calibrate::FitParam],
+    measured: &calibrate::Measured,
+    band: (f64, f64),
+    out: &Path,
+) -> Result<(), String> {
+    let start: Vec<f64> = params.iter().map(|p| model.scenario.get(p.index)).collect();
+    let fit = calibrate::fit(model, params, measured, band)?;
+    let before = model.receptance(params, &start, &measured.f)?;
+    let after = model.receptance(params, &fit.values, &measured.f)?;
+    let mut fitted = model.scenario.clone();
+    let mut head = format!(
+        "# Fitted by slabtrack receptance to a measured receptance over {} to {} Hz \
+         (rms of the log-magnitude residual {:.4}, from {:.4} at the start).\n",
+        band.0, band.1, fit.rms, fit.rms_start
+    );
+    for (k, p) in params.iter().enumerate() {
+        fitted.set(p.index, fit.values[k]);
+        let note = if fit.identifiable[k] {
+            String::new()
+        } else {
+            " (not identifiable from this band)".into()
+        };
+        let line = format!(
+            "{} = {:.6e} ± {:.2} % (one standard uncertainty){note}",
+            p.name,
+            fit.values[k],
+            100.0 * fit.sigma_rel[k]
+        );
+        println!("{line}");
+        head.push_str(&format!("# {line}\n"));
+    }
+    println!(
+        "rms residual of ln|α| (and phase, rad): {:.4} at the start, {:.4} fitted; {} model \
+         evaluations; {}",
+        fit.rms_start, fit.rms, fit.evaluations, fit.termination
+    );
+    let toml = out.join("fit.toml");
+    std::fs::write(&toml, head + &fitted.to_toml_string())
+        .map_err(|e| format!("{}: {e}", toml.display()))?;
+    let path = out.join("fit.csv");
+    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+    let mut w = BufWriter::new(File::create(&path).map_err(io)?);
+    writeln!(
+        w,
+        "f_Hz,measured_mag_m_per_N,measured_phase_deg,start_mag_m_per_N,start_phase_deg,\
+         fitted_mag_m_per_N,fitted_phase_deg,in_band"
+    )
+    .map_err(io)?;
+    for (i, &f) in measured.f.iter().enumerate() {
+        let ph = measured
+            .phase_deg
+            .as_ref()
+            .map_or(String::new(), |p| p[i].to_string());
+        writeln!(
+            w,
+            "{f},{},{ph},{},{},{},{},{}",
+            measured.mag[i],
+            before[i].norm(),
+            before[i].arg().to_degrees(),
+            after[i].norm(),
+            after[i].arg().to_degrees(),
+            u8::from(f >= band.0 && f <= band.1)
+        )
+        .map_err(io)?;
+    }
+    w.flush().map_err(io)?;
+    let meas: Vec<c64> = (0..measured.f.len())
+        .map(|i| {
+            let ph = measured
+                .phase_deg
+                .as_ref()
+                .map_or(0.0, |p| p[i].to_radians());
+            c64::from_polar(measured.mag[i], ph)
+        })
+        .collect();
+    let curves = [
+        Curve {
+            name: "measured".into(),
+            values: meas,
+            phase: measured.phase_deg.is_some(),
+        },
+        Curve {
+            name: "model, start".into(),
+            values: before,
+            phase: true,
+        },
+        Curve {
+            name: "model, fitted".into(),
+            values: after,
+            phase: true,
+        },
+    ];
+    let png = out.join("fit.png");
+    draw(&measured.f, &curves, &png).map_err(|e| format!("{}: {e}", png.display()))?;
+    println!(
+        "wrote {}, {} and {}",
+        toml.display(),
+        path.display(),
+        png.display()
+    );
+    Ok(())
 }
 
 /// Runs `slabtrack receptance`.
@@ -194,6 +369,18 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
     }
     let mut numerics = s.numerics.clone();
     numerics.elements_per_bay = elements_per_bay;
+    let calibration = match (&args.measured, &args.fit) {
+        (Some(file), Some(names)) => {
+            let measured = calibrate::read_measured(file)?;
+            let params = calibrate::parse_fit(names)?;
+            let band = match &args.band {
+                Some(b) => calibrate::parse_band(b, &measured)?,
+                None => (measured.f[0], measured.f[measured.f.len() - 1]),
+            };
+            Some((measured, params, band))
+        }
+        _ => None,
+    };
     crate::report::check_out_dir(&args.out).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut settlement = s.settlement.clone();
@@ -203,30 +390,25 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         settlement.troughs.clear();
         settlement.measured = None;
     }
+    if let Some((measured, params, band)) = calibration {
+        let model = calibrate::Model {
+            scenario: s.clone(),
+            settlement,
+            numerics,
+            flat: args.flat,
+            at: args.fit_at,
+        };
+        return run_fit(&model, &params, &measured, band, &args.out);
+    }
     let mut sys = FeSystem::new(&s.track, &settlement, None, &numerics, 0);
     sys.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
-    // The loaded fastener: nearest the zone's middle (the track's on a flat track), with the
-    // next fastener on the same slab (so the bay's middle is a node, with an even number of
-    // elements per bay) and the farthest transfer
-    // point on the track.
+    let k = loaded_fastener(&sys, &s, &settlement, args.flat)?;
     let fx: Vec<f64> = sys
         .mesh
         .fastener_node
         .iter()
         .map(|&i| sys.mesh.x[i])
         .collect();
-    let far = TRANSFER_BAYS[TRANSFER_BAYS.len() - 1];
-    let aim = if args.flat {
-        0.5 * s.track.length()
-    } else {
-        let z = settlement.intervals();
-        0.5 * (z[0].0 + z[0].1)
-    };
-    let per = s.track.fasteners_per_slab;
-    let k = (0..fx.len().saturating_sub(far))
-        .filter(|k| (k + 1) % per != 0)
-        .min_by(|&a, &b| (fx[a] - aim).abs().total_cmp(&(fx[b] - aim).abs()))
-        .ok_or_else(|| format!("the track has fewer than {} fasteners", far + 2))?;
     let x_f = fx[k];
     let x_m = 0.5 * (fx[k] + fx[k + 1]);
     let mut names = vec![
@@ -268,6 +450,7 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         .map(|name| Curve {
             name,
             values: Vec::with_capacity(freqs.len()),
+            phase: true,
         })
         .collect();
     let mut harmonic = sys.harmonic();
@@ -501,7 +684,7 @@ fn draw(freqs: &[f64], curves: &[Curve], path: &Path) -> Result<(), String> {
         mesh.disable_x_mesh().disable_y_mesh();
     }
     mesh.draw().map_err(e)?;
-    for (k, c) in curves.iter().enumerate() {
+    for (k, c) in curves.iter().enumerate().filter(|(_, c)| c.phase) {
         chart
             .draw_series(LineSeries::new(
                 freqs
