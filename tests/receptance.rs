@@ -334,3 +334,44 @@ fn timoshenko_rail_without_shear_is_the_euler_rail() {
     }
     println!("largest relative difference, Timoshenko without shear against Euler: {worst:.1e}");
 }
+
+/// The zero-frequency receptance under a wheel is what the force-coupled SlabTrack reports as
+/// its compliance ∂rail_z/∂F (`TrackSim::compliance` in its static start state, the wheel
+/// unloaded as the receptance's track): the rail's
+/// static compliance there plus the element interior's under the wheel's own load (the
+/// receptance at a point between nodes is the nodes' interpolation; the wheel's rail_z also
+/// holds c F). The flat default track (its zone bearing everywhere, so both hold one contact
+/// set), a point between nodes, the Euler and the Timoshenko rail. Two direct solves of the
+/// same matrices in different orders: 1e-9 relative, as at the nodes above. Measured: 5.9e-13
+/// (Euler) and 1.5e-13 (Timoshenko).
+#[test]
+fn zero_frequency_is_the_force_coupled_compliance() {
+    for theory in [
+        slabtrack::RailTheory::Euler,
+        slabtrack::RailTheory::Timoshenko,
+    ] {
+        let mut s = Scenario::default();
+        s.track.rail_theory = theory;
+        s.settlement = flat(&s);
+        let x = 60.3;
+        let mut sim = slabtrack::TrackSim::new_forces(&s, 1).expect("a valid scenario");
+        let mut z_eq = [0.0];
+        sim.equilibrate_loads(&[x], &[0.0], &mut z_eq)
+            .expect("the static start");
+        let mut c = [0.0];
+        sim.compliance(&[x], &mut c).expect("the compliance");
+        let mut sys = FeSystem::new(&s.track, &s.settlement, None, &s.numerics, 1);
+        sys.equilibrate_loads(&[x], &[0.0])
+            .expect("gravity equilibrium");
+        let a = receptance(&sys, 0.0, x, &[x])[0];
+        let total = a.re + sys.interior_compliance(x);
+        let err = (total - c[0]).abs() / c[0];
+        println!(
+            "{theory:?}: SlabTrack {:.6e} m/N, receptance {:.6e} + interior {:.3e} ({err:.1e})",
+            c[0],
+            a.re,
+            sys.interior_compliance(x)
+        );
+        assert!(err < 1e-9, "{theory:?}: {total} vs {}", c[0]);
+    }
+}
