@@ -101,6 +101,25 @@ fn steps_do_not_allocate() {
     );
 }
 
+/// 200 monolithic steps of the default case with the Timoshenko rail: no allocation.
+#[test]
+fn timoshenko_rail_steps_do_not_allocate() {
+    let mut s = Scenario::default();
+    s.track.rail_theory = slabtrack::RailTheory::Timoshenko;
+    let mut coupled = Coupled::new(&s).expect("a valid scenario");
+    coupled.equilibrate().expect("static start");
+    coupled.step().expect("warm-up step");
+    let before = allocations();
+    for _ in 0..200 {
+        coupled.step().expect("step");
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 monolithic steps, Timoshenko rail"
+    );
+}
+
 /// The force coupling's steps: 200 track advances under given wheel forces with the outputs
 /// the SlabTrack FMU reads after each (surface, its velocity, the compliance) and 200 vehicle
 /// advances on its own contact law over a moving rail: no allocation in any.

@@ -47,11 +47,19 @@ fn largest(m: &[f64]) -> f64 {
 /// total: the factor's residual is of order 1e-14 relative, summed over ~400 nodes); the
 /// fasteners carry what the wheels add to the rail, wheel by wheel far from the ends (a wheel
 /// 60 m from the rail's supports sends them e^(-β 60) of its load, nothing); the two elements
-/// at every node give the same moment (the recovery's equilibrium) to 1e-9 of the largest.
+/// at every node give the same moment (the recovery's equilibrium) to 1e-9 of the largest. For
+/// the Euler and the Timoshenko rail (whose recovery takes its own element's end actions).
 #[test]
 fn statics_balance() {
-    for pattern in [Pattern::Contact, Pattern::Gapped, Pattern::Partial] {
+    for (theory, pattern) in [
+        slabtrack::RailTheory::Euler,
+        slabtrack::RailTheory::Timoshenko,
+    ]
+    .into_iter()
+    .flat_map(|t| [Pattern::Contact, Pattern::Gapped, Pattern::Partial].map(move |p| (t, p)))
+    {
         let mut s = flat(Scenario::default());
+        s.track.rail_theory = theory;
         s.settlement.depth = 0.02;
         s.settlement.pattern = pattern;
         let t = s.track.clone();
