@@ -227,3 +227,23 @@ def test_two_instances_in_one_process_match_one(slabtrack, tmp_path):
     assert rb == reference
     a.free()
     b.free()
+
+
+def test_timoshenko_rail_parameter(fmu_dir):
+    """rail.theory = timoshenko (2) reaches the track: in the static start under the static
+    wheel loads the rail deflects more than the Euler rail (its shear adds compliance: under a
+    unit load on the flat default track 1.228e-8 against 1.151e-8 m/N, tests/receptance.rs),
+    by less than a fifth (the wheel load is part of what bends the rail, beside its weight);
+    with the modal track it is refused with an error status."""
+    path = fmu_dir / "SlabTrack-fmi2.fmu"
+    z = {}
+    for theory in (1, 2):
+        r = simulate_fmu(path, stop_time=0.002, output_interval=1e-3,
+                         start_values={"wheel[1].z": 0.001, "rail.theory": theory},
+                         output=["wheel[1].rail_z"])
+        assert np.all(np.isfinite(r["wheel[1].rail_z"]))
+        z[theory] = r["wheel[1].rail_z"][0]
+    assert 1.0 < z[2] / z[1] < 1.2, z
+    with pytest.raises(Exception, match="ExitInitializationMode failed"):
+        simulate_fmu(path, stop_time=0.002, output_interval=1e-3,
+                     start_values={"rail.theory": 2, "numerics.discretization": 2})
