@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{6d7068c2-c496-b7c8-4fde-3defd9332597}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{44354530-a0f2-f73c-bb4b-80e23b32da13}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -28,6 +28,9 @@
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
     </Unit>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
+    </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
     </Unit>
@@ -55,6 +58,12 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="RailTheory">
+      <Enumeration>
+        <Item name="euler" value="1" description="Euler-Bernoulli beam (the paper's)"/>
+        <Item name="timoshenko" value="2" description="Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia rail.rotary_inertia"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="RailReference">
       <Enumeration>
         <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
@@ -211,53 +220,8 @@
     <ScalarVariable name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="static.track.rail_stress_max" valueReference="35" description="Largest extreme-fibre bending stress of the rail, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.rail_stress_max_x" valueReference="36" description="Where static.track.rail_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.fastener_force_max" valueReference="37" description="Largest fastener force in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.fastener_force_max_x" valueReference="38" description="Where static.track.fastener_force_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.fastener_tension_max" valueReference="39" description="Largest fastener force in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.fastener_tension_max_x" valueReference="40" description="Where static.track.fastener_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.slab_stress_max" valueReference="41" description="Largest extreme-fibre bending stress of the slabs, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.slab_stress_max_x" valueReference="42" description="Where static.track.slab_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.base_stress_max" valueReference="43" description="Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.base_stress_max_x" valueReference="44" description="Where static.track.base_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.mortar_pressure_max" valueReference="45" description="Largest CA mortar pressure in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.mortar_pressure_max_x" valueReference="46" description="Where static.track.mortar_pressure_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.mortar_tension_max" valueReference="47" description="Largest CA mortar stress in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.track.mortar_tension_max_x" valueReference="48" description="Where static.track.mortar_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.zone.void_length" valueReference="49" description="Longest unsupported stretch of the settlement zone, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
+    <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="RailTheory" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailReference" start="1"/>
@@ -429,6 +393,15 @@
     </ScalarVariable>
     <ScalarVariable name="settlement.cross_ratio" valueReference="180" description="How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.0" min="-1.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.shear_coefficient" valueReference="181" description="Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.4" min="0.1" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.GA" valueReference="182" description="Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" displayUnit="kN" start="613000000.0" min="10000000.0" max="10000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.rotary_inertia" valueReference="183" description="Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m" start="0.2525" min="0.0" max="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
@@ -755,22 +728,12 @@
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
-      <Unknown index="41" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies=""/>
-      <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
+      <Unknown index="103" dependencies=""/>
+      <Unknown index="104" dependencies=""/>
+      <Unknown index="107" dependencies=""/>
+      <Unknown index="108" dependencies=""/>
       <Unknown index="111" dependencies=""/>
       <Unknown index="112" dependencies=""/>
       <Unknown index="115" dependencies=""/>
@@ -781,10 +744,16 @@
       <Unknown index="124" dependencies=""/>
       <Unknown index="127" dependencies=""/>
       <Unknown index="128" dependencies=""/>
+      <Unknown index="129" dependencies=""/>
+      <Unknown index="130" dependencies=""/>
       <Unknown index="131" dependencies=""/>
       <Unknown index="132" dependencies=""/>
+      <Unknown index="133" dependencies=""/>
+      <Unknown index="134" dependencies=""/>
       <Unknown index="135" dependencies=""/>
       <Unknown index="136" dependencies=""/>
+      <Unknown index="137" dependencies=""/>
+      <Unknown index="138" dependencies=""/>
       <Unknown index="139" dependencies=""/>
       <Unknown index="140" dependencies=""/>
       <Unknown index="141" dependencies=""/>
@@ -839,18 +808,6 @@
       <Unknown index="190" dependencies=""/>
       <Unknown index="191" dependencies=""/>
       <Unknown index="192" dependencies=""/>
-      <Unknown index="193" dependencies=""/>
-      <Unknown index="194" dependencies=""/>
-      <Unknown index="195" dependencies=""/>
-      <Unknown index="196" dependencies=""/>
-      <Unknown index="197" dependencies=""/>
-      <Unknown index="198" dependencies=""/>
-      <Unknown index="199" dependencies=""/>
-      <Unknown index="200" dependencies=""/>
-      <Unknown index="201" dependencies=""/>
-      <Unknown index="202" dependencies=""/>
-      <Unknown index="203" dependencies=""/>
-      <Unknown index="204" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -887,22 +844,12 @@
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
       <Unknown index="111"/>
       <Unknown index="112"/>
       <Unknown index="115"/>
@@ -913,10 +860,16 @@
       <Unknown index="124"/>
       <Unknown index="127"/>
       <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
       <Unknown index="131"/>
       <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
       <Unknown index="135"/>
       <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
       <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
@@ -971,18 +924,6 @@
       <Unknown index="190"/>
       <Unknown index="191"/>
       <Unknown index="192"/>
-      <Unknown index="193"/>
-      <Unknown index="194"/>
-      <Unknown index="195"/>
-      <Unknown index="196"/>
-      <Unknown index="197"/>
-      <Unknown index="198"/>
-      <Unknown index="199"/>
-      <Unknown index="200"/>
-      <Unknown index="201"/>
-      <Unknown index="202"/>
-      <Unknown index="203"/>
-      <Unknown index="204"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
