@@ -23,7 +23,10 @@ use crate::structure::{self, Envelope, StructureFields};
 use crate::summary::{Figures, Summary};
 use crate::system::System;
 use crate::track_sim::ZoneFields;
-use crate::vehicle::{dof_per_car, wheel_dofs, wheel_value};
+use crate::vehicle::{DOF_PER_CAR, dof_per_car, wheel_dofs, wheel_value};
+
+/// The roll car's carbody roll among a car's unknowns: the first after the vertical car's ten.
+const CARBODY_ROLL_DOF: usize = DOF_PER_CAR;
 use crate::{ModelError, SolveError, StepInfo};
 
 /// Results of a run: a table with one row per recorded time and a summary.
@@ -136,7 +139,12 @@ impl Coupled {
 
     /// Column names of [`Coupled::run`]'s table ([`outputs::passage_columns`]).
     pub fn columns(&self) -> Vec<String> {
-        outputs::passage_columns(self.x.len(), self.scenario.vehicle.cars)
+        let cars = self.scenario.vehicle.cars;
+        let mut c = outputs::passage_columns(self.x.len(), cars);
+        if let System::TwoRail(_) = &self.system {
+            c.extend(outputs::two_rail_columns(self.x.len() / 2, cars));
+        }
+        c
     }
 
     fn record(&mut self, info: &StepInfo, row: &mut Vec<f64>) {
@@ -184,6 +192,16 @@ impl Coupled {
         row.extend_from_slice(&self.structure_row);
         if let Some(e) = &mut self.envelope {
             e.push(&self.structure);
+        }
+        if let System::TwoRail(t) = &self.system {
+            // Each wheelset's two wheels stand at one x (its left wheel's).
+            for k in (0..self.x.len()).step_by(2) {
+                row.extend_from_slice(&[t.slab_roll(self.x[k]), t.base_roll(self.x[k])]);
+            }
+            let s = self.system.state();
+            for car in 0..v.cars {
+                row.push(s.q[car * per_car + CARBODY_ROLL_DOF]);
+            }
         }
     }
 

@@ -55,6 +55,29 @@ pub const BOGIE: [Output; 2] = [
     out("a", "m/s2", "Bogie bounce acceleration"),
 ];
 
+/// The quantities of each wheelset of a passage on two rails, `wheelset[j].{name}` (1-based,
+/// per car front to rear, the cars in order), after the one-rail columns.
+pub const WHEELSET: [Output; 2] = [
+    out(
+        "slab_roll",
+        "rad",
+        "Slab roll angle under the wheelset (left side down positive)",
+    ),
+    out(
+        "base_roll",
+        "rad",
+        "Concrete base roll angle under the wheelset (left side down positive)",
+    ),
+];
+
+/// The carbody's roll of a passage on two rails, `carbody[k].roll` (`carbody.roll` for one
+/// car), after the wheelsets' columns.
+pub const CARBODY_ROLL: Output = out(
+    "roll",
+    "rad",
+    "Carbody roll angle (left side down positive)",
+);
+
 /// Share of the settlement length where the base bears on the subgrade.
 pub const ZONE_CONTACT_RATIO: &str = "zone.contact_ratio";
 /// Subgrade reaction inside the settlement zone, N.
@@ -281,6 +304,19 @@ pub fn passage_columns(wheels: usize, cars: usize) -> Vec<String> {
     }
     c.extend(ASSESSMENT.iter().map(|q| q.name.to_string()));
     c.extend(STRUCTURE.iter().map(|q| q.name.to_string()));
+    c
+}
+
+/// The columns a passage on two rails adds after [`passage_columns`]: each wheelset's slab
+/// and base roll ([`WHEELSET`]), then each car's carbody roll ([`CARBODY_ROLL`]).
+pub fn two_rail_columns(wheelsets: usize, cars: usize) -> Vec<String> {
+    let mut c = Vec::new();
+    for j in 1..=wheelsets {
+        c.extend(WHEELSET.iter().map(|q| format!("wheelset[{j}].{}", q.name)));
+    }
+    for car in 1..=cars {
+        c.push(format!("{}.{}", carbody(car, cars), CARBODY_ROLL.name));
+    }
     c
 }
 

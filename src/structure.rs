@@ -55,7 +55,8 @@ impl StructureFields {
         Self {
             forces: match system {
                 System::Fe(fe) => Some(InternalForces::new(fe)),
-                System::Modal(_) => None,
+                // Not built on two rails: the structure's columns are NaN there.
+                System::Modal(_) | System::TwoRail(_) => None,
             },
             w_head: t.rail_section_modulus_head,
             w_foot: t.rail_section_modulus_foot,

@@ -10,7 +10,7 @@
 
 use crate::contact::WheelSpring;
 use crate::excitation::irregularity::RailSurface;
-use crate::fe::{FePoint, FeSystem};
+use crate::fe::{FePoint, FeSystem, TwoRailSystem};
 use crate::modal::assembly::TrackModel;
 use crate::modal::{ModalSystem, PointShapes};
 use crate::params::{Discretization, Scenario};
@@ -23,6 +23,10 @@ use crate::{SolveError, StepInfo};
 pub const MODAL_FORCES: &str = "numerics.discretization = modal: the modal track is driven by wheel \
     kinematics only; force coupling needs numerics.discretization = fe";
 
+/// Why the two-rail passage refuses given wheel forces.
+pub const TWO_RAIL_FORCES: &str = "the two-rail passage solves its wheels as contact springs; \
+    given wheel forces on two rails run in SlabTrackForceTwoRail";
+
 /// The track system.
 // The two variants are boxed: each is a large struct, moved only when built.
 pub enum System {
@@ -30,6 +34,8 @@ pub enum System {
     Modal(Box<ModalSystem>),
     /// Finite elements.
     Fe(Box<FeSystem>),
+    /// The roll car on the two-rail finite-element track.
+    TwoRail(Box<TwoRailSystem>),
 }
 
 /// A point of the track, for reading fields there ([`System::field_at`]).
@@ -47,6 +53,7 @@ impl System {
         match self {
             System::Modal(s) => s.as_ref(),
             System::Fe(s) => s.as_ref(),
+            System::TwoRail(s) => s.as_ref(),
         }
     }
 
@@ -55,14 +62,25 @@ impl System {
         match self {
             System::Modal(s) => s.as_mut(),
             System::Fe(s) => s.as_mut(),
+            System::TwoRail(s) => s.as_mut(),
         }
     }
 
     /// Assembles the track of `scenario` in its discretization, with the scenario's vehicle
-    /// when `with_vehicle`, for `nw` wheels.
+    /// when `with_vehicle`, for `nw` wheels. With `track.rails = 2` and the vehicle, the roll
+    /// car on the two-rail track ([`TwoRailSystem`]; the scenario validated for a passage).
     pub fn new(scenario: &Scenario, with_vehicle: bool, nw: usize) -> Self {
         let vehicle = with_vehicle.then(|| scenario.vehicle_params());
         let numerics = scenario.numerics.resolved(&scenario.track);
+        if let (Some(v), 2) = (&vehicle, scenario.track.rails) {
+            let mut system =
+                TwoRailSystem::new(&scenario.track, &scenario.settlement, v.clone(), &numerics)
+                    .expect("a two-rail passage validated");
+            *Track::surface_mut(&mut system) = scenario
+                .irregularity
+                .rail_surface(scenario.track.length(), 2);
+            return System::TwoRail(Box::new(system));
+        }
         let surface = RailSurface::new(
             scenario.irregularity.profile(scenario.track.length()),
             scenario.irregularity.lead_in,
@@ -123,6 +141,7 @@ impl System {
         match self {
             System::Modal(m) => m.vehicle.as_ref(),
             System::Fe(f) => f.vehicle.as_ref(),
+            System::TwoRail(t) => Some(&t.vehicle),
         }
     }
 
@@ -345,6 +364,7 @@ impl System {
         match self {
             System::Modal(_) => Err(SolveError::Unsupported(MODAL_FORCES)),
             System::Fe(s) => s.step_loads(dt, x, loads),
+            System::TwoRail(_) => Err(SolveError::Unsupported(TWO_RAIL_FORCES)),
         }
     }
 
@@ -359,6 +379,7 @@ impl System {
         match self {
             System::Modal(_) => Err(SolveError::Unsupported(MODAL_FORCES)),
             System::Fe(s) => s.load_compliance(dt, x, out),
+            System::TwoRail(_) => Err(SolveError::Unsupported(TWO_RAIL_FORCES)),
         }
     }
 
@@ -417,6 +438,7 @@ impl System {
         match self {
             System::Modal(s) => Point::Modal(s.point_shapes(x)),
             System::Fe(s) => Point::Fe(s.point(x)),
+            System::TwoRail(s) => Point::Fe(s.point(x)),
         }
     }
 
@@ -426,6 +448,7 @@ impl System {
         match (self, p) {
             (System::Modal(s), Point::Modal(p)) => s.field_at(p, block, v),
             (System::Fe(s), Point::Fe(p)) => s.field_at(p, block, v),
+            (System::TwoRail(s), Point::Fe(p)) => s.centre_field(p, block, v),
             _ => panic!("a point of the other discretization"),
         }
     }

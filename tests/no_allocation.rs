@@ -294,3 +294,39 @@ fn a_streamed_passage_does_not_allocate_per_row() {
     assert!(checksum.is_finite());
     assert_eq!(after - at_row_2, 0, "allocations in rows 3 to {rows}");
 }
+
+/// The roll car's passage on two rails over a one-sided trough (partial contact, the left edge
+/// settled twice the default depth, the right edge not: zone points bear on one side only and
+/// couple the two chains), streamed through `Coupled::run_into`: nothing allocates from the
+/// third row on.
+#[test]
+fn a_two_rail_passage_does_not_allocate_per_row() {
+    let mut s = Scenario::default();
+    s.track.rails = 2;
+    s.vehicle.model = slabtrack::params::VehicleModel::Roll;
+    s.settlement.cross_ratio = 1.0;
+    let steps = s.passage_steps() as usize;
+    let mut coupled = Coupled::new(&s).expect("the roll car on two rails");
+    let mut summary = slabtrack::Summary::default();
+    let mut rows = 0usize;
+    let mut at_row_2 = 0usize;
+    let mut checksum = 0.0;
+    coupled
+        .run_into(
+            &mut summary,
+            |row| {
+                checksum += row[4];
+                rows += 1;
+                if rows == 3 {
+                    at_row_2 = allocations();
+                }
+                std::ops::ControlFlow::Continue(())
+            },
+            |_| {},
+        )
+        .expect("passage");
+    let after = allocations();
+    assert_eq!(rows, steps + 1, "the static row and every step");
+    assert!(checksum.is_finite());
+    assert_eq!(after - at_row_2, 0, "allocations in rows 3 to {rows}");
+}

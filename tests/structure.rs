@@ -13,7 +13,7 @@ const P: f64 = 70e3;
 fn fe(system: &System) -> &slabtrack::fe::FeSystem {
     match system {
         System::Fe(f) => f,
-        System::Modal(_) => panic!("the finite-element track"),
+        _ => panic!("the one-rail finite-element track"),
     }
 }
 

@@ -290,7 +290,8 @@ fn one_sided_trough_converges() {
 }
 
 /// `track.rails = 2` is a valid scenario for the library's two-rail track, which refuses a
-/// one-rail track's parameters; a passage and SlabTrack refuse two rails, naming the force
+/// one-rail track's parameters; a passage runs two rails under the roll car and refuses the
+/// vertical car there, naming both fields; SlabTrack refuses two rails, naming the force
 /// coupling that runs them (`TrackSim::new_forces`), the modal track always, and a settlement
 /// varying across the width needs two rails.
 #[test]
@@ -300,10 +301,21 @@ fn two_rails_where_they_run() {
     s.validate().unwrap();
     let e = s.validate_passage().unwrap_err().to_string();
     assert!(
+        e.starts_with("vehicle.model = vertical: needs track.rails = 1")
+            && e.contains("vehicle.model = roll"),
+        "{e}"
+    );
+    let mut roll = s.clone();
+    roll.vehicle.model = slabtrack::params::VehicleModel::Roll;
+    roll.validate_passage().expect("the roll car on two rails");
+    let e = slabtrack::TrackSim::new(&s, 4)
+        .err()
+        .expect("SlabTrack on one rail")
+        .to_string();
+    assert!(
         e.starts_with("track.rails = 2:") && e.contains("SlabTrackForceTwoRail"),
         "{e}"
     );
-    assert!(slabtrack::TrackSim::new(&s, 4).is_err());
     let two = slabtrack::TrackSim::new_forces(&s, 4).expect("two rails in force coupling");
     assert!(two.two_rails());
     s.numerics.discretization = slabtrack::Discretization::Modal;

@@ -278,41 +278,7 @@ impl FeSystem {
             return Ok(());
         }
         self.wheel_interface(eff, with_vehicle);
-        let spring = self.spring;
-        let ww = &mut self.wheel;
-        // The first linearisation at the forces of the state (the last step's).
-        for w in 0..self.nw {
-            let (f, c) = (self.state.wheel_force[w].max(0.0), ww.interior[w]);
-            ww.delta[w] = if f > 0.0 {
-                spring.compression(f) + c * f
-            } else {
-                0.0
-            };
-            linearise(ww, &spring, w, f);
-        }
-        for _ in 0..HERTZ_ITERATIONS {
-            self.wheel_forces(true);
-            let ww = &mut self.wheel;
-            let mut change = 0.0f64;
-            for w in 0..self.nw {
-                let delta = ww.u[w] - ww.e[w];
-                change = change.max((delta - ww.delta[w]).abs());
-                ww.delta[w] = delta;
-                let f = spring.force(delta, ww.interior[w]);
-                linearise(ww, &spring, w, f);
-            }
-            if change <= HERTZ_TOLERANCE {
-                for w in 0..self.nw {
-                    ww.f[w] = spring.force(ww.delta[w], ww.interior[w]);
-                    ww.active[w] = ww.f[w] > 0.0;
-                }
-                return Ok(());
-            }
-        }
-        Err(SolveError::ContactNotConverged {
-            iterations: HERTZ_ITERATIONS,
-            residual: f64::NAN,
-        })
+        self.wheel.law(&self.spring, &self.state.wheel_force)
     }
 
     /// The wheel forces for the present columns and offsets: u₀, G over all wheels, then the
@@ -352,8 +318,61 @@ impl FeSystem {
 
     /// The small dense problem of [`FeSystem::solve_wheels`] for the present u₀ and G.
     fn wheel_forces(&mut self, update_set: bool) {
-        let nw = self.nw;
-        let ww = &mut self.wheel;
+        self.wheel.forces(update_set);
+    }
+}
+
+impl super::WheelWork {
+    /// Hertz's law on the wheels for the present u₀ and G (see [`FeSystem::solve_wheels_law`]),
+    /// the first linearisation at the forces `state_force` (the last step's).
+    pub(super) fn law(
+        &mut self,
+        spring: &WheelSpring,
+        state_force: &[f64],
+    ) -> Result<(), SolveError> {
+        let nw = self.f.len();
+        let spring = *spring;
+        let ww = self;
+        // The first linearisation at the forces of the state (the last step's).
+        for w in 0..nw {
+            let (f, c) = (state_force[w].max(0.0), ww.interior[w]);
+            ww.delta[w] = if f > 0.0 {
+                spring.compression(f) + c * f
+            } else {
+                0.0
+            };
+            linearise(ww, &spring, w, f);
+        }
+        for _ in 0..HERTZ_ITERATIONS {
+            ww.forces(true);
+            let mut change = 0.0f64;
+            for w in 0..nw {
+                let delta = ww.u[w] - ww.e[w];
+                change = change.max((delta - ww.delta[w]).abs());
+                ww.delta[w] = delta;
+                let f = spring.force(delta, ww.interior[w]);
+                linearise(ww, &spring, w, f);
+            }
+            if change <= HERTZ_TOLERANCE {
+                for w in 0..nw {
+                    ww.f[w] = spring.force(ww.delta[w], ww.interior[w]);
+                    ww.active[w] = ww.f[w] > 0.0;
+                }
+                return Ok(());
+            }
+        }
+        Err(SolveError::ContactNotConverged {
+            iterations: HERTZ_ITERATIONS,
+            residual: f64::NAN,
+        })
+    }
+
+    /// The small dense problem on the bearing set for the present u₀ and G, updated until it
+    /// holds when `update_set` (at most one pass per wheel besides the first), or for the
+    /// given set only.
+    pub(super) fn forces(&mut self, update_set: bool) {
+        let nw = self.f.len();
+        let ww = self;
         for _ in 0..=nw {
             ww.idx.clear();
             ww.idx.extend((0..nw).filter(|&w| ww.active[w]));

@@ -177,8 +177,8 @@ impl Scenario {
         Ok(())
     }
 
-    /// Checks that the scenario has one rail, as a passage and SlabTrack run it (the two-rail
-    /// track runs under given wheel forces: SlabTrackForceTwoRail, [`crate::TrackSim::new_forces`]).
+    /// Checks that the scenario has one rail, as SlabTrack runs it (the two-rail track runs
+    /// under given wheel forces there: SlabTrackForceTwoRail, [`crate::TrackSim::new_forces`]).
     pub fn validate_one_rail(&self) -> Result<(), ParamError> {
         if self.track.rails == 1 {
             return Ok(());
@@ -186,9 +186,9 @@ impl Scenario {
         Err(
             SPECS[Scenario::index_of("track.rails").expect("known parameter")].error(
                 self.track.rails as f64,
-                " and 1 here: a passage and SlabTrack (the wheels as contact springs) run one \
-             rail; the two-rail track runs in the force coupling, where the vehicle owns the \
-             contact (SlabTrackForceTwoRail)"
+                " and 1 here: SlabTrack (the wheels as contact springs) runs one rail; the \
+             two-rail track runs in the force coupling, where the vehicle owns the contact \
+             (SlabTrackForceTwoRail)"
                     .into(),
             ),
         )
@@ -198,10 +198,20 @@ impl Scenario {
     /// wheel on the track from start to stop: the trailing one at the start, the leading one when
     /// the trailing wheel has run `run.run_out` past the trough. (A co-simulation's track checks
     /// the wheel positions it is given instead.)
+    ///
+    /// On `track.rails = 2` the passage runs the roll car (`vehicle.model = roll`), a wheel on
+    /// each rail; the vertical car, half a car on one rail, is refused there.
     pub fn validate_passage(&self) -> Result<(), ParamError> {
         self.validate()?;
-        self.validate_one_rail()?;
-        if self.vehicle.model == super::VehicleModel::Roll {
+        if self.track.rails == 2 && self.vehicle.model == super::VehicleModel::Vertical {
+            return Err(ParamError::text(
+                "vehicle.model",
+                self.vehicle.model.as_str(),
+                "needs track.rails = 1 (half a car on one rail); a passage on track.rails = 2 \
+                 runs vehicle.model = roll, a car with a wheel on each rail",
+            ));
+        }
+        if self.track.rails == 1 && self.vehicle.model == super::VehicleModel::Roll {
             // The roll car's left and right wheels need a rail each: the one-rail track carries
             // the vertical car only.
             return Err(ParamError::text(
