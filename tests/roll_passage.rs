@@ -91,15 +91,16 @@ fn identity(s: &Scenario) -> ([f64; 4], f64) {
 /// the arithmetic: each wheel load enters as P/2 + P/2, the wheels' interface is the 2n × 2n
 /// problem ½ (G_s + G_a) + G_v instead of the n × n one, the roll car's dense block is another
 /// matrix, the zone's points across the width sum to the one-rail spring to one rounding.
-/// Those differences, a few hundred ulps per step in the wheel forces (the compression is
-/// the difference of two displacements 16 times larger), are carried on by the undamped
-/// average-acceleration integrator and the lightly damped car, so they grow with the number of
-/// steps: measured at the default Δt = 5e-4 s, relative to each quantity's largest value over
-/// the run, wheel forces 1.1e-10 (default) and 3.7e-10 (impact), rail, slab and base 7.7e-11
-/// and 1.3e-10, body bounce 1.5e-10 and 1.5e-10, pitch 1.3e-9 and 2.9e-10 (its peak is small);
-/// on the contact pattern at Δt = 1e-4 s (5 times the steps) the wheel forces differ by
-/// 3.6e-9. Bound 1e-9 (pitch 1e-8) at the default step. The roll angles stay at round-off,
-/// below 1e-13 rad (measured 1.1e-15 and 8.0e-16).
+/// Those differences are round-off, carried on by the undamped average-acceleration
+/// integrator and the lightly damped car, and the impact case amplifies them: the one-rail
+/// passage itself moves by 3.9e-12 (default) and 1.7e-10 (impact) of its largest wheel force
+/// when K_H moves by one ulp. Measured at the default Δt = 5e-4 s, relative to each quantity's
+/// largest value over the run (default, impact): wheel forces 1.2e-10 and 1.2e-9, rail, slab
+/// and base 8.6e-11 and 3.2e-10, body bounce 1.6e-10 and 1.5e-10, pitch 1.3e-9 (its peak is
+/// small) and 2.8e-10; on the contact pattern at Δt = 1e-4 s (5 times the steps) the wheel
+/// forces differ by 3.5e-9. Bounds 3e-9 on the forces, 1e-9 on the deflections and the
+/// bounce, 5e-9 on the pitch. The roll angles stay at round-off, below 1e-13 rad (measured
+/// 1.1e-15 and 8.3e-16).
 #[test]
 fn symmetric_roll_car_is_the_vertical_car() {
     let default = Scenario::default();
@@ -115,10 +116,10 @@ fn symmetric_roll_car_is_the_vertical_car() {
             worst[0], worst[1], worst[2], worst[3]
         );
         for (w, (what, bound)) in worst.iter().zip([
-            ("wheel forces", 1e-9),
+            ("wheel forces", 3e-9),
             ("deflections", 1e-9),
             ("bounce", 1e-9),
-            ("pitch", 1e-8),
+            ("pitch", 5e-9),
         ]) {
             assert!(*w <= bound, "{name}: {what} differ by {w:e}");
         }

@@ -20,9 +20,15 @@ impl FeSystem {
     /// The wheels' columns L⁻¹ b_w on the track (b_w = −N_r(x_w) there) with factor `eff`;
     /// only those reaching the factor's tail when `tail_only`.
     pub(super) fn wheel_columns(&mut self, eff: &Effective, tail_only: bool) {
+        self.wheel_columns_every(eff, tail_only, 1);
+    }
+
+    /// [`FeSystem::wheel_columns`] of every `step`-th wheel only (the first of each group of
+    /// wheels that stand at one position).
+    pub(super) fn wheel_columns_every(&mut self, eff: &Effective, tail_only: bool, step: usize) {
         let tail = eff.tree.tail_position();
         let r = Slot::RailW as usize;
-        for w in 0..self.nw {
+        for w in (0..self.nw).step_by(step) {
             if tail_only && !self.paths[w].reaches(tail) {
                 continue;
             }

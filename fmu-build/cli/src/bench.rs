@@ -22,6 +22,10 @@
 //! - The two-rail track against the one-rail track, in this process: the default vehicle's
 //!   wheels at their static loads running over the default track and its trough, each wheel on
 //!   both rails of the two-rail track, the time per step of each and their ratio.
+//! - The monolithic passage on two rails (the roll car, `track.rails = 2`,
+//!   `vehicle.model = roll`): the default case's time loop per step against the one-rail
+//!   passage's, and the eight-car roll train on two rails (64 wheels on 84 slabs) against real
+//!   time.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -214,6 +218,8 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         args.repeat
     );
 
+    two_rail_passages(&exe, &out, args.repeat, loop_step, dt, !args.no_train)?;
+
     let train = [
         "--set",
         "vehicle.cars=8",
@@ -278,6 +284,67 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             println!("  wall time per step: {}", steps.describe(dt));
         }
     }
+    Ok(())
+}
+
+/// The scenario switches of the monolithic passage on two rails: the roll car on the two-rail
+/// track.
+const TWO_RAILS: [&str; 4] = ["--set", "track.rails=2", "--set", "vehicle.model=roll"];
+
+/// The monolithic passage on two rails: the default case's time loop per step against the
+/// one-rail passage's `one_step` (s), and with `train` the eight-car roll train on 84 slabs
+/// against real time.
+fn two_rail_passages(
+    exe: &Path,
+    out: &Path,
+    repeat: usize,
+    one_step: f64,
+    dt: f64,
+    train: bool,
+) -> Result<(), String> {
+    let mut args = vec!["solve"];
+    args.extend_from_slice(&TWO_RAILS);
+    let (wall, per_step, mb, steps, summary) =
+        measure(exe, &args, &out.join("roll-solve"), repeat)?;
+    let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "
+monolithic passage on two rails (the roll car, default case): {sim:.4} s simulated in \
+         {wall:.3} s wall (whole process): real-time factor {:.2} (time loop {:.4} ms per step, \
+         {:.2} x the one-rail passage's {:.4} ms; {mb:.1} MB)",
+        sim / wall,
+        per_step * 1e3,
+        per_step / one_step,
+        one_step * 1e3
+    );
+    println!("  wall time per step: {}", steps.describe(dt));
+    if !train {
+        return Ok(());
+    }
+    let mut args = vec![
+        "solve",
+        "--set",
+        "vehicle.cars=8",
+        "--set",
+        "vehicle.x0=200",
+        "--set",
+        "settlement.start=207.5",
+        "--set",
+        "slab.count=84",
+    ];
+    args.extend_from_slice(&TWO_RAILS);
+    let (wall, per_step, mb, steps, summary) =
+        measure(exe, &args, &out.join("roll-train8-solve"), repeat)?;
+    let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "eight-car roll train on two rails, 84 slabs (422.7 m, 64 wheels), monolithic: {sim:.4} s \
+         simulated in {wall:.3} s wall (whole process): real-time factor {:.2} (time loop {:.2}; \
+         {:.4} ms per step; {mb:.1} MB)",
+        sim / wall,
+        dt / per_step,
+        per_step * 1e3
+    );
+    println!("  wall time per step: {}", steps.describe(dt));
     Ok(())
 }
 

@@ -14,7 +14,10 @@
 //! ```
 //!
 //! with G_s, G_a the chains' wheel columns' products (each chain's Schur complement of its own
-//! wheel loads) and G_v the vehicle's. This design keeps each chain the one-rail solver it is:
+//! wheel loads) and G_v the vehicle's. A wheelset's two wheels stand at one x, so each chain
+//! needs one column per wheelset (loaded with ½ (f_L + f_R) and ½ (f_L − f_R)) and its
+//! products once per pair of wheelsets: the chains' work at the wheels is twice the one-rail
+//! track's, not four times. This design keeps each chain the one-rail solver it is:
 //! its factor, its wheel columns and its zone tail, and adds only a dense interface of twice
 //! the one-rail track's wheels; the cross-rail terms ½ (G_s − G_a) join a wheelset's two
 //! wheels. (A single factor of the two chains and the vehicle together would couple the
@@ -104,6 +107,12 @@ pub struct TwoRailSystem {
     factors: Vec<VehicleFactor>,
     // Workspaces, sized once.
     joint: WheelWork,
+    /// Per pair of wheelsets (row-major): the chains' G_s and G_a, and per wheelset the chains'
+    /// u₀ (a wheelset's two wheels stand at one x and share their columns).
+    gs: Vec<f64>,
+    ga: Vec<f64>,
+    us: Vec<f64>,
+    ua: Vec<f64>,
     wheel_before: Vec<bool>,
     zeros: Vec<f64>,
     wm: Vec<f64>,
@@ -167,6 +176,10 @@ impl TwoRailSystem {
             gv,
             factors: Vec::new(),
             joint: WheelWork::new(nw),
+            gs: vec![0.0; nw * nw / 4],
+            ga: vec![0.0; nw * nw / 4],
+            us: vec![0.0; nw / 2],
+            ua: vec![0.0; nw / 2],
             wheel_before: vec![false; nw],
             zeros: vec![0.0; nw],
             wm: vec![0.0; nv],
@@ -283,6 +296,9 @@ impl TwoRailSystem {
     fn locate_joint(&mut self, x: &[f64], z: Option<&[f64]>) {
         let sym = &self.track.sym;
         let kh = self.kh;
+        for p in x.chunks_exact(2) {
+            assert_eq!(p[0], p[1], "a wheelset's two wheels stand at one x");
+        }
         for (w, &xw) in x.iter().enumerate() {
             let c = sym.wheel.interior[w];
             let j = &mut self.joint;
@@ -407,21 +423,18 @@ impl TwoRailSystem {
         Ok(super::both(s, a))
     }
 
-    /// The joint wheel interface of the present columns: u₀ and G of the module docs.
+    /// The joint wheel interface of the present columns: u₀ and G of the module docs, each
+    /// chain's products once per pair of wheelsets (wheel 2j's column is its wheelset's).
     fn interface(&mut self, vf: &VehicleFactor, with_vehicle: bool) {
         let (sym, anti) = (&self.track.sym, &self.track.anti);
         let (nw, nv) = (self.nw, self.nv);
-        let j = &mut self.joint;
-        for a in 0..nw {
-            let sa = self.sign[a];
-            let mut u = sym.paths[a].dot(&sym.r) + sa * anti.paths[a].dot(&anti.r);
-            if with_vehicle {
-                u += (0..nv)
-                    .map(|i| vf.yvw[(i, a)] * self.rv[(i, 0)])
-                    .sum::<f64>();
-            }
-            j.u0[a] = u;
-            for b in 0..=a {
+        let np = nw / 2;
+        for p in 0..np {
+            let a = 2 * p;
+            self.us[p] = sym.paths[a].dot(&sym.r);
+            self.ua[p] = anti.paths[a].dot(&anti.r);
+            for q in 0..=p {
+                let b = 2 * q;
                 let gs = if sym.paths[a].overlaps(&sym.paths[b]) {
                     sym.paths[a].dot_path(&sym.paths[b])
                 } else {
@@ -432,7 +445,25 @@ impl TwoRailSystem {
                 } else {
                     0.0
                 };
-                let mut g = 0.5 * (gs + sa * self.sign[b] * ga);
+                self.gs[p * np + q] = gs;
+                self.gs[q * np + p] = gs;
+                self.ga[p * np + q] = ga;
+                self.ga[q * np + p] = ga;
+            }
+        }
+        let j = &mut self.joint;
+        for a in 0..nw {
+            let (sa, pa) = (self.sign[a], a / 2);
+            let mut u = self.us[pa] + sa * self.ua[pa];
+            if with_vehicle {
+                u += (0..nv)
+                    .map(|i| vf.yvw[(i, a)] * self.rv[(i, 0)])
+                    .sum::<f64>();
+            }
+            j.u0[a] = u;
+            for b in 0..=a {
+                let k = pa * np + b / 2;
+                let mut g = 0.5 * (self.gs[k] + sa * self.sign[b] * self.ga[k]);
                 if with_vehicle {
                     g += vf.gvw[a * nw + b];
                 }
@@ -443,17 +474,19 @@ impl TwoRailSystem {
     }
 
     /// The wheel forces of the present interface under the contact law, and each chain's
-    /// share of them (f/2 and s f/2).
+    /// share of them on its wheelset's column: ½ (f_L + f_R) and ½ (f_L − f_R).
     fn wheel_law(&mut self) -> Result<(), SolveError> {
         if self.spring.is_linear() {
             self.joint.forces(true);
         } else {
             self.joint.law(&self.spring, &self.state.wheel_force)?;
         }
-        for w in 0..self.nw {
-            let f = self.joint.f[w];
-            self.track.sym.wheel.f[w] = 0.5 * f;
-            self.track.anti.wheel.f[w] = 0.5 * self.sign[w] * f;
+        for p in 0..self.nw / 2 {
+            let (fl, fr) = (self.joint.f[2 * p], self.joint.f[2 * p + 1]);
+            self.track.sym.wheel.f[2 * p] = 0.5 * (fl + fr);
+            self.track.sym.wheel.f[2 * p + 1] = 0.0;
+            self.track.anti.wheel.f[2 * p] = 0.5 * (fl - fr);
+            self.track.anti.wheel.f[2 * p + 1] = 0.0;
         }
         Ok(())
     }
@@ -539,10 +572,10 @@ impl TwoRailSystem {
                 let rs = t.sym.prepare_tail(es)?;
                 let ra = t.anti.prepare_tail(ea)?;
                 if !columns_done || rs {
-                    t.sym.wheel_columns(es, columns_done);
+                    t.sym.wheel_columns_every(es, columns_done, 2);
                 }
                 if !columns_done || ra {
-                    t.anti.wheel_columns(ea, columns_done);
+                    t.anti.wheel_columns_every(ea, columns_done, 2);
                 }
                 columns_done = true;
                 self.interface(vf, with_vehicle);
