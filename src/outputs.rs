@@ -320,6 +320,12 @@ pub fn two_rail_columns(wheelsets: usize, cars: usize) -> Vec<String> {
     c
 }
 
+/// Whether `columns` are a passage's on two rails (they have [`WHEELSET`]'s columns).
+pub fn two_rails(columns: &[String]) -> bool {
+    let first = format!("wheelset[1].{}", WHEELSET[0].name);
+    columns.iter().any(|c| names(c, &|n| n == first))
+}
+
 /// Whether column `name` is `want`, or `want` after a `Component.` prefix (a co-simulation's
 /// columns are named `SlabTrack.zone.contact_ratio`, …).
 pub fn names(name: &str, want: &dyn Fn(&str) -> bool) -> bool {
@@ -342,7 +348,7 @@ pub fn is_carbody_acceleration(name: &str) -> bool {
 /// The keys of a run's summary (`summary.json`): the figures of [`crate::summary::Summary`],
 /// the engineering indices, the limits and the assessment (a front end adds facts of its own:
 /// `peak_rss_mb`, `stopped`, `error`, a co-simulation's algorithm and step, …).
-pub const SUMMARY: [Output; 27] = [
+pub const SUMMARY: [Output; 31] = [
     out("pattern", "", "Settlement pattern of the passage"),
     out(
         "wheel_force_max_N",
@@ -353,6 +359,26 @@ pub const SUMMARY: [Output; 27] = [
         "wheel_force_min_N",
         "N",
         "Smallest wheel-rail force of any wheel, every row",
+    ),
+    out(
+        "wheel_force_max_N_left",
+        "N",
+        "On two rails: largest wheel-rail force of a wheel on the left rail, every row",
+    ),
+    out(
+        "wheel_force_max_N_right",
+        "N",
+        "On two rails: largest wheel-rail force of a wheel on the right rail, every row",
+    ),
+    out(
+        "wheel_force_min_N_left",
+        "N",
+        "On two rails: smallest wheel-rail force of a wheel on the left rail, every row",
+    ),
+    out(
+        "wheel_force_min_N_right",
+        "N",
+        "On two rails: smallest wheel-rail force of a wheel on the right rail, every row",
     ),
     out(
         "static_wheel_load_N",

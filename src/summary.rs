@@ -9,6 +9,7 @@
 //! | field (key) | columns | rows | reduction |
 //! |---|---|---|---|
 //! | `wheel_force_max_N`, `wheel_force_min_N` | `wheel[k].F` | every | max / min over all wheels |
+//! | `wheel_force_max_N_left`, `_right`, `wheel_force_min_N_left`, `_right` | `wheel[k].F`, k odd (left) or even (right), on two rails only | every | max / min over the rail's wheels |
 //! | `wheel_force_initial_N` | `wheel[1].F` | the first | |
 //! | `carbody_acc_max_ms2` | `carbody.a`, `carbody[k].a` | every | max of the absolute value |
 //! | `base_velocity_max_ms` | `probe.base.v` | every | max of the absolute value |
@@ -41,6 +42,34 @@ pub struct Summary {
     /// Smallest wheel–rail force of any wheel, N.
     #[serde(rename = "wheel_force_min_N")]
     pub wheel_force_min_n: f64,
+    /// On two rails: largest wheel–rail force of a wheel on the left rail, N.
+    #[serde(
+        rename = "wheel_force_max_N_left",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub wheel_force_max_n_left: Option<f64>,
+    /// On two rails: largest wheel–rail force of a wheel on the right rail, N.
+    #[serde(
+        rename = "wheel_force_max_N_right",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub wheel_force_max_n_right: Option<f64>,
+    /// On two rails: smallest wheel–rail force of a wheel on the left rail, N.
+    #[serde(
+        rename = "wheel_force_min_N_left",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub wheel_force_min_n_left: Option<f64>,
+    /// On two rails: smallest wheel–rail force of a wheel on the right rail, N.
+    #[serde(
+        rename = "wheel_force_min_N_right",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub wheel_force_min_n_right: Option<f64>,
     /// Static wheel load, N.
     #[serde(rename = "static_wheel_load_N")]
     pub static_wheel_load_n: f64,
@@ -274,6 +303,9 @@ impl Reduction {
 pub struct Figures {
     force_max: Reduction,
     force_min: Reduction,
+    /// On two rails: the left and the right rail's wheels' extremes (max left, max right,
+    /// min left, min right).
+    per_rail: Option<[Reduction; 4]>,
     carbody: Reduction,
     base_v: Reduction,
     ratio_min: Reduction,
@@ -305,6 +337,15 @@ impl Figures {
         "simulated_s",
     ];
 
+    /// The keys of [`Summary`] that [`Figures::fill`] writes on two rails only (the wheels'
+    /// extremes per rail).
+    pub const RAIL_KEYS: [&'static str; 4] = [
+        "wheel_force_max_N_left",
+        "wheel_force_max_N_right",
+        "wheel_force_min_N_left",
+        "wheel_force_min_N_right",
+    ];
+
     /// The figures of a run with `columns` (`columns[0]` is the time).
     pub fn new(columns: &[String]) -> Self {
         let find = |want: &dyn Fn(&str) -> bool| -> Vec<usize> {
@@ -316,6 +357,28 @@ impl Figures {
                 .collect()
         };
         let forces = find(&outputs::is_wheel_force);
+        // Wheel k (1-based) runs on the left rail when k is odd.
+        let per_rail = outputs::two_rails(columns).then(|| {
+            let odd = |c: usize| -> bool {
+                let name = &columns[c];
+                let name = name
+                    .find("wheel[")
+                    .map_or(name.as_str(), |i| &name[i + "wheel[".len()..]);
+                name.split(']')
+                    .next()
+                    .and_then(|k| k.parse::<usize>().ok())
+                    .is_some_and(|k| k % 2 == 1)
+            };
+            let side = |left: bool| -> Vec<usize> {
+                forces.iter().copied().filter(|&c| odd(c) == left).collect()
+            };
+            [
+                Reduction::new(side(true), Reduce::Max),
+                Reduction::new(side(false), Reduce::Max),
+                Reduction::new(side(true), Reduce::Min),
+                Reduction::new(side(false), Reduce::Min),
+            ]
+        });
         let carbody = find(&outputs::is_carbody_acceleration);
         let ratio = find(&|n| n == outputs::ZONE_CONTACT_RATIO);
         let iterations = find(&|n| n == outputs::SOLVER_ITERATIONS);
@@ -336,6 +399,7 @@ impl Figures {
             iterations_col: iterations.first().copied(),
             force_max: Reduction::new(forces.clone(), Reduce::Max),
             force_min: Reduction::new(forces, Reduce::Min),
+            per_rail,
             carbody: Reduction::new(carbody, Reduce::MaxAbs),
             base_v: Reduction::new(find(&|n| n == outputs::PROBE_BASE_V), Reduce::MaxAbs),
             ratio_min: Reduction::new(ratio.clone(), Reduce::Min),
@@ -374,6 +438,9 @@ impl Figures {
         ] {
             r.push(row);
         }
+        for r in self.per_rail.iter_mut().flatten() {
+            r.push(row);
+        }
     }
 
     /// Rows taken.
@@ -387,6 +454,12 @@ impl Figures {
         let count = |x: Option<f64>| x.map(|x| x as u32);
         s.wheel_force_max_n = v(&self.force_max);
         s.wheel_force_min_n = v(&self.force_min);
+        if let Some([max_l, max_r, min_l, min_r]) = &self.per_rail {
+            s.wheel_force_max_n_left = Some(v(max_l));
+            s.wheel_force_max_n_right = Some(v(max_r));
+            s.wheel_force_min_n_left = Some(v(min_l));
+            s.wheel_force_min_n_right = Some(v(min_r));
+        }
         s.wheel_force_initial_n = self.initial_force.unwrap_or(f64::NAN);
         s.carbody_acc_max_ms2 = v(&self.carbody);
         s.base_velocity_max_ms = v(&self.base_v);
@@ -494,6 +567,10 @@ mod tests {
         let Ok(toml::Value::Table(t)) = toml::Value::try_from(Summary {
             contact_iterations_max: Some(1),
             static_iterations: Some(1),
+            wheel_force_max_n_left: Some(1.0),
+            wheel_force_max_n_right: Some(1.0),
+            wheel_force_min_n_left: Some(1.0),
+            wheel_force_min_n_right: Some(1.0),
             ..Summary::default()
         }) else {
             panic!("a table")
@@ -501,8 +578,8 @@ mod tests {
         for key in t.keys() {
             outputs::summary_key(key);
         }
-        for key in Figures::KEYS {
-            assert!(t.contains_key(key), "{key} is not a field of Summary");
+        for key in Figures::KEYS.iter().chain(&Figures::RAIL_KEYS) {
+            assert!(t.contains_key(*key), "{key} is not a field of Summary");
         }
     }
 }

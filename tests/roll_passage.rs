@@ -129,7 +129,7 @@ fn symmetric_roll_car_is_the_vertical_car() {
 
 /// Peaks of a one-sided trough's passage: per rail the largest and the smallest wheel force
 /// (N), the largest carbody and base roll (rad), and the largest left–right difference of a
-/// wheelset's forces (N).
+/// wheelset's forces (N); the summary's per-rail extremes checked against the columns'.
 fn one_sided_peaks(dt: f64) -> [f64; 7] {
     let mut s = on_two_rails(&Scenario::default());
     s.settlement.cross_ratio = 1.0;
@@ -155,6 +155,12 @@ fn one_sided_peaks(dt: f64) -> [f64; 7] {
                 .fold(f64::MIN, f64::max),
         );
     }
+    // The summary's per-rail extremes are these columns' (odd wheels left, even right).
+    let sm = &r.summary;
+    assert_eq!(sm.wheel_force_max_n_left, Some(max_l));
+    assert_eq!(sm.wheel_force_max_n_right, Some(max_r));
+    assert_eq!(sm.wheel_force_min_n_left, Some(min_l));
+    assert_eq!(sm.wheel_force_min_n_right, Some(min_r));
     let car = column(&r, "carbody.roll")
         .into_iter()
         .fold(f64::MIN, f64::max);

@@ -239,6 +239,12 @@ impl ReportWriter {
             .chain(slabtrack::outputs::structure_keys())
             .map(|k| (k.to_string(), all.get(k).cloned().unwrap_or(Value::Null)))
             .collect();
+        // The per-rail extremes exist on two rails only.
+        for k in Figures::RAIL_KEYS {
+            if let Some(v) = all.get(k) {
+                s.insert(k.to_string(), v.clone());
+            }
+        }
         let values = self.indices.values();
         s.extend(values.json());
         s.insert("limits".into(), self.limits.json());
