@@ -70,3 +70,29 @@ def test_the_worked_example_prints_the_allowable_depths(slabtrack_bin, tmp_path)
         assert e["status"] == "found"
         assert f"at most {e['depth_mm']:.2f} mm deep" in proc.stdout, proc.stdout
     print(proc.stdout)
+
+
+def test_the_roll_car_scenario_runs_on_two_rails(slabtrack_bin, tmp_path):
+    """`examples/roll_solve.toml` (the roll car on two rails over a one-sided trough with a
+    cross-level irregularity) runs through `slabtrack solve`: eight wheels, each wheelset's slab
+    and base roll and the carbody's roll in timeseries.csv, the wheel forces' extremes per rail in
+    summary.json equal to the columns' (odd wheels on the left rail, even on the right), the two
+    rails' wheel forces differing and the base rolling."""
+    import json
+
+    subprocess.run([slabtrack_bin, "solve", ROOT / "examples" / "roll_solve.toml",
+                    "--out", tmp_path], cwd=ROOT, check=True, capture_output=True)
+    ts = read_timeseries(tmp_path / "timeseries.csv")
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    left = np.array([ts[f"wheel[{k}].F"] for k in (1, 3, 5, 7)])
+    right = np.array([ts[f"wheel[{k}].F"] for k in (2, 4, 6, 8)])
+    assert summary["wheel_force_max_N_left"] == float(left.max())
+    assert summary["wheel_force_max_N_right"] == float(right.max())
+    assert summary["wheel_force_min_N_left"] == float(left.min())
+    assert summary["wheel_force_min_N_right"] == float(right.min())
+    p0 = summary["static_wheel_load_N"]
+    assert np.max(np.abs(left - right)) > 0.01 * p0
+    for j in range(1, 5):
+        assert f"wheelset[{j}].slab_roll" in ts.dtype.names
+        assert np.max(np.abs(ts[f"wheelset[{j}].base_roll"])) > 1e-6
+    assert np.max(np.abs(ts["carbody.roll"])) > 0.0
