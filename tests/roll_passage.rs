@@ -168,12 +168,13 @@ fn one_sided_peaks(dt: f64) -> [f64; 7] {
 }
 
 /// A one-sided trough (the default partial trough, settled twice its depth under the left edge
-/// of the base and not at all under the right, `settlement.cross_ratio = 1`): the left and
-/// right wheel loads differ by more than 1 % of the static load, the car and the base roll to
-/// the left (positive; the left edge sinks more), and the peaks converge with Δt: halving the
-/// default step moves each wheel-force peak by less than 0.5 % of the static load and each roll
-/// peak by less than 2 % of itself (measured, see the output: the largest change 0.07 % P0 of
-/// the forces and 0.4 % of the rolls).
+/// of the base and not at all under the right, `settlement.cross_ratio = 1`): a wheelset's left
+/// and right wheel loads differ by more than 1 % of the static load (measured 1.44 kN, 1.9 %),
+/// the car and the base roll to the left (positive; the left edge sinks more; measured
+/// 4.0e-5 rad and 3.9e-4 rad), and the peaks converge with Δt: halving the default step moves
+/// each wheel-force peak (per rail, largest and smallest) by less than 0.1 % of the static load
+/// (measured 0.028, 0.004, 0.042 and 0.045 %) and each roll peak by less than 0.1 % of itself
+/// (measured 0.0004 % and 0.017 %).
 #[test]
 fn one_sided_trough_rolls_the_car_and_the_base() {
     let p0 = Scenario::default().vehicle.static_wheel_load();
@@ -190,11 +191,11 @@ fn one_sided_trough_rolls_the_car_and_the_base() {
     for k in 0..4 {
         let e = (coarse[k] - fine[k]).abs() / p0;
         eprintln!("force peak {k}: {:.3} % of P0", 100.0 * e);
-        assert!(e < 5e-3, "force peak {k}: {:.3} % of P0", 100.0 * e);
+        assert!(e < 1e-3, "force peak {k}: {:.3} % of P0", 100.0 * e);
     }
     for k in 4..6 {
         let e = (coarse[k] - fine[k]).abs() / fine[k].abs();
         eprintln!("roll peak {k}: {:.3} %", 100.0 * e);
-        assert!(e < 0.02, "roll peak {k}: {:.3} %", 100.0 * e);
+        assert!(e < 1e-3, "roll peak {k}: {:.3} %", 100.0 * e);
     }
 }
