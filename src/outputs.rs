@@ -55,6 +55,29 @@ pub const BOGIE: [Output; 2] = [
     out("a", "m/s2", "Bogie bounce acceleration"),
 ];
 
+/// The quantities of each wheelset of a passage on two rails, `wheelset[j].{name}` (1-based,
+/// per car front to rear, the cars in order), after the one-rail columns.
+pub const WHEELSET: [Output; 2] = [
+    out(
+        "slab_roll",
+        "rad",
+        "Slab roll angle under the wheelset (left side down positive)",
+    ),
+    out(
+        "base_roll",
+        "rad",
+        "Concrete base roll angle under the wheelset (left side down positive)",
+    ),
+];
+
+/// The carbody's roll of a passage on two rails, `carbody[k].roll` (`carbody.roll` for one
+/// car), after the wheelsets' columns.
+pub const CARBODY_ROLL: Output = out(
+    "roll",
+    "rad",
+    "Carbody roll angle (left side down positive)",
+);
+
 /// Share of the settlement length where the base bears on the subgrade.
 pub const ZONE_CONTACT_RATIO: &str = "zone.contact_ratio";
 /// Subgrade reaction inside the settlement zone, N.
@@ -371,6 +394,25 @@ pub fn passage_columns(wheels: usize, cars: usize) -> Vec<String> {
     c
 }
 
+/// The columns a passage on two rails adds after [`passage_columns`]: each wheelset's slab
+/// and base roll ([`WHEELSET`]), then each car's carbody roll ([`CARBODY_ROLL`]).
+pub fn two_rail_columns(wheelsets: usize, cars: usize) -> Vec<String> {
+    let mut c = Vec::new();
+    for j in 1..=wheelsets {
+        c.extend(WHEELSET.iter().map(|q| format!("wheelset[{j}].{}", q.name)));
+    }
+    for car in 1..=cars {
+        c.push(format!("{}.{}", carbody(car, cars), CARBODY_ROLL.name));
+    }
+    c
+}
+
+/// Whether `columns` are a passage's on two rails (they have [`WHEELSET`]'s columns).
+pub fn two_rails(columns: &[String]) -> bool {
+    let first = format!("wheelset[1].{}", WHEELSET[0].name);
+    columns.iter().any(|c| names(c, &|n| n == first))
+}
+
 /// Whether column `name` is `want`, or `want` after a `Component.` prefix (a co-simulation's
 /// columns are named `SlabTrack.zone.contact_ratio`, …).
 pub fn names(name: &str, want: &dyn Fn(&str) -> bool) -> bool {
@@ -393,7 +435,7 @@ pub fn is_carbody_acceleration(name: &str) -> bool {
 /// The keys of a run's summary (`summary.json`): the figures of [`crate::summary::Summary`],
 /// the engineering indices, the limits and the assessment (a front end adds facts of its own:
 /// `peak_rss_mb`, `stopped`, `error`, a co-simulation's algorithm and step, …).
-pub const SUMMARY: [Output; 27] = [
+pub const SUMMARY: [Output; 31] = [
     out("pattern", "", "Settlement pattern of the passage"),
     out(
         "wheel_force_max_N",
@@ -404,6 +446,26 @@ pub const SUMMARY: [Output; 27] = [
         "wheel_force_min_N",
         "N",
         "Smallest wheel-rail force of any wheel, every row",
+    ),
+    out(
+        "wheel_force_max_N_left",
+        "N",
+        "On two rails: largest wheel-rail force of a wheel on the left rail, every row",
+    ),
+    out(
+        "wheel_force_max_N_right",
+        "N",
+        "On two rails: largest wheel-rail force of a wheel on the right rail, every row",
+    ),
+    out(
+        "wheel_force_min_N_left",
+        "N",
+        "On two rails: smallest wheel-rail force of a wheel on the left rail, every row",
+    ),
+    out(
+        "wheel_force_min_N_right",
+        "N",
+        "On two rails: smallest wheel-rail force of a wheel on the right rail, every row",
     ),
     out(
         "static_wheel_load_N",

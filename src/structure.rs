@@ -60,13 +60,15 @@ impl StructureFields {
         let t: &TrackParams = &scenario.track;
         let nz = system.zone_x().len();
         Self {
-            forces: Some(match system {
-                System::Fe(fe) => InternalForces::new(fe),
+            forces: match system {
+                System::Fe(fe) => Some(InternalForces::new(fe)),
                 System::Modal(m) => {
                     let (x, fastener_x) = m.force_points();
-                    InternalForces::on_points(x, fastener_x, m.n_wheels())
+                    Some(InternalForces::on_points(x, fastener_x, m.n_wheels()))
                 }
-            }),
+                // Not built on two rails: the structure's columns are NaN there.
+                System::TwoRail(_) => None,
+            },
             w_head: t.rail_section_modulus_head,
             w_foot: t.rail_section_modulus_foot,
             w_slab: t.slab_section_modulus(),
