@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{fb6292cc-dec1-809c-7d8d-cf7731648cc1}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{b8da5f66-a7a1-d1b3-7452-d31e9ad8a180}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -94,6 +94,12 @@
         <Item name="contact" value="1" description="Bilateral support measured from the settled surface"/>
         <Item name="gapped" value="2" description="No support over the settlement zone"/>
         <Item name="partial" value="3" description="Unilateral support, the trial-iterate contact algorithm"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Rail">
+      <Enumeration>
+        <Item name="left" value="1" description="Rail 0, on the left (+y) side of the track"/>
+        <Item name="right" value="2" description="Rail 1, on the right (-y) side of the track"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -385,98 +391,122 @@
     <ScalarVariable name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Contact force wheel 1 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 1 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Contact force wheel 1 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 1 runs on the rail wheel[1].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Height of the running surface under wheel 1 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[1].x); wheel 1 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Height of the running surface under wheel 1 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[1].x); wheel 1 runs on the rail wheel[1].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].rail_vz" valueReference="10006" description="Vertical velocity of the running surface under wheel 1 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[1].rail" valueReference="10007" description="The rail wheel 1 runs on: left or right (default by wheel order, left for wheel 1: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Contact force wheel 2 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 2 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Contact force wheel 2 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 2 runs on the rail wheel[2].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Height of the running surface under wheel 2 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[2].x); wheel 2 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Height of the running surface under wheel 2 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[2].x); wheel 2 runs on the rail wheel[2].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].rail_vz" valueReference="10016" description="Vertical velocity of the running surface under wheel 2 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[2].rail" valueReference="10017" description="The rail wheel 2 runs on: left or right (default by wheel order, right for wheel 2: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="2"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Contact force wheel 3 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 3 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Contact force wheel 3 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 3 runs on the rail wheel[3].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Height of the running surface under wheel 3 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[3].x); wheel 3 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Height of the running surface under wheel 3 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[3].x); wheel 3 runs on the rail wheel[3].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].rail_vz" valueReference="10026" description="Vertical velocity of the running surface under wheel 3 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[3].rail" valueReference="10027" description="The rail wheel 3 runs on: left or right (default by wheel order, left for wheel 3: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Contact force wheel 4 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 4 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Contact force wheel 4 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 4 runs on the rail wheel[4].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Height of the running surface under wheel 4 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[4].x); wheel 4 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Height of the running surface under wheel 4 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[4].x); wheel 4 runs on the rail wheel[4].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].rail_vz" valueReference="10036" description="Vertical velocity of the running surface under wheel 4 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[4].rail" valueReference="10037" description="The rail wheel 4 runs on: left or right (default by wheel order, right for wheel 4: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="2"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[5].x" valueReference="10040" description="Longitudinal position of wheel 5 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[5].F" valueReference="10043" description="Contact force wheel 5 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 5 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[5].F" valueReference="10043" description="Contact force wheel 5 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 5 runs on the rail wheel[5].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[5].rail_z" valueReference="10044" description="Height of the running surface under wheel 5 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[5].x); wheel 5 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[5].rail_z" valueReference="10044" description="Height of the running surface under wheel 5 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[5].x); wheel 5 runs on the rail wheel[5].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[5].rail_vz" valueReference="10046" description="Vertical velocity of the running surface under wheel 5 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[5].rail" valueReference="10047" description="The rail wheel 5 runs on: left or right (default by wheel order, left for wheel 5: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[6].x" valueReference="10050" description="Longitudinal position of wheel 6 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[6].F" valueReference="10053" description="Contact force wheel 6 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 6 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[6].F" valueReference="10053" description="Contact force wheel 6 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 6 runs on the rail wheel[6].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[6].rail_z" valueReference="10054" description="Height of the running surface under wheel 6 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[6].x); wheel 6 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[6].rail_z" valueReference="10054" description="Height of the running surface under wheel 6 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[6].x); wheel 6 runs on the rail wheel[6].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[6].rail_vz" valueReference="10056" description="Vertical velocity of the running surface under wheel 6 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[6].rail" valueReference="10057" description="The rail wheel 6 runs on: left or right (default by wheel order, right for wheel 6: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="2"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[7].x" valueReference="10060" description="Longitudinal position of wheel 7 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[7].F" valueReference="10063" description="Contact force wheel 7 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 7 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[7].F" valueReference="10063" description="Contact force wheel 7 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 7 runs on the rail wheel[7].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[7].rail_z" valueReference="10064" description="Height of the running surface under wheel 7 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[7].x); wheel 7 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[7].rail_z" valueReference="10064" description="Height of the running surface under wheel 7 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[7].x); wheel 7 runs on the rail wheel[7].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[7].rail_vz" valueReference="10066" description="Vertical velocity of the running surface under wheel 7 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[7].rail" valueReference="10067" description="The rail wheel 7 runs on: left or right (default by wheel order, left for wheel 7: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[8].x" valueReference="10070" description="Longitudinal position of wheel 8 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[8].F" valueReference="10073" description="Contact force wheel 8 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 8 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[8].F" valueReference="10073" description="Contact force wheel 8 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 8 runs on the rail wheel[8].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[8].rail_z" valueReference="10074" description="Height of the running surface under wheel 8 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[8].x); wheel 8 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[8].rail_z" valueReference="10074" description="Height of the running surface under wheel 8 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[8].x); wheel 8 runs on the rail wheel[8].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[8].rail_vz" valueReference="10076" description="Vertical velocity of the running surface under wheel 8 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[8].rail" valueReference="10077" description="The rail wheel 8 runs on: left or right (default by wheel order, right for wheel 8: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Rail" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].compliance[1]" valueReference="100000" description="Track compliance d wheel[1].rail_z / d wheel[1].F: the running surface under wheel 1 at the end of the last communication step per newton of wheel 1's force held over it (in Initialization Mode the static compliance); exact for a step of one internal step (h &lt;= numerics.dt)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/N"/>
@@ -709,28 +739,20 @@
       <Unknown index="35" dependencies=""/>
       <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
-      <Unknown index="99" dependencies=""/>
       <Unknown index="100" dependencies=""/>
-      <Unknown index="103" dependencies=""/>
-      <Unknown index="104" dependencies=""/>
-      <Unknown index="107" dependencies=""/>
-      <Unknown index="108" dependencies=""/>
+      <Unknown index="101" dependencies=""/>
+      <Unknown index="105" dependencies=""/>
+      <Unknown index="106" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
       <Unknown index="111" dependencies=""/>
-      <Unknown index="112" dependencies=""/>
       <Unknown index="115" dependencies=""/>
       <Unknown index="116" dependencies=""/>
-      <Unknown index="119" dependencies=""/>
       <Unknown index="120" dependencies=""/>
-      <Unknown index="123" dependencies=""/>
-      <Unknown index="124" dependencies=""/>
+      <Unknown index="121" dependencies=""/>
       <Unknown index="125" dependencies=""/>
       <Unknown index="126" dependencies=""/>
-      <Unknown index="127" dependencies=""/>
-      <Unknown index="128" dependencies=""/>
-      <Unknown index="129" dependencies=""/>
       <Unknown index="130" dependencies=""/>
       <Unknown index="131" dependencies=""/>
-      <Unknown index="132" dependencies=""/>
       <Unknown index="133" dependencies=""/>
       <Unknown index="134" dependencies=""/>
       <Unknown index="135" dependencies=""/>
@@ -787,6 +809,14 @@
       <Unknown index="186" dependencies=""/>
       <Unknown index="187" dependencies=""/>
       <Unknown index="188" dependencies=""/>
+      <Unknown index="189" dependencies=""/>
+      <Unknown index="190" dependencies=""/>
+      <Unknown index="191" dependencies=""/>
+      <Unknown index="192" dependencies=""/>
+      <Unknown index="193" dependencies=""/>
+      <Unknown index="194" dependencies=""/>
+      <Unknown index="195" dependencies=""/>
+      <Unknown index="196" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -825,28 +855,20 @@
       <Unknown index="35"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
-      <Unknown index="99"/>
       <Unknown index="100"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
-      <Unknown index="107"/>
-      <Unknown index="108"/>
+      <Unknown index="101"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="110"/>
       <Unknown index="111"/>
-      <Unknown index="112"/>
       <Unknown index="115"/>
       <Unknown index="116"/>
-      <Unknown index="119"/>
       <Unknown index="120"/>
-      <Unknown index="123"/>
-      <Unknown index="124"/>
+      <Unknown index="121"/>
       <Unknown index="125"/>
       <Unknown index="126"/>
-      <Unknown index="127"/>
-      <Unknown index="128"/>
-      <Unknown index="129"/>
       <Unknown index="130"/>
       <Unknown index="131"/>
-      <Unknown index="132"/>
       <Unknown index="133"/>
       <Unknown index="134"/>
       <Unknown index="135"/>
@@ -903,6 +925,14 @@
       <Unknown index="186"/>
       <Unknown index="187"/>
       <Unknown index="188"/>
+      <Unknown index="189"/>
+      <Unknown index="190"/>
+      <Unknown index="191"/>
+      <Unknown index="192"/>
+      <Unknown index="193"/>
+      <Unknown index="194"/>
+      <Unknown index="195"/>
+      <Unknown index="196"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -18,7 +18,8 @@
 //! With `track.rails = 2` ([`TrackSim::new_forces`]) the force coupling runs on the two-rail
 //! track ([`crate::fe::TwoRailTrack`]): wheel k runs on rail [`TrackSim::rail_of`]`(k)`, the
 //! left rail (0) for even k and the right rail (1) for odd k (the roll car's order, per
-//! wheelset left then right). Its running surface is its rail's deflection with the interior
+//! wheelset left then right), or on the rails [`TrackSim::new_forces_on`] is given, in any
+//! order (a 3-D vehicle that numbers its left wheels first). Its running surface is its rail's deflection with the interior
 //! deflection under its force and its rail's irregularity η_r(x) (the vertical profile ± half
 //! the cross-level), and the compliance has the cross-rail terms of
 //! [`crate::fe::TwoRailTrack::load_compliance`]. The wheels as contact springs (the kinematic
@@ -135,7 +136,16 @@ impl TrackSim {
     /// ([`TrackSim::advance_forces`]): with `track.rails = 2` the two-rail track (finite
     /// elements only), wheel k on rail [`TrackSim::rail_of`]`(k)`.
     pub fn new_forces(scenario: &Scenario, n_wheels: usize) -> Result<Self, ModelError> {
+        let wheel_rails: Vec<usize> = (0..n_wheels).map(Self::rail_of).collect();
+        Self::new_forces_on(scenario, &wheel_rails)
+    }
+
+    /// As [`TrackSim::new_forces`] with one wheel per entry of `wheel_rails`, the rail it runs
+    /// on when the track has two ([`rails::LEFT`] or [`rails::RIGHT`]; any order, as a 3-D
+    /// vehicle numbers its wheels); on one rail the entries are not used.
+    pub fn new_forces_on(scenario: &Scenario, wheel_rails: &[usize]) -> Result<Self, ModelError> {
         scenario.validate()?;
+        let n_wheels = wheel_rails.len();
         let system = System::new(scenario, false, n_wheels);
         let system_state = system.state().clone();
         let fields = ZoneFields::new(&system, scenario);
@@ -151,12 +161,22 @@ impl TrackSim {
                 )
                 .into());
             }
-            let wheel_rails: Vec<usize> = (0..n_wheels).map(Self::rail_of).collect();
+            if let Some(k) = wheel_rails.iter().position(|&r| r > rails::RIGHT) {
+                return Err(crate::params::ParamError::text(
+                    "wheel rail",
+                    &wheel_rails[k].to_string(),
+                    &format!(
+                        "wheel {}: must be 0 (left) or 1 (right) with track.rails = 2",
+                        k + 1
+                    ),
+                )
+                .into());
+            }
             let track = TwoRailTrack::new(
                 &scenario.track,
                 &scenario.settlement,
                 &numerics,
-                &wheel_rails,
+                wheel_rails,
             )
             .map_err(|e| {
                 crate::params::ParamError::text(
@@ -193,14 +213,21 @@ impl TrackSim {
         })
     }
 
-    /// The rail wheel `k` runs on when the track has two: 0 (left) for even k, 1 (right) for
-    /// odd k.
+    /// The rail wheel `k` runs on by default when the track has two: 0 (left) for even k, 1
+    /// (right) for odd k ([`TrackSim::new_forces_on`] takes any other order).
     pub fn rail_of(k: usize) -> usize {
         if k.is_multiple_of(2) {
             rails::LEFT
         } else {
             rails::RIGHT
         }
+    }
+
+    /// The rail wheel `k` runs on: that of the two-rail track, 0 on one rail.
+    pub fn wheel_rail(&self, k: usize) -> usize {
+        self.two
+            .as_ref()
+            .map_or(rails::LEFT, |t| t.track.rail_of(k))
     }
 
     /// Whether the track has two rails.
@@ -505,7 +532,7 @@ impl TrackSim {
     pub fn surface_under(&self, k: usize, x: f64) -> f64 {
         match &self.two {
             Some(t) => {
-                t.track.wheel_rail_displacement(k, x) + t.surface.height(Self::rail_of(k), x)
+                t.track.wheel_rail_displacement(k, x) + t.surface.height(t.track.rail_of(k), x)
             }
             None => self.system.wheel_rail_displacement(k, x),
         }
@@ -520,7 +547,7 @@ impl TrackSim {
         let rail_v = match &self.two {
             Some(t) => {
                 let (sym, anti) = (t.track.symmetric(), t.track.antisymmetric());
-                let sign = if Self::rail_of(k) == rails::LEFT {
+                let sign = if t.track.rail_of(k) == rails::LEFT {
                     1.0
                 } else {
                     -1.0

@@ -1,6 +1,6 @@
-"""The force coupling on two rails: SlabTrackForceTwoRail (8 wheels, wheel k on the left rail
-for odd k and on the right rail for even k) and the roll car RailVehicleRollForce on it in the
-bundled master (examples/roll.ssd, examples/one_sided.ssd; docs/fmi.md, "The roll car").
+"""The force coupling on two rails: SlabTrackForceTwoRail (8 wheels, wheel k on the rail
+`wheel[k].rail` names, by default the left rail for odd k and the right rail for even k) and
+the roll car RailVehicleRollForce on it in the bundled master (examples/roll.ssd, examples/one_sided.ssd; docs/fmi.md, "The roll car").
 
 The two-rail track splits exactly into a symmetric chain, the one-rail track itself, and an
 antisymmetric one (docs/model.md, "Two rails"): equal forces on the two rails at the same x load
@@ -36,6 +36,11 @@ def test_two_rail_fmus_validate_and_name_each_wheels_rail(fmu_dir, fmi):
     for k in range(1, WHEELS + 1):
         side = "left rail (track rail 0)" if k % 2 == 1 else "right rail (track rail 1)"
         assert side in variables[f"wheel[{k}].F"].description
+        # The rail is a parameter, left (1) for odd k and right (2) for even k by default.
+        rail = variables[f"wheel[{k}].rail"]
+        assert (rail.causality, rail.variability) == ("parameter", "fixed")
+        assert int(rail.start) == (1 if k % 2 == 1 else 2)
+        assert [i.name for i in rail.declaredType.items] == ["left", "right"]
         assert variables[f"wheel[{k}].compliance[{WHEELS}]"].unit == "m/N"
     assert f"wheel[{WHEELS + 1}].F" not in variables
     if fmi == 3:
@@ -45,7 +50,8 @@ def test_two_rail_fmus_validate_and_name_each_wheels_rail(fmu_dir, fmi):
         assert len(terminals) == WHEELS
         for k in range(1, WHEELS + 1):
             side = "left" if k % 2 == 1 else "right"
-            assert f"wheel[{k}] on the {side} rail" in terminals[f"wheel[{k}]"]
+            assert (f"wheel[{k}] on the {side} rail (the default of wheel[{k}].rail)"
+                    in terminals[f"wheel[{k}]"])
 
 
 def open_track(path, tmp_path, name):
@@ -197,3 +203,157 @@ def test_a_restored_two_rail_state_repeats_the_steps_bit_for_bit(fmu_dir, tmp_pa
     track.freeFMUstate(state)
     track.terminate()
     track.freeInstance()
+
+
+# A 3-D vehicle that numbers its left wheels first: its wheel i is wheel ORDER[i] of the
+# default order (per wheelset left then right).
+ORDER = [0, 2, 4, 6, 1, 3, 5, 7]
+
+
+def wheel_order_run(fmu_dir, tmp_path, fmi, name, order, set_rails=True):
+    """SlabTrackForceTwoRail over the one-sided trough (settlement.cross_ratio = 1) under eight
+    wheels of a made-up vehicle, each an unsprung mass m = 1.2 t on a linear contact spring K_H = 1.2e9 N/m with a
+    static load P_k pressing it down (left 0.9 P0, right 1.1 P0, ±2 % per wheelset), moving at
+    vehicle.speed; the loop is the plain Jacobi one (forces from the last rail_z, both sides
+    stepped). Wheel i of this instance is wheel order[i] of the default order, and its
+    `wheel[i].rail` is set to that wheel's rail (left at its default with `set_rails` false).
+    Returns the forces (steps × wheels) and the
+    compliance at the end, both in the default order."""
+    path = fmu_dir / f"{TWO_RAIL}-fmi{fmi}.fmu"
+    md = fmpy.read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log = []
+    unzip = extract(path, unzipdir=tmp_path / name)
+    if fmi == 2:
+        from fmpy.fmi2 import FMU2Slave as Slave
+        fmu = Slave(guid=md.guid, unzipDirectory=unzip,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        fmu.instantiate(callbacks=importers._fmi2_callbacks(name, log))
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        get, put, put_int = fmu.getReal, fmu.setReal, fmu.setInteger
+    else:
+        from fmpy.fmi3 import FMU3Slave as Slave
+        fmu = Slave(guid=md.instantiationToken, unzipDirectory=unzip,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+
+        def message(env, status, category, text):
+            log.append((name, int(status), text.decode()))
+        fmu.instantiate(logMessage=message)
+        fmu.enterInitializationMode(startTime=0.0)
+        get, put, put_int = fmu.getFloat64, fmu.setFloat64, fmu.setInt64
+    default_x = [md_start(md, f"wheel[{k + 1}].x") for k in range(WHEELS)]
+    loads = [STATIC_WHEEL_LOAD * ((0.9 if k % 2 == 0 else 1.1) + 0.02 * (k // 2 - 1.5))
+             for k in range(WHEELS)]
+    wheels = range(1, WHEELS + 1)
+    put([vr["settlement.cross_ratio"]], [1.0])
+    if set_rails:
+        put_int([vr[f"wheel[{i + 1}].rail"] for i in range(WHEELS)],
+                [1 + order[i] % 2 for i in range(WHEELS)])
+    put([vr[f"wheel[{i + 1}].x"] for i in range(WHEELS)], [default_x[o] for o in order])
+    put([vr[f"wheel[{i + 1}].F"] for i in range(WHEELS)], [loads[o] for o in order])
+    fmu.exitInitializationMode()
+    speed = get([vr["vehicle.speed"]])[0]
+    kh = 1.2e9  # N/m, the default linear contact stiffness (contact.stiffness of SlabTrack)
+    mass, h, steps = 1.2e3, 1e-4, 60
+    p = np.array([loads[o] for o in order])
+    x = np.array([default_x[o] for o in order])
+    z, vz = np.zeros(WHEELS), np.zeros(WHEELS)
+    forces = np.empty((steps, WHEELS))
+    for n in range(steps):
+        rail = np.array(get([vr[f"wheel[{k}].rail_z"] for k in wheels]))
+        f = p + kh * (z - rail)
+        forces[n] = f
+        put([vr[f"wheel[{k}].x"] for k in wheels] + [vr[f"wheel[{k}].F"] for k in wheels],
+            list(x) + list(f))
+        fmu.doStep(currentCommunicationPoint=n * h, communicationStepSize=h)
+        vz += h * (p - f) / mass
+        z += h * vz
+        x += h * speed
+    c = np.array(get([vr[f"wheel[{i}].compliance[{j}]"] for i in wheels for j in wheels]))
+    assert not [m for _, status, m in log if status >= 2], log
+    fmu.terminate()
+    fmu.freeInstance()
+    # Back to the default order: default wheel order[i] is this run's wheel i.
+    back = np.argsort(order)
+    return forces[:, back], c.reshape(WHEELS, WHEELS)[np.ix_(back, back)]
+
+
+def md_start(md, name):
+    return float(next(v.start for v in md.modelVariables if v.name == name))
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_wheel_order_other_than_left_right_gives_the_same_forces_permuted(
+        fmu_dir, tmp_path, fmi):
+    """The same made-up 3-D vehicle numbered two ways: per wheelset left then right (the
+    default `wheel[k].rail`) and all left wheels first (wheel[1..4].rail = left,
+    wheel[5..8].rail = right). Over 60 steps of 1e-4 s on the one-sided trough the forces,
+    put back in the default order, agree to 1e-9 P0, and so does the compliance to 1e-9 of its
+    largest entry: the two runs assemble the same loads on the same nodes in another order, so
+    they differ by round-off only (measured: printed). Unequal loads on a one-sided trough make
+    the left and the right wheels' forces differ by far more than that (> 1 % of P0), so a wheel
+    on the wrong rail would show."""
+    default, c_default = wheel_order_run(fmu_dir, tmp_path, fmi, f"default{fmi}",
+                                         list(range(WHEELS)))
+    left_first, c_left_first = wheel_order_run(fmu_dir, tmp_path, fmi, f"left{fmi}", ORDER)
+    diff = np.abs(left_first - default).max()
+    c_diff = np.abs(c_left_first - c_default).max() / np.abs(c_default).max()
+    swing = np.abs(default - default[0]).max()
+    print(f"FMI {fmi}: max |F_left-first - F_default| {diff:.3e} N, compliance {c_diff:.3e} "
+          f"(relative); forces' swing from their start {swing:.0f} N")
+    assert diff < 1e-9 * STATIC_WHEEL_LOAD
+    assert c_diff < 1e-9
+    # Not trivially equal: the forces move, and the two rails' wheels carry different ones.
+    assert swing > 1.0
+    assert np.abs(default[:, 0] - default[:, 1]).min() > 0.01 * STATIC_WHEEL_LOAD
+    # The wrong order (all wheels on their default rails, the x and loads permuted) differs.
+    wrong, _ = wheel_order_run_default_rails(fmu_dir, tmp_path, fmi)
+    assert np.abs(wrong - default).max() > 0.01 * STATIC_WHEEL_LOAD
+
+
+def wheel_order_run_default_rails(fmu_dir, tmp_path, fmi):
+    """The left-first numbering with `wheel[k].rail` left at its default (wheel by wheel order)."""
+    return wheel_order_run(fmu_dir, tmp_path, fmi, f"wrong{fmi}", ORDER, set_rails=False)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_rail_out_of_range_is_an_error_naming_the_variable_and_its_range(
+        fmu_dir, tmp_path, fmi):
+    """wheel[3].rail = 3 (or 0) is refused with Error and a logged message that names the
+    variable and its range; the instance goes on (a valid value is then taken)."""
+    path = fmu_dir / f"{TWO_RAIL}-fmi{fmi}.fmu"
+    md = fmpy.read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log = []
+    unzip = extract(path, unzipdir=tmp_path / f"range{fmi}")
+    if fmi == 2:
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="range")
+        fmu.instantiate(callbacks=importers._fmi2_callbacks("range", log))
+        put_int, get_int = fmu.setInteger, fmu.getInteger
+    else:
+        from fmpy.fmi3 import FMU3Slave
+        fmu = FMU3Slave(guid=md.instantiationToken, unzipDirectory=unzip,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="range")
+
+        def message(env, status, category, text):
+            log.append(("range", int(status), text.decode()))
+        fmu.instantiate(logMessage=message)
+        put_int, get_int = fmu.setInt64, fmu.getInt64
+    for bad in (3, 0):
+        with pytest.raises(Exception):
+            put_int([vr["wheel[3].rail"]], [bad])
+        assert any(f"wheel[3].rail = {bad}: must be in [1, 2]" in m
+                   for _, status, m in log if status >= 3), log
+    if fmi == 2:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    else:
+        fmu.enterInitializationMode(startTime=0.0)
+    assert list(get_int([vr["wheel[3].rail"]])) == [1]
+    put_int([vr["wheel[3].rail"]], [2])
+    assert list(get_int([vr["wheel[3].rail"]])) == [2]
+    fmu.exitInitializationMode()
+    fmu.terminate()
+    fmu.freeInstance()

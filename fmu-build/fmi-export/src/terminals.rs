@@ -8,7 +8,8 @@
 //! terminals couples RailVehicle and SlabTrack wheel by wheel without naming a variable: every
 //! member present on both sides (`plug`), signal values equal, data flowing from the output to
 //! the input. A table whose wheels run on two rails ([`VariableTable::wheel_rails`]) names
-//! each terminal's rail in its description (`wheel[k] on the left rail`).
+//! each terminal's rail in its description (`wheel[k] on the left rail`), and the parameter
+//! that chooses it where the table has one (`wheel[k].rail`: the rail named is its default).
 
 use crate::description::escape;
 use crate::variables::{Causality, VariableTable, wheels};
@@ -68,10 +69,17 @@ pub fn terminals_and_icons(table: &VariableTable) -> Option<String> {
          <Terminals>\n",
     );
     for (i, (name, members)) in terminals.iter().enumerate() {
-        let rail = match table.wheel_rails.get(i) {
+        let side = match table.wheel_rails.get(i) {
             Some(0) => " on the left rail",
             Some(_) => " on the right rail",
             None => "",
+        };
+        // Where the rail is a parameter, the terminal names it and the rail is its default.
+        let parameter = format!("{name}.rail");
+        let rail = if !side.is_empty() && table.variables.iter().any(|v| v.name == parameter) {
+            format!("{side} (the default of {parameter})")
+        } else {
+            side.to_string()
         };
         // The force coupling exchanges the force one way and the rail's motion the other.
         let force = members.iter().any(|(m, _)| m == "rail_vz");

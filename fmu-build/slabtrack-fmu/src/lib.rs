@@ -160,6 +160,9 @@ pub enum WheelVar {
     StaticLoad = 5,
     /// `wheel[k].rail_vz` (output of the force coupling).
     RailVz = 6,
+    /// `wheel[k].rail` (parameter of the force coupling on two rails): the rail wheel k runs
+    /// on, an enumeration (1 left, 2 right).
+    Rail = 7,
 }
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
@@ -177,6 +180,7 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::RailZ,
         WheelVar::StaticLoad,
         WheelVar::RailVz,
+        WheelVar::Rail,
     ]
     .get(j as usize)
     .copied()?;
@@ -286,13 +290,24 @@ fn scenario_with_rails(rails: usize) -> Scenario {
     s
 }
 
-/// The rail wheel k (0-based) runs on, as the model description names it.
+/// The rail wheel k (0-based) runs on by default, as the model description names it.
 fn rail_name(k: usize) -> &'static str {
     if TrackSim::rail_of(k) == 0 {
         "left rail (track rail 0)"
     } else {
         "right rail (track rail 1)"
     }
+}
+
+/// The default rails of `n` wheels: by wheel order, left then right per wheelset
+/// ([`TrackSim::rail_of`]).
+fn default_rails(n: usize) -> Vec<usize> {
+    (0..n).map(TrackSim::rail_of).collect()
+}
+
+/// The enumeration value of rail `r` in `wheel[k].rail` (1 left, 2 right).
+fn rail_number(r: usize) -> i32 {
+    r as i32 + 1
 }
 
 /// Registry parameters the track uses (plus `vehicle.speed`, the fallback wheel speed).
@@ -729,10 +744,42 @@ fn force_wheels(t: &mut VariableTable, wheels: usize, rails: usize) {
     for k in 0..wheels {
         let n = k + 1;
         let on = if rails == 2 {
-            format!("; wheel {n} runs on the {}", rail_name(k))
+            format!(
+                "; wheel {n} runs on the rail wheel[{n}].rail names, by default the {}",
+                rail_name(k)
+            )
         } else {
             String::new()
         };
+        if rails == 2 {
+            t.push(Variable::enumeration_parameter(
+                &format!("wheel[{n}].rail"),
+                wheel_vr(k, WheelVar::Rail),
+                "Rail",
+                vec![
+                    (
+                        "left".into(),
+                        "Rail 0, on the left (+y) side of the track".into(),
+                    ),
+                    (
+                        "right".into(),
+                        "Rail 1, on the right (-y) side of the track".into(),
+                    ),
+                ],
+                rail_number(TrackSim::rail_of(k)),
+                format!(
+                    "The rail wheel {n} runs on: left or right (default by wheel order, {} for \
+                     wheel {n}: odd wheels left, even wheels right, as a vehicle numbering each \
+                     wheelset left then right). A structural parameter: the track is assembled \
+                     for the wheels' rails, so it is fixed once Initialization Mode is left",
+                    if TrackSim::rail_of(k) == 0 {
+                        "left"
+                    } else {
+                        "right"
+                    }
+                ),
+            ));
+        }
         t.push(
             real_var(
                 format!("wheel[{n}].x"),
@@ -854,6 +901,8 @@ enum Phase {
 struct Built {
     sim: TrackSim,
     scenario: Scenario,
+    /// The rail of each wheel the track was assembled for.
+    wheel_rails: Vec<usize>,
     pristine: TrackState,
 }
 
@@ -891,6 +940,8 @@ pub struct SlabTrackState {
     relative: bool,
     #[serde(default)]
     vx: Vec<f64>,
+    #[serde(default)]
+    wheel_rails: Vec<usize>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -950,6 +1001,9 @@ pub struct SlabTrackModel {
     relative: bool,
     /// The packaged rails (the start value of `track.rails`).
     rails: usize,
+    /// `wheel[k].rail` − 1: the rail each wheel runs on (two rails; the default order
+    /// otherwise, unused).
+    wheel_rails: Vec<usize>,
 }
 
 fn start_wheels(n: usize, rails: usize) -> Vec<WheelInput> {
@@ -1027,9 +1081,9 @@ impl SlabTrackModel {
 
     /// A track for `scenario`: the force coupling's on one rail or two, the kinematic
     /// coupling's on one rail only.
-    fn new_sim(&self, scenario: &Scenario) -> FmiResult<TrackSim> {
+    fn new_sim(&self, scenario: &Scenario, wheel_rails: &[usize]) -> FmiResult<TrackSim> {
         Ok(match self.coupling {
-            Coupling::Force => TrackSim::new_forces(scenario, self.n)?,
+            Coupling::Force => TrackSim::new_forces_on(scenario, wheel_rails)?,
             Coupling::Kinematics => TrackSim::new(scenario, self.n)?,
         })
     }
@@ -1046,7 +1100,7 @@ impl SlabTrackModel {
         if self
             .built
             .as_ref()
-            .is_some_and(|b| b.scenario == self.scenario)
+            .is_some_and(|b| b.scenario == self.scenario && b.wheel_rails == self.wheel_rails)
         {
             return Ok(());
         }
@@ -1056,11 +1110,12 @@ impl SlabTrackModel {
         {
             return Err(Failure::error(slabtrack::system::MODAL_FORCES));
         }
-        let sim = self.new_sim(&self.scenario)?;
+        let sim = self.new_sim(&self.scenario, &self.wheel_rails)?;
         let pristine = sim.state();
         self.built = Some(Built {
             sim,
             scenario: self.scenario.clone(),
+            wheel_rails: self.wheel_rails.clone(),
             pristine,
         });
         self.equilibrium_for = None;
@@ -1336,7 +1391,7 @@ impl SlabTrackModel {
                 s.wheel_contact(k, w.x, w.z - self.offsets[k]).1
             }),
             WheelVar::StaticLoad => self.static_load[k],
-            WheelVar::RailVz => f64::NAN,
+            WheelVar::RailVz | WheelVar::Rail => f64::NAN,
         }
     }
 }
@@ -1366,7 +1421,7 @@ impl Model for SlabTrackModel {
                 model_name: "SlabTrackForceTwoRail",
                 description: "CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / \
                               gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on \
-                              the left rail for odd k, on the right for even k) and returning the running surface's height, \
+                              the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, \
                               velocity and compliance under each wheel",
                 ..Self::info()
             },
@@ -1497,8 +1552,15 @@ impl Model for SlabTrackModel {
                  <h2>Start state</h2>\n<p>In Initialization Mode the track solves its static equilibrium under the forces it \
                  is given at the wheel positions it is given and sets it moving at <code>vehicle.speed</code>. A tensile force \
                  is applied as given and reported once per wheel as a Warning. <code>numerics.discretization = modal</code> is \
-                 refused.</p>\n",
-                config.wheels
+                 refused.</p>\n{}",
+                config.wheels,
+                if config.rails == 2 {
+                    "<h2>Two rails</h2>\n<p>Wheel k runs on the rail <code>wheel[k].rail</code> names (left or right; \
+                     by default by wheel order, the left rail for odd k and the right for even k), a fixed parameter: a \
+                     vehicle that numbers its wheels otherwise sets each wheel's rail.</p>\n"
+                } else {
+                    ""
+                }
             );
         }
         format!(
@@ -1570,6 +1632,7 @@ impl Model for SlabTrackModel {
             warned: vec![false; n],
             relative: true,
             rails: config.rails,
+            wheel_rails: default_rails(n),
         })
     }
 
@@ -1593,6 +1656,7 @@ impl Model for SlabTrackModel {
         self.force_key = None;
         self.warned.fill(false);
         self.relative = true;
+        self.wheel_rails = default_rails(self.n);
         Ok(Outcome::Ok)
     }
 
@@ -1671,8 +1735,8 @@ impl Model for SlabTrackModel {
                     self.equilibrium_for = None;
                 }
                 WheelVar::F if self.coupling == Coupling::Force => self.forces[k] = value,
-                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz => {
-                    unreachable!("outputs are rejected by the boundary")
+                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz | WheelVar::Rail => {
+                    unreachable!("outputs and integers are rejected by the boundary")
                 }
             }
         } else {
@@ -1698,6 +1762,10 @@ impl Model for SlabTrackModel {
                     2
                 }
             }
+            slabtrack_fmi_export::wheels::VR0.. => match decode_wheel(vr) {
+                Some((k, WheelVar::Rail)) => rail_number(self.wheel_rails[k]),
+                _ => unreachable!("checked by the boundary"),
+            },
             _ => self.scenario.get(Self::param_index(vr)) as i32,
         }
     }
@@ -1726,6 +1794,11 @@ impl Model for SlabTrackModel {
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        if let Some((k, WheelVar::Rail)) = decode_wheel(vr) {
+            // In range (1 or 2): checked by the boundary against the enumeration.
+            self.wheel_rails[k] = (value - 1) as usize;
+            return Ok(Outcome::Ok);
+        }
         if vr == VR_PATTERN {
             self.scenario
                 .set_pattern(Pattern::ALL[(value - 1) as usize]);
@@ -1854,6 +1927,7 @@ impl Model for SlabTrackModel {
             warned: self.warned.clone(),
             relative: self.relative,
             vx: self.vx.clone(),
+            wheel_rails: self.wheel_rails.clone(),
         })
     }
 
@@ -1893,15 +1967,33 @@ impl Model for SlabTrackModel {
         scenario.irregularity.spectrum = FMU_SPECTRA[index(s.spectrum, FMU_SPECTRA.len())?];
         scenario.irregularity.measured = self.measured_for(scenario.irregularity.spectrum)?;
         scenario.track.contact_law = ContactLaw::ALL[index(s.contact_law, ContactLaw::ALL.len())?];
+        // A state saved before the rails were a parameter holds the default order.
+        let wheel_rails = if s.wheel_rails.is_empty() {
+            default_rails(self.n)
+        } else if s.wheel_rails.len() == self.n && s.wheel_rails.iter().all(|&r| r < 2) {
+            s.wheel_rails.clone()
+        } else {
+            return Err(Failure::error(format!(
+                "the state holds {} wheel rails {:?}, this FMU has {} wheels on rails 0 or 1",
+                s.wheel_rails.len(),
+                s.wheel_rails,
+                self.n
+            )));
+        };
         if let Some(track) = &s.track {
             // Assemble first (the only step that can fail), then change nothing else on failure.
-            if !self.built.as_ref().is_some_and(|b| b.scenario == scenario) {
+            if !self
+                .built
+                .as_ref()
+                .is_some_and(|b| b.scenario == scenario && b.wheel_rails == wheel_rails)
+            {
                 scenario.validate()?;
-                let sim = self.new_sim(&scenario)?;
+                let sim = self.new_sim(&scenario, &wheel_rails)?;
                 let pristine = sim.state();
                 self.built = Some(Built {
                     sim,
                     scenario: scenario.clone(),
+                    wheel_rails: wheel_rails.clone(),
                     pristine,
                 });
             }
@@ -1910,6 +2002,7 @@ impl Model for SlabTrackModel {
             self.outputs = b.sim.outputs();
         }
         self.scenario = scenario;
+        self.wheel_rails = wheel_rails;
         self.phase = s.phase;
         self.time = s.time;
         self.wheels = wheel_inputs(&s.wheels);
