@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{b8da5f66-a7a1-d1b3-7452-d31e9ad8a180}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{d08189a0-e533-f287-2ef6-3c3b367fa766}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -50,6 +50,9 @@
     <Unit name="m3">
       <BaseUnit m="3"/>
     </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
@@ -96,12 +99,6 @@
         <Item name="partial" value="3" description="Unilateral support, the trial-iterate contact algorithm"/>
       </Enumeration>
     </SimpleType>
-    <SimpleType name="Rail">
-      <Enumeration>
-        <Item name="left" value="1" description="Rail 0, on the left (+y) side of the track"/>
-        <Item name="right" value="2" description="Rail 1, on the right (-y) side of the track"/>
-      </Enumeration>
-    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Mode changes and informational messages"/>
@@ -115,107 +112,65 @@
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.contact_ratio" valueReference="1" description="Share of the settlement length where the base bears on the subgrade" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.contact_ratio" valueReference="1" description="Share of the settlement zone's subgrade points, along the track and across the width, where the base bears" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.support_force" valueReference="2" description="Subgrade reaction inside the settlement zone" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.support_force" valueReference="2" description="Subgrade reaction inside the settlement zone, over the full width (both rails)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.max_gap" valueReference="3" description="Largest gap between base and settled subgrade" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.max_gap" valueReference="3" description="Largest gap between base and settled subgrade over the zone's points along and across the width" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.z" valueReference="4" description="Rail displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.z" valueReference="4" description="Left rail's displacement at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.v" valueReference="5" description="Rail velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.v" valueReference="5" description="Left rail's velocity at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.a" valueReference="6" description="Rail acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.a" valueReference="6" description="Left rail's acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.z" valueReference="7" description="Slab displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.z" valueReference="7" description="Slab displacement at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.v" valueReference="8" description="Slab velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.v" valueReference="8" description="Slab velocity at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.a" valueReference="9" description="Slab acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.a" valueReference="9" description="Slab acceleration at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.z" valueReference="10" description="Concrete base displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.z" valueReference="10" description="Concrete base displacement at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.v" valueReference="11" description="Concrete base velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.v" valueReference="11" description="Concrete base velocity at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.a" valueReference="12" description="Concrete base acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.a" valueReference="12" description="Concrete base acceleration at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="probe.subgrade.stress" valueReference="14" description="Stress at the base-subgrade interface at probe.x (compression positive; the Kelvin law over the base width, switched by the pattern inside the zone)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.subgrade.stress" valueReference="14" description="Stress at the base-subgrade interface at probe.x under the left rail (compression positive; the Kelvin law over the base width, switched by the pattern inside the zone)" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa" displayUnit="MPa"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.subgrade_stress_max" valueReference="15" description="Largest stress at the base-subgrade interface over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.subgrade_stress_max" valueReference="15" description="Largest stress at the base-subgrade interface over the settlement zone's points along and across the width" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa" displayUnit="MPa"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.rail_z_max" valueReference="16" description="Largest rail displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.rail_z_max" valueReference="16" description="Largest displacement of either rail over the settlement zone's points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.slab_z_max" valueReference="17" description="Largest slab displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.slab_z_max" valueReference="17" description="Largest slab displacement under either rail's fastener row over the settlement zone's points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's points along and across the width (the edges included)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="track.rail_stress_max" valueReference="19" description="Largest extreme-fibre bending stress of the rail, |M| over the head's or the foot's section modulus" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
+    <ScalarVariable name="probe.slab.roll" valueReference="35" description="Roll angle of the slab at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="track.rail_stress_max_x" valueReference="20" description="Where track.rail_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_force_max" valueReference="21" description="Largest fastener (pad) force in compression" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_force_max_x" valueReference="22" description="Where track.fastener_force_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_tension_max" valueReference="23" description="Largest fastener force in tension (pulling the rail up against the clips), 0 when none" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_tension_max_x" valueReference="24" description="Where track.fastener_tension_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.slab_stress_max" valueReference="25" description="Largest extreme-fibre bending stress of the slabs, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.slab_stress_max_x" valueReference="26" description="Where track.slab_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.base_stress_max" valueReference="27" description="Largest extreme-fibre bending stress of the concrete base, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.base_stress_max_x" valueReference="28" description="Where track.base_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_pressure_max" valueReference="29" description="Largest CA mortar pressure in compression" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_pressure_max_x" valueReference="30" description="Where track.mortar_pressure_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_tension_max" valueReference="31" description="Largest CA mortar stress in tension (the layers bonded), 0 when none" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
+    <ScalarVariable name="probe.base.roll" valueReference="36" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailReference" start="1"/>
@@ -400,8 +355,8 @@
     <ScalarVariable name="wheel[1].rail_vz" valueReference="10006" description="Vertical velocity of the running surface under wheel 1 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].rail" valueReference="10007" description="The rail wheel 1 runs on: left or right (default by wheel order, left for wheel 1: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="1"/>
+    <ScalarVariable name="wheel[1].rail" valueReference="10007" description="The rail wheel 1 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 1: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
@@ -415,8 +370,8 @@
     <ScalarVariable name="wheel[2].rail_vz" valueReference="10016" description="Vertical velocity of the running surface under wheel 2 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].rail" valueReference="10017" description="The rail wheel 2 runs on: left or right (default by wheel order, right for wheel 2: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="2"/>
+    <ScalarVariable name="wheel[2].rail" valueReference="10017" description="The rail wheel 2 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 2: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
@@ -430,8 +385,8 @@
     <ScalarVariable name="wheel[3].rail_vz" valueReference="10026" description="Vertical velocity of the running surface under wheel 3 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].rail" valueReference="10027" description="The rail wheel 3 runs on: left or right (default by wheel order, left for wheel 3: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="1"/>
+    <ScalarVariable name="wheel[3].rail" valueReference="10027" description="The rail wheel 3 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 3: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
@@ -445,8 +400,8 @@
     <ScalarVariable name="wheel[4].rail_vz" valueReference="10036" description="Vertical velocity of the running surface under wheel 4 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].rail" valueReference="10037" description="The rail wheel 4 runs on: left or right (default by wheel order, right for wheel 4: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="2"/>
+    <ScalarVariable name="wheel[4].rail" valueReference="10037" description="The rail wheel 4 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 4: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[5].x" valueReference="10040" description="Longitudinal position of wheel 5 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
@@ -460,8 +415,8 @@
     <ScalarVariable name="wheel[5].rail_vz" valueReference="10046" description="Vertical velocity of the running surface under wheel 5 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[5].rail" valueReference="10047" description="The rail wheel 5 runs on: left or right (default by wheel order, left for wheel 5: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="1"/>
+    <ScalarVariable name="wheel[5].rail" valueReference="10047" description="The rail wheel 5 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 5: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[6].x" valueReference="10050" description="Longitudinal position of wheel 6 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
@@ -475,8 +430,8 @@
     <ScalarVariable name="wheel[6].rail_vz" valueReference="10056" description="Vertical velocity of the running surface under wheel 6 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[6].rail" valueReference="10057" description="The rail wheel 6 runs on: left or right (default by wheel order, right for wheel 6: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="2"/>
+    <ScalarVariable name="wheel[6].rail" valueReference="10057" description="The rail wheel 6 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 6: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[7].x" valueReference="10060" description="Longitudinal position of wheel 7 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
@@ -490,8 +445,8 @@
     <ScalarVariable name="wheel[7].rail_vz" valueReference="10066" description="Vertical velocity of the running surface under wheel 7 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[7].rail" valueReference="10067" description="The rail wheel 7 runs on: left or right (default by wheel order, left for wheel 7: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="1"/>
+    <ScalarVariable name="wheel[7].rail" valueReference="10067" description="The rail wheel 7 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 7: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[8].x" valueReference="10070" description="Longitudinal position of wheel 8 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
@@ -505,8 +460,8 @@
     <ScalarVariable name="wheel[8].rail_vz" valueReference="10076" description="Vertical velocity of the running surface under wheel 8 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[8].rail" valueReference="10077" description="The rail wheel 8 runs on: left or right (default by wheel order, right for wheel 8: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Rail" start="2"/>
+    <ScalarVariable name="wheel[8].rail" valueReference="10077" description="The rail wheel 8 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 8: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].compliance[1]" valueReference="100000" description="Track compliance d wheel[1].rail_z / d wheel[1].F: the running surface under wheel 1 at the end of the last communication step per newton of wheel 1's force held over it (in Initialization Mode the static compliance); exact for a step of one internal step (h &lt;= numerics.dt)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/N"/>
@@ -723,36 +678,36 @@
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies=""/>
-      <Unknown index="27" dependencies=""/>
-      <Unknown index="28" dependencies=""/>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
-      <Unknown index="95" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
       <Unknown index="96" dependencies=""/>
-      <Unknown index="100" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
       <Unknown index="101" dependencies=""/>
-      <Unknown index="105" dependencies=""/>
+      <Unknown index="102" dependencies=""/>
       <Unknown index="106" dependencies=""/>
-      <Unknown index="110" dependencies=""/>
+      <Unknown index="107" dependencies=""/>
       <Unknown index="111" dependencies=""/>
-      <Unknown index="115" dependencies=""/>
+      <Unknown index="112" dependencies=""/>
       <Unknown index="116" dependencies=""/>
+      <Unknown index="117" dependencies=""/>
+      <Unknown index="119" dependencies=""/>
       <Unknown index="120" dependencies=""/>
       <Unknown index="121" dependencies=""/>
+      <Unknown index="122" dependencies=""/>
+      <Unknown index="123" dependencies=""/>
+      <Unknown index="124" dependencies=""/>
       <Unknown index="125" dependencies=""/>
       <Unknown index="126" dependencies=""/>
+      <Unknown index="127" dependencies=""/>
+      <Unknown index="128" dependencies=""/>
+      <Unknown index="129" dependencies=""/>
       <Unknown index="130" dependencies=""/>
       <Unknown index="131" dependencies=""/>
+      <Unknown index="132" dependencies=""/>
       <Unknown index="133" dependencies=""/>
       <Unknown index="134" dependencies=""/>
       <Unknown index="135" dependencies=""/>
@@ -803,20 +758,6 @@
       <Unknown index="180" dependencies=""/>
       <Unknown index="181" dependencies=""/>
       <Unknown index="182" dependencies=""/>
-      <Unknown index="183" dependencies=""/>
-      <Unknown index="184" dependencies=""/>
-      <Unknown index="185" dependencies=""/>
-      <Unknown index="186" dependencies=""/>
-      <Unknown index="187" dependencies=""/>
-      <Unknown index="188" dependencies=""/>
-      <Unknown index="189" dependencies=""/>
-      <Unknown index="190" dependencies=""/>
-      <Unknown index="191" dependencies=""/>
-      <Unknown index="192" dependencies=""/>
-      <Unknown index="193" dependencies=""/>
-      <Unknown index="194" dependencies=""/>
-      <Unknown index="195" dependencies=""/>
-      <Unknown index="196" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -839,36 +780,36 @@
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="95"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
       <Unknown index="96"/>
-      <Unknown index="100"/>
+      <Unknown index="97"/>
       <Unknown index="101"/>
-      <Unknown index="105"/>
+      <Unknown index="102"/>
       <Unknown index="106"/>
-      <Unknown index="110"/>
+      <Unknown index="107"/>
       <Unknown index="111"/>
-      <Unknown index="115"/>
+      <Unknown index="112"/>
       <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="119"/>
       <Unknown index="120"/>
       <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
       <Unknown index="125"/>
       <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
       <Unknown index="130"/>
       <Unknown index="131"/>
+      <Unknown index="132"/>
       <Unknown index="133"/>
       <Unknown index="134"/>
       <Unknown index="135"/>
@@ -919,20 +860,6 @@
       <Unknown index="180"/>
       <Unknown index="181"/>
       <Unknown index="182"/>
-      <Unknown index="183"/>
-      <Unknown index="184"/>
-      <Unknown index="185"/>
-      <Unknown index="186"/>
-      <Unknown index="187"/>
-      <Unknown index="188"/>
-      <Unknown index="189"/>
-      <Unknown index="190"/>
-      <Unknown index="191"/>
-      <Unknown index="192"/>
-      <Unknown index="193"/>
-      <Unknown index="194"/>
-      <Unknown index="195"/>
-      <Unknown index="196"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

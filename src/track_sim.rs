@@ -73,6 +73,13 @@ pub struct TrackOutputs {
     pub base_z_max: f64,
     /// The structure's peaks and the void, the values of [`crate::outputs::STRUCTURE`].
     pub structure: [f64; structure::COLUMNS],
+    /// The slab's roll angle at the probe, rad, positive with the left side down (two rails;
+    /// NaN on one).
+    #[serde(default)]
+    pub slab_roll: f64,
+    /// The base's roll angle at the probe, rad (two rails; NaN on one).
+    #[serde(default)]
+    pub base_roll: f64,
 }
 
 /// Everything a restart of [`TrackSim`] needs.
@@ -99,6 +106,15 @@ struct TwoRails {
     surface: RailSurface,
     probe_x: f64,
     saved: TwoRailState,
+    /// The lateral positions y_i of the zone's points across the width, m (left positive).
+    across_y: Vec<f64>,
+    /// The settlement's variation across the width: s(x, y) = s(x) (1 + ρ y / b), b the
+    /// base's width (`settlement.cross_ratio`, `base.width`).
+    cross_ratio: f64,
+    /// b, m.
+    base_width: f64,
+    /// a, half the rail spacing, m.
+    half_spacing: f64,
 }
 
 /// Says that a two-rail track is driven through the force coupling only.
@@ -187,12 +203,16 @@ impl TrackSim {
             })?;
             let saved = track.state();
             Some(Box::new(TwoRails {
+                across_y: track.across_y(),
                 track,
                 surface: scenario
                     .irregularity
                     .rail_surface(scenario.track.length(), 2),
                 probe_x: scenario.run.probe_x,
                 saved,
+                cross_ratio: scenario.settlement.cross_ratio,
+                base_width: scenario.track.base_width,
+                half_spacing: 0.5 * scenario.track.rail_spacing,
             }))
         } else {
             None
@@ -621,7 +641,7 @@ impl TrackSim {
     /// solve put them).
     pub fn outputs(&mut self) -> TrackOutputs {
         if let Some(t) = &self.two {
-            return two_rail_outputs(t);
+            return two_rail_outputs(t, &self.fields);
         }
         let mut out = self.fields.outputs(&self.system);
         self.structure
@@ -717,11 +737,24 @@ fn save_two(t: &mut TwoRails) {
     t.track.copy_zone(bears, forces);
 }
 
-/// The outputs of the two-rail track: the probe on the left rail (the rail, and the slab's
-/// and the base's deflection under its fastener row), the zone's contact ratio over its points
-/// along and across and its support force (both rails); the rest, read on the one-rail track
-/// only, NaN.
-fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
+/// The outputs of the two-rail track, read on the whole cross-section.
+///
+/// * The probe: the left rail, and the slab's and the base's deflection under its fastener row
+///   (y = a, a half the rail spacing); the slab's and the base's roll angle there.
+/// * The zone's points along (x_j) and across (y_i): the base there is
+///   u(x_j, y_i) = u_s(x_j) + (y_i / a) u_a(x_j) (u_s, u_a the symmetric and the antisymmetric
+///   part's base under the rail row), the settled surface s(x_j) (1 + ρ y_i / b). The contact
+///   ratio is the share of the points that bear, the support force the points' forces over the
+///   full width, the largest gap max(s − u) over the points, the base's largest displacement
+///   max u over them (the edges included), the rail's and the slab's largest displacement the
+///   larger of the two rails' (and of the slab under them) at the x_j.
+/// * The interface stress: at a point that bears, the Kelvin law (k_g (u − s) + c_g u̇) / b of
+///   the one-rail track per rail (each rail's half of the layer is b wide), which is the
+///   point's force of the last solve over the area it stands for (0 where it does not bear);
+///   at the probe the same law under the left rail, switched by the pattern inside the zone.
+///
+/// The structure's assessment ([`crate::outputs::STRUCTURE`]) is of the one-rail track: NaN.
+fn two_rail_outputs(t: &TwoRails, fields: &ZoneFields) -> TrackOutputs {
     let tr = &t.track;
     let (sym, anti) = (tr.symmetric(), tr.antisymmetric());
     let x = t.probe_x;
@@ -730,15 +763,48 @@ fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
         v: sym.beam_value(x, b, &sym.state.v) + anti.beam_value(x, b, &anti.state.v),
         a: sym.beam_value(x, b, &sym.state.a) + anti.beam_value(x, b, &anti.state.a),
     };
-    let nz = sym.zone.x.len();
+    let zone = &sym.zone;
+    let nz = zone.x.len();
     let across = tr.points_across();
+    let a = t.half_spacing;
     let (mut bearing, mut force) = (0usize, 0.0);
+    let (mut max_gap, mut stress_max) = (0.0f64, f64::NEG_INFINITY);
+    let (mut rail_max, mut slab_max, mut base_max) =
+        (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for j in 0..nz {
-        for i in 0..across {
-            bearing += usize::from(tr.zone_bears(j, i));
+        let xj = zone.x[j];
+        let (us, ua) = (
+            sym.beam_value(xj, Beam::Base, &sym.state.q),
+            anti.beam_value(xj, Beam::Base, &anti.state.q),
+        );
+        let (vs, va) = (
+            sym.beam_value(xj, Beam::Base, &sym.state.v),
+            anti.beam_value(xj, Beam::Base, &anti.state.v),
+        );
+        for rail in [rails::LEFT, rails::RIGHT] {
+            rail_max = rail_max.max(tr.deflection(Beam::Rail, rail, xj));
+            slab_max = slab_max.max(tr.deflection(Beam::Slab, rail, xj));
+        }
+        for (i, &y) in t.across_y.iter().enumerate() {
+            let u = us + y / a * ua;
+            let surface = zone.surface[j] * (1.0 + t.cross_ratio * y / t.base_width);
+            max_gap = max_gap.max(surface - u);
+            base_max = base_max.max(u);
+            let bears = tr.zone_bears(j, i);
+            bearing += usize::from(bears);
             force += 2.0 * tr.zone_force(j, i);
+            let stress = if bears {
+                (fields.stiffness * (u - surface) + fields.damping * (vs + y / a * va))
+                    / fields.width
+            } else {
+                0.0
+            };
+            stress_max = stress_max.max(stress);
         }
     }
+    let nan_if_empty = |v: f64| if v.is_finite() { v } else { f64::NAN };
+    let base = probe(Beam::Base);
+    let scale = 1.0 + t.cross_ratio * a / t.base_width;
     TrackOutputs {
         contact_ratio: if nz > 0 {
             bearing as f64 / (nz * across) as f64
@@ -746,16 +812,18 @@ fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
             1.0
         },
         support_force: force,
-        max_gap: f64::NAN,
+        max_gap,
         rail: probe(Beam::Rail),
         slab: probe(Beam::Slab),
-        base: probe(Beam::Base),
-        subgrade_stress_probe: f64::NAN,
-        subgrade_stress_max: f64::NAN,
-        rail_z_max: f64::NAN,
-        slab_z_max: f64::NAN,
-        base_z_max: f64::NAN,
+        subgrade_stress_probe: fields.probe_stress(base.z, base.v, scale),
+        base,
+        subgrade_stress_max: nan_if_empty(stress_max),
+        rail_z_max: nan_if_empty(rail_max),
+        slab_z_max: nan_if_empty(slab_max),
+        base_z_max: nan_if_empty(base_max),
         structure: [f64::NAN; structure::COLUMNS],
+        slab_roll: tr.slab_roll(x),
+        base_roll: tr.base_roll(x),
     }
 }
 
@@ -800,9 +868,10 @@ impl ZoneFields {
 
     /// Stress at the interface under the probe, Pa, compression positive: the Kelvin law
     /// k_g (u_h − s) + c_g u̇_h over the base's width, switched by the pattern inside the zone
-    /// (bilateral outside it).
-    fn probe_stress(&self, u: f64, v: f64) -> f64 {
-        let Some(s) = self.probe_surface else {
+    /// (bilateral outside it), the settled surface there `scale` times the settlement's (1 on
+    /// one rail; under a rail of two, where the settlement varies across the width).
+    fn probe_stress(&self, u: f64, v: f64, scale: f64) -> f64 {
+        let Some(s) = self.probe_surface.map(|s| s * scale) else {
             return (self.stiffness * u + self.damping * v) / self.width;
         };
         let f = self.stiffness * (u - s) + self.damping * v;
@@ -856,13 +925,15 @@ impl ZoneFields {
             max_gap,
             rail: probe(Beam::Rail),
             slab: probe(Beam::Slab),
-            subgrade_stress_probe: self.probe_stress(base.z, base.v),
+            subgrade_stress_probe: self.probe_stress(base.z, base.v, 1.0),
             base,
             subgrade_stress_max: nan_if_empty(stress),
             rail_z_max: nan_if_empty(peak(Beam::Rail)),
             slab_z_max: nan_if_empty(peak(Beam::Slab)),
             base_z_max: nan_if_empty(zone_u.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
             structure: [f64::NAN; structure::COLUMNS],
+            slab_roll: f64::NAN,
+            base_roll: f64::NAN,
         }
     }
 }
@@ -906,6 +977,99 @@ mod tests {
             matches!(e, SolveError::BadInput { value, .. } if value == -1.0),
             "{e}"
         );
+    }
+
+    /// The two-rail track's zone, probe and stress outputs are the one-rail track's under
+    /// symmetric loading (the same forces on both rails at the same x, a settlement the same
+    /// across): the symmetric part is the one-rail track and the antisymmetric one is unloaded
+    /// (docs/model.md, "Two rails"), so every point across the width is where the one-rail
+    /// track's zone point is (the support force, of both rails, twice the one rail's). The outputs are read another way on two rails (the zone points
+    /// along and across, the Kelvin law at each), so they agree to round-off: 1e-9 of each
+    /// output's scale, in the static start and after ten steps of 2e-4 s under forces that
+    /// vary, a bogie over the default trough (partial contact: the base lifts off part of it),
+    /// both started at rest.
+    /// Over a one-sided trough (`settlement.cross_ratio = 1`) the largest gap grows (the left
+    /// edge's surface is twice as deep), the roll angles are not zero, and every output but
+    /// the structure's is finite.
+    #[test]
+    fn two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs() {
+        let x = [61.25, 58.75, 43.75, 41.25];
+        let p = Scenario::default().vehicle.static_wheel_load();
+        // Both start static (the one-rail track would start in its steady moving state).
+        let mut one_s = Scenario::default();
+        one_s.vehicle.speed = 0.0;
+        let mut two_s = one_s.clone();
+        two_s.track.rails = 2;
+        let mut one = TrackSim::new_forces(&one_s, 4).expect("one rail");
+        let mut two = TrackSim::new_forces(&two_s, 8).expect("two rails");
+        let x2: Vec<f64> = (0..8).map(|k| x[k / 2]).collect();
+        let mut z = [0.0; 8];
+        one.equilibrate_loads(&x, &[p; 4], &mut z[..4])
+            .expect("one");
+        two.equilibrate_loads(&x2, &[p; 8], &mut z).expect("two");
+        let fields = |o: &TrackOutputs| {
+            [
+                o.contact_ratio,
+                o.support_force,
+                o.max_gap,
+                o.rail.z,
+                o.slab.z,
+                o.base.z,
+                o.base.v,
+                o.subgrade_stress_probe,
+                o.subgrade_stress_max,
+                o.rail_z_max,
+                o.slab_z_max,
+                o.base_z_max,
+            ]
+        };
+        let compare = |a: TrackOutputs, mut b: TrackOutputs, when: &str| {
+            // The support force is of both rails.
+            b.support_force *= 0.5;
+            for (i, (u, v)) in fields(&a).iter().zip(fields(&b)).enumerate() {
+                assert!(
+                    u.is_finite() && v.is_finite(),
+                    "{when}, output {i}: {u} {v}"
+                );
+                assert!(
+                    (u - v).abs() <= 1e-9 * u.abs().max(1e-12),
+                    "{when}, output {i}: one rail {u}, two rails {v}"
+                );
+            }
+            assert!(b.slab_roll.abs() < 1e-12 && b.base_roll.abs() < 1e-12);
+            assert!(a.max_gap > 0.0 && a.contact_ratio < 1.0, "{when}: {a:?}");
+        };
+        compare(one.outputs(), two.outputs(), "static start");
+        let (h, v) = (2e-4, 80.0);
+        let mut xs = x;
+        for n in 0..10 {
+            let f: Vec<f64> = (0..4)
+                .map(|k| p * (1.0 + 0.1 * ((n + k) as f64).sin()))
+                .collect();
+            let f2: Vec<f64> = (0..8).map(|k| f[k / 2]).collect();
+            let x2: Vec<f64> = (0..8).map(|k| xs[k / 2]).collect();
+            one.advance_forces(&xs, &[v; 4], &f, h).expect("one");
+            two.advance_forces(&x2, &[v; 8], &f2, h).expect("two");
+            for xk in &mut xs {
+                *xk += v * h;
+            }
+        }
+        let symmetric = two.outputs();
+        compare(one.outputs(), symmetric, "after ten steps");
+        let mut sided = two_s.clone();
+        sided.settlement.cross_ratio = 1.0;
+        let mut two = TrackSim::new_forces(&sided, 8).expect("one-sided");
+        let x2: Vec<f64> = (0..8).map(|k| x[k / 2]).collect();
+        two.equilibrate_loads(&x2, &[p; 8], &mut z)
+            .expect("one-sided");
+        let o = two.outputs();
+        let mut level = TrackSim::new_forces(&two_s, 8).expect("level");
+        level
+            .equilibrate_loads(&x2, &[p; 8], &mut z)
+            .expect("level");
+        assert!(o.max_gap > level.outputs().max_gap, "{o:?}");
+        assert!(o.slab_roll != 0.0 && o.base_roll != 0.0, "{o:?}");
+        assert!(fields(&o).iter().all(|v| v.is_finite()), "{o:?}");
     }
 
     /// A wheel off the modelled track is refused with its number and the track's extent, at the

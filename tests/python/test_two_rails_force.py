@@ -36,11 +36,12 @@ def test_two_rail_fmus_validate_and_name_each_wheels_rail(fmu_dir, fmi):
     for k in range(1, WHEELS + 1):
         side = "left rail (track rail 0)" if k % 2 == 1 else "right rail (track rail 1)"
         assert side in variables[f"wheel[{k}].F"].description
-        # The rail is a parameter, left (1) for odd k and right (2) for even k by default.
+        # The rail is an Integer parameter, left (0) for odd k and right (1) for even k by
+        # default.
         rail = variables[f"wheel[{k}].rail"]
         assert (rail.causality, rail.variability) == ("parameter", "fixed")
-        assert int(rail.start) == (1 if k % 2 == 1 else 2)
-        assert [i.name for i in rail.declaredType.items] == ["left", "right"]
+        assert rail.type == ("Integer" if fmi == 2 else "Int32")
+        assert (int(rail.start), int(rail.min), int(rail.max)) == (1 - k % 2, 0, 1)
         assert variables[f"wheel[{k}].compliance[{WHEELS}]"].unit == "m/N"
     assert f"wheel[{WHEELS + 1}].F" not in variables
     if fmi == 3:
@@ -241,7 +242,7 @@ def wheel_order_run(fmu_dir, tmp_path, fmi, name, order, set_rails=True):
             log.append((name, int(status), text.decode()))
         fmu.instantiate(logMessage=message)
         fmu.enterInitializationMode(startTime=0.0)
-        get, put, put_int = fmu.getFloat64, fmu.setFloat64, fmu.setInt64
+        get, put, put_int = fmu.getFloat64, fmu.setFloat64, fmu.setInt32
     default_x = [md_start(md, f"wheel[{k + 1}].x") for k in range(WHEELS)]
     loads = [STATIC_WHEEL_LOAD * ((0.9 if k % 2 == 0 else 1.1) + 0.02 * (k // 2 - 1.5))
              for k in range(WHEELS)]
@@ -249,7 +250,7 @@ def wheel_order_run(fmu_dir, tmp_path, fmi, name, order, set_rails=True):
     put([vr["settlement.cross_ratio"]], [1.0])
     if set_rails:
         put_int([vr[f"wheel[{i + 1}].rail"] for i in range(WHEELS)],
-                [1 + order[i] % 2 for i in range(WHEELS)])
+                [order[i] % 2 for i in range(WHEELS)])
     put([vr[f"wheel[{i + 1}].x"] for i in range(WHEELS)], [default_x[o] for o in order])
     put([vr[f"wheel[{i + 1}].F"] for i in range(WHEELS)], [loads[o] for o in order])
     fmu.exitInitializationMode()
@@ -287,8 +288,8 @@ def md_start(md, name):
 def test_a_wheel_order_other_than_left_right_gives_the_same_forces_permuted(
         fmu_dir, tmp_path, fmi):
     """The same made-up 3-D vehicle numbered two ways: per wheelset left then right (the
-    default `wheel[k].rail`) and all left wheels first (wheel[1..4].rail = left,
-    wheel[5..8].rail = right). Over 60 steps of 1e-4 s on the one-sided trough the forces,
+    default `wheel[k].rail`) and all left wheels first (wheel[1..4].rail = 0, the left rail,
+    wheel[5..8].rail = 1, the right). Over 60 steps of 1e-4 s on the one-sided trough the forces,
     put back in the default order, agree to 1e-9 P0, and so does the compliance to 1e-9 of its
     largest entry: the two runs assemble the same loads on the same nodes in another order, so
     they differ by round-off only (measured: printed). Unequal loads on a one-sided trough make
@@ -320,7 +321,7 @@ def wheel_order_run_default_rails(fmu_dir, tmp_path, fmi):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_a_rail_out_of_range_is_an_error_naming_the_variable_and_its_range(
         fmu_dir, tmp_path, fmi):
-    """wheel[3].rail = 3 (or 0) is refused with Error and a logged message that names the
+    """wheel[3].rail = 2 (or -1) is refused with Error and a logged message that names the
     variable and its range; the instance goes on (a valid value is then taken)."""
     path = fmu_dir / f"{TWO_RAIL}-fmi{fmi}.fmu"
     md = fmpy.read_model_description(path)
@@ -340,20 +341,63 @@ def test_a_rail_out_of_range_is_an_error_naming_the_variable_and_its_range(
         def message(env, status, category, text):
             log.append(("range", int(status), text.decode()))
         fmu.instantiate(logMessage=message)
-        put_int, get_int = fmu.setInt64, fmu.getInt64
-    for bad in (3, 0):
+        put_int, get_int = fmu.setInt32, fmu.getInt32
+    for bad in (2, -1):
         with pytest.raises(Exception):
             put_int([vr["wheel[3].rail"]], [bad])
-        assert any(f"wheel[3].rail = {bad}: must be in [1, 2]" in m
+        assert any(f"wheel[3].rail = {bad}: must be in [0, 1]" in m
                    for _, status, m in log if status >= 3), log
     if fmi == 2:
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
     else:
         fmu.enterInitializationMode(startTime=0.0)
+    assert list(get_int([vr["wheel[3].rail"]])) == [0]
+    put_int([vr["wheel[3].rail"]], [1])
     assert list(get_int([vr["wheel[3].rail"]])) == [1]
-    put_int([vr["wheel[3].rail"]], [2])
-    assert list(get_int([vr["wheel[3].rail"]])) == [2]
     fmu.exitInitializationMode()
     fmu.terminate()
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("cross_ratio", [0.0, 1.0])
+def test_every_output_the_two_rail_track_declares_is_a_number(fmu_dir, tmp_path, cross_ratio):
+    """Every output SlabTrackForceTwoRail declares is finite, in Initialization Mode and after
+    steps, over the level and the one-sided trough with the wheels standing over it; the
+    structure's assessment (of the one-rail track) is not declared, the slab's and the base's
+    roll at the probe are, and on the one-sided trough they are not zero. That the zone's and the
+    probe's outputs are the one-rail track's under symmetric loading is checked in
+    src/track_sim.rs (two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs)."""
+    path = fmu_dir / f"{TWO_RAIL}-fmi2.fmu"
+    md = fmpy.read_model_description(path)
+    declared = [v.name for v in md.modelVariables
+                if v.causality == "output" and v.type == "Real"]
+    # The structure's outputs (value references 19 to 34: track.rail_stress_max, ...,
+    # zone.void_gap) on the one-rail track.
+    structure = [v.name for v in fmpy.read_model_description(
+        fmu_dir / "SlabTrackForce-fmi2.fmu").modelVariables if 19 <= v.valueReference <= 34]
+    assert len(structure) == 16 and not set(structure) & set(declared), structure
+    assert {"probe.slab.roll", "probe.base.roll"} <= set(declared)
+    track, vr, log = open_track(path, tmp_path, f"outputs{cross_ratio}")
+    track.setReal([vr["settlement.cross_ratio"]], [cross_ratio])
+    # A bogie over the trough (57.5 to 62.5 m).
+    track.setReal([vr[f"wheel[{k}].x"] for k in range(1, WHEELS + 1)],
+                  [61.25, 61.25, 58.75, 58.75, 43.75, 43.75, 41.25, 41.25])
+    refs = [vr[n] for n in declared]
+    values = [track.getReal(refs)]
+    track.exitInitializationMode()
+    for n in range(3):
+        track.doStep(currentCommunicationPoint=n * 1e-4, communicationStepSize=1e-4)
+        values.append(track.getReal(refs))
+    values = np.array(values)
+    bad = [declared[i] for i in np.flatnonzero(~np.isfinite(values).all(axis=0))]
+    assert not bad, bad
+    roll = values[-1, [declared.index("probe.slab.roll"), declared.index("probe.base.roll")]]
+    gap = values[-1, declared.index("zone.max_gap")]
+    print(f"cross_ratio {cross_ratio}: zone.max_gap {gap:.3e} m, probe roll {roll}")
+    assert gap > 0.0
+    if cross_ratio:
+        assert (np.abs(roll) > 0.0).all()
+    assert not [m for _, status, m in log if status >= 3], log
+    track.terminate()
+    track.freeInstance()

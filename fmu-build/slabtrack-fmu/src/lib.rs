@@ -161,7 +161,7 @@ pub enum WheelVar {
     /// `wheel[k].rail_vz` (output of the force coupling).
     RailVz = 6,
     /// `wheel[k].rail` (parameter of the force coupling on two rails): the rail wheel k runs
-    /// on, an enumeration (1 left, 2 right).
+    /// on, an Integer (0 left, 1 right).
     Rail = 7,
 }
 
@@ -227,6 +227,78 @@ const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 33] = [
 
 /// Value reference of the first of the structure's outputs ([`outputs::STRUCTURE`]).
 pub const VR_STRUCTURE0: u32 = 19;
+/// Value reference of the last of the structure's outputs.
+const VR_STRUCTURE_LAST: u32 = 34;
+/// Value reference of `probe.slab.roll` (two rails).
+pub const VR_SLAB_ROLL: u32 = 35;
+/// Value reference of `probe.base.roll` (two rails).
+pub const VR_BASE_ROLL: u32 = 36;
+
+/// The outputs of the two-rail track only: value reference, name, unit, description.
+const TWO_RAIL_OUTPUTS: [(u32, &str, &str, &str); 2] = [
+    (
+        VR_SLAB_ROLL,
+        "probe.slab.roll",
+        "rad",
+        "Roll angle of the slab at probe.x (positive with the left side down)",
+    ),
+    (
+        VR_BASE_ROLL,
+        "probe.base.roll",
+        "rad",
+        "Roll angle of the concrete base at probe.x (positive with the left side down)",
+    ),
+];
+
+/// Whether the scalar output `vr` is declared by a track with `rails` rails: the structure's
+/// assessment is of the one-rail track only, the roll angles of the two-rail one only.
+fn declares_output(vr: u32, rails: usize) -> bool {
+    match vr {
+        VR_STRUCTURE0..=VR_STRUCTURE_LAST => rails == 1,
+        VR_SLAB_ROLL | VR_BASE_ROLL => rails == 2,
+        _ => true,
+    }
+}
+
+/// The description of scalar output `vr` on two rails, where it is read on the whole
+/// cross-section (`TrackSim::outputs`); `None` where the one-rail description holds.
+fn two_rail_description(vr: u32) -> Option<&'static str> {
+    Some(match vr {
+        1 => {
+            "Share of the settlement zone's subgrade points, along the track and across the width, where the base bears"
+        }
+        2 => "Subgrade reaction inside the settlement zone, over the full width (both rails)",
+        3 => {
+            "Largest gap between base and settled subgrade over the zone's points along and across the width"
+        }
+        4 => "Left rail's displacement at probe.x",
+        5 => "Left rail's velocity at probe.x",
+        6 => "Left rail's acceleration at probe.x",
+        7 => "Slab displacement at probe.x under the left rail's fastener row",
+        8 => "Slab velocity at probe.x under the left rail's fastener row",
+        9 => "Slab acceleration at probe.x under the left rail's fastener row",
+        10 => "Concrete base displacement at probe.x under the left rail's fastener row",
+        11 => "Concrete base velocity at probe.x under the left rail's fastener row",
+        12 => "Concrete base acceleration at probe.x under the left rail's fastener row",
+        14 => {
+            "Stress at the base-subgrade interface at probe.x under the left rail (compression positive; \
+               the Kelvin law over the base width, switched by the pattern inside the zone)"
+        }
+        15 => {
+            "Largest stress at the base-subgrade interface over the settlement zone's points along and \
+               across the width"
+        }
+        16 => "Largest displacement of either rail over the settlement zone's points",
+        17 => {
+            "Largest slab displacement under either rail's fastener row over the settlement zone's points"
+        }
+        18 => {
+            "Largest base displacement over the settlement zone's points along and across the width \
+               (the edges included)"
+        }
+        _ => return None,
+    })
+}
 
 const fn scalar(vr: u32, o: outputs::Output) -> (u32, &'static str, &'static str, &'static str) {
     (vr, o.name, o.unit, o.description)
@@ -303,11 +375,6 @@ fn rail_name(k: usize) -> &'static str {
 /// ([`TrackSim::rail_of`]).
 fn default_rails(n: usize) -> Vec<usize> {
     (0..n).map(TrackSim::rail_of).collect()
-}
-
-/// The enumeration value of rail `r` in `wheel[k].rail` (1 left, 2 right).
-fn rail_number(r: usize) -> i32 {
-    r as i32 + 1
 }
 
 /// Registry parameters the track uses (plus `vehicle.speed`, the fallback wheel speed).
@@ -396,7 +463,12 @@ pub fn variables(config: &Config) -> VariableTable {
         initial: None,
         description: "Simulation time".into(),
     });
-    for (vr, name, unit, description) in SCALAR_OUTPUTS {
+    let two_rails = config.rails == 2;
+    let scalars = SCALAR_OUTPUTS.iter().chain(&TWO_RAIL_OUTPUTS);
+    for &(vr, name, unit, description) in scalars.filter(|o| declares_output(o.0, config.rails)) {
+        let description = two_rail_description(vr)
+            .filter(|_| two_rails)
+            .unwrap_or(description);
         t.push(real_var(
             name.into(),
             vr,
@@ -729,7 +801,8 @@ pub fn variables(config: &Config) -> VariableTable {
         );
         t.depends(wheel_vr(k, WheelVar::RailZ), vec![wheel_vr(k, WheelVar::X)]);
     }
-    for (vr, ..) in SCALAR_OUTPUTS {
+    let scalars = SCALAR_OUTPUTS.iter().chain(&TWO_RAIL_OUTPUTS);
+    for &(vr, ..) in scalars.filter(|o| declares_output(o.0, config.rails)) {
         t.depends(vr, Vec::new());
     }
     t.depends(VR_ITERATIONS, Vec::new());
@@ -752,33 +825,26 @@ fn force_wheels(t: &mut VariableTable, wheels: usize, rails: usize) {
             String::new()
         };
         if rails == 2 {
-            t.push(Variable::enumeration_parameter(
-                &format!("wheel[{n}].rail"),
-                wheel_vr(k, WheelVar::Rail),
-                "Rail",
-                vec![
-                    (
-                        "left".into(),
-                        "Rail 0, on the left (+y) side of the track".into(),
-                    ),
-                    (
-                        "right".into(),
-                        "Rail 1, on the right (-y) side of the track".into(),
-                    ),
-                ],
-                rail_number(TrackSim::rail_of(k)),
-                format!(
-                    "The rail wheel {n} runs on: left or right (default by wheel order, {} for \
-                     wheel {n}: odd wheels left, even wheels right, as a vehicle numbering each \
-                     wheelset left then right). A structural parameter: the track is assembled \
-                     for the wheels' rails, so it is fixed once Initialization Mode is left",
-                    if TrackSim::rail_of(k) == 0 {
-                        "left"
-                    } else {
-                        "right"
-                    }
+            let default = TrackSim::rail_of(k);
+            t.push(Variable {
+                name: format!("wheel[{n}].rail"),
+                vr: wheel_vr(k, WheelVar::Rail),
+                ty: VarType::Integer {
+                    start: Some(default as i32),
+                    min: Some(0),
+                    max: Some(1),
+                },
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                description: format!(
+                    "The rail wheel {n} runs on: 0 the left rail (+y), 1 the right rail (default \
+                     by wheel order, {default} for wheel {n}: odd wheels left, even wheels right, \
+                     as a vehicle numbering each wheelset left then right). A structural \
+                     parameter: the track is assembled for the wheels' rails, so it is fixed once \
+                     Initialization Mode is left"
                 ),
-            ));
+            });
         }
         t.push(
             real_var(
@@ -1001,7 +1067,7 @@ pub struct SlabTrackModel {
     relative: bool,
     /// The packaged rails (the start value of `track.rails`).
     rails: usize,
-    /// `wheel[k].rail` − 1: the rail each wheel runs on (two rails; the default order
+    /// `wheel[k].rail`: the rail each wheel runs on (two rails; the default order
     /// otherwise, unused).
     wheel_rails: Vec<usize>,
 }
@@ -1555,7 +1621,7 @@ impl Model for SlabTrackModel {
                  refused.</p>\n{}",
                 config.wheels,
                 if config.rails == 2 {
-                    "<h2>Two rails</h2>\n<p>Wheel k runs on the rail <code>wheel[k].rail</code> names (left or right; \
+                    "<h2>Two rails</h2>\n<p>Wheel k runs on the rail <code>wheel[k].rail</code> names (0 left, 1 right; \
                      by default by wheel order, the left rail for odd k and the right for even k), a fixed parameter: a \
                      vehicle that numbers its wheels otherwise sets each wheel's rail.</p>\n"
                 } else {
@@ -1706,7 +1772,9 @@ impl Model for SlabTrackModel {
             16 => o.rail_z_max,
             17 => o.slab_z_max,
             18 => o.base_z_max,
-            VR_STRUCTURE0..=34 => o.structure[(vr - VR_STRUCTURE0) as usize],
+            VR_STRUCTURE0..=VR_STRUCTURE_LAST => o.structure[(vr - VR_STRUCTURE0) as usize],
+            VR_SLAB_ROLL => o.slab_roll,
+            VR_BASE_ROLL => o.base_roll,
             _ if split_compliance(vr).is_some() => {
                 let (i, j) = split_compliance(vr).expect("matched");
                 self.compliance[i * self.n + j]
@@ -1763,7 +1831,7 @@ impl Model for SlabTrackModel {
                 }
             }
             slabtrack_fmi_export::wheels::VR0.. => match decode_wheel(vr) {
-                Some((k, WheelVar::Rail)) => rail_number(self.wheel_rails[k]),
+                Some((k, WheelVar::Rail)) => self.wheel_rails[k] as i32,
                 _ => unreachable!("checked by the boundary"),
             },
             _ => self.scenario.get(Self::param_index(vr)) as i32,
@@ -1795,8 +1863,8 @@ impl Model for SlabTrackModel {
 
     fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
         if let Some((k, WheelVar::Rail)) = decode_wheel(vr) {
-            // In range (1 or 2): checked by the boundary against the enumeration.
-            self.wheel_rails[k] = (value - 1) as usize;
+            // In range (0 or 1): checked by the boundary against the variable's min and max.
+            self.wheel_rails[k] = value as usize;
             return Ok(Outcome::Ok);
         }
         if vr == VR_PATTERN {
