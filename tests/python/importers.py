@@ -17,7 +17,9 @@ importer records them.
 Every runner takes `coupling`: "kinematics" (the above) or "force", the force-coupled variants
 (RailVehicleForce.wheel[k].x/F -> SlabTrackForce, SlabTrackForce.wheel[k].rail_z/rail_vz ->
 RailVehicleForce, as examples/force.ssd), the instances still named RailVehicle and SlabTrack;
-the forces recorded are then the vehicle's `wheel[k].F`.
+the forces recorded are then the vehicle's `wheel[k].F`; or "roll", the same exchange between
+the roll car RailVehicleRollForce and SlabTrackForceTwoRail with their eight wheels (per wheelset
+left then right, as examples/roll.ssd).
 """
 
 import copy
@@ -42,12 +44,16 @@ class Layout:
     track: str
     #: The instance whose `wheel[k].F` is recorded.
     force_from: str
+    #: The wheels connected, k = 1…N.
+    wheels: range = WHEELS
 
 
 LAYOUTS = {
     "kinematics": Layout(TO_TRACK, TO_VEHICLE, "RailVehicle", "SlabTrack", "SlabTrack"),
     "force": Layout(("x", "F"), ("rail_z", "rail_vz"), "RailVehicleForce", "SlabTrackForce",
                     "RailVehicle"),
+    "roll": Layout(("x", "F"), ("rail_z", "rail_vz"), "RailVehicleRollForce",
+                   "SlabTrackForceTwoRail", "RailVehicle", range(1, 9)),
 }
 
 
@@ -61,12 +67,12 @@ class Run:
     def start_transient(self, p0: float, until: float = 0.05) -> float:
         """max |F - P0| / P0 over every wheel and t < `until`."""
         early = self.time < until
-        return max(float(np.max(np.abs(self.force[k][early] - p0))) / p0 for k in WHEELS)
+        return max(float(np.max(np.abs(self.force[k][early] - p0))) / p0 for k in self.force)
 
     def least_start_force(self, until: float = 0.05) -> float:
         """The smallest wheel force over t < `until` (a lift-off shows as 0)."""
         early = self.time < until
-        return min(float(np.min(self.force[k][early])) for k in WHEELS)
+        return min(float(np.min(self.force[k][early])) for k in self.force)
 
 
 def fmu_path(fmu_dir: pathlib.Path, name: str, version: int) -> pathlib.Path:
@@ -109,7 +115,7 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None, coupling="ki
     vehicle, vv = component("RailVehicle", lay.vehicle)
     track, tv = component("SlabTrack", lay.track)
     connections = []
-    for k in WHEELS:
+    for k in lay.wheels:
         for q in lay.to_track:
             name = f"wheel[{k}].{q}"
             connections.append(Connection(vehicle, [float64(vv[name])], track, [float64(tv[name])]))
@@ -120,7 +126,7 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None, coupling="ki
     variables = [ModelVariable(type=real, variability="continuous", causality="independent",
                                name="time")]
     mappings = {}
-    for k in WHEELS:
+    for k in lay.wheels:
         name = f"wheel[{k}].F"
         exposed = ModelVariable(type=real, variability="continuous", causality="output",
                                 initial="calculated", name=name)
@@ -146,9 +152,9 @@ def run_container(fmu_dir, version, h, stop, work, parameters=None, coupling="ki
     out = work / f"VehicleOnTrack-{version}-{h:g}.fmu"
     create_container_fmu(config, unzip, out)
     result = simulate_fmu(out, stop_time=stop, step_size=h, output_interval=h,
-                          output=[f"wheel[{k}].F" for k in WHEELS])
+                          output=[f"wheel[{k}].F" for k in lay.wheels])
     return Run(np.asarray(result["time"]),
-               {k: np.asarray(result[f"wheel[{k}].F"]) for k in WHEELS})
+               {k: np.asarray(result[f"wheel[{k}].F"]) for k in lay.wheels})
 
 
 # --- libcosim -------------------------------------------------------------------------------
@@ -185,7 +191,7 @@ def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api",
     vr = {i: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
           for i in (vehicle, track)}
     if source != "ssp":
-        for k in WHEELS:
+        for k in lay.wheels:
             for q in lay.to_track:
                 name = f"wheel[{k}].{q}"
                 ex.connect_real_variables(vehicle, vr[vehicle][name], track, vr[track][name])
@@ -204,14 +210,14 @@ def run_libcosim(fmu_dir, version, h, stop, work, parameters=None, source="api",
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
     source_of_force = track if lay.force_from == "SlabTrack" else vehicle
-    forces = [vr[source_of_force][f"wheel[{k}].F"] for k in WHEELS]
+    forces = [vr[source_of_force][f"wheel[{k}].F"] for k in lay.wheels]
     steps = round(stop / h)
     time = np.arange(1, steps + 1) * h
     values = np.empty((steps, len(forces)))
     for n in range(steps):
         assert ex.step(), f"libcosim step {n} failed"
         values[n] = observer.last_real_values(source_of_force, forces)
-    return Run(time, {k: values[:, i] for i, k in enumerate(WHEELS)})
+    return Run(time, {k: values[:, i] for i, k in enumerate(lay.wheels)})
 
 
 def write_ssd(path, fmu_dir, version, parameters=None, coupling="kinematics"):
@@ -219,7 +225,7 @@ def write_ssd(path, fmu_dir, version, parameters=None, coupling="kinematics"):
     lay = LAYOUTS[coupling]
     files = {"RailVehicle": lay.vehicle, "SlabTrack": lay.track}
     connections = []
-    for k in WHEELS:
+    for k in lay.wheels:
         for q in lay.to_track:
             connections.append(("RailVehicle", "SlabTrack", f"wheel[{k}].{q}"))
         for q in lay.to_vehicle:
@@ -227,7 +233,7 @@ def write_ssd(path, fmu_dir, version, parameters=None, coupling="kinematics"):
 
     def connectors(name):
         rows = []
-        for k in WHEELS:
+        for k in lay.wheels:
             for q in lay.to_track + lay.to_vehicle:
                 out = (q in lay.to_track) == (name == "RailVehicle")
                 rows.append(f'          <ssd:Connector name="wheel[{k}].{q}" '
@@ -308,7 +314,7 @@ def run_ecos(fmu_dir, version, h, stop, work, parameters=None, coupling="kinemat
     structure = EcosSimulationStructure()
     for name, file in (("RailVehicle", lay.vehicle), ("SlabTrack", lay.track)):
         structure.add_model(name, fmu_path(fmu_dir, file, version))
-    for k in WHEELS:
+    for k in lay.wheels:
         for q in lay.to_track:
             structure.make_real_connection(f"RailVehicle::wheel[{k}].{q}",
                                            f"SlabTrack::wheel[{k}].{q}")
@@ -319,7 +325,7 @@ def run_ecos(fmu_dir, version, h, stop, work, parameters=None, coupling="kinemat
         structure.add_parameter_set("start", {f"{c}::{n}": v for (c, n), v in parameters.items()})
     sim = EcosSimulation(structure=structure, step_size=h)
     sim.init(parameter_set="start" if parameters else None)
-    names = [f"{lay.force_from}::wheel[{k}].F" for k in WHEELS]
+    names = [f"{lay.force_from}::wheel[{k}].F" for k in lay.wheels]
     steps = round(stop / h)
     time = np.arange(0, steps + 1) * h
     values = np.empty((steps + 1, len(names)))
@@ -329,7 +335,7 @@ def run_ecos(fmu_dir, version, h, stop, work, parameters=None, coupling="kinemat
         values[n + 1] = [sim.get_real(n) for n in names]
     sim.terminate()
     sim.free()
-    return Run(time, {k: values[:, i] for i, k in enumerate(WHEELS)})
+    return Run(time, {k: values[:, i] for i, k in enumerate(lay.wheels)})
 
 
 # --- a plain Jacobi loop on fmpy's FMU classes ---------------------------------------------
@@ -385,12 +391,12 @@ def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=Non
             getattr(fmu, put)([table[name]], [value])
     for fmu in (vehicle, track):
         fmu.exitInitializationMode()
-    to_track = [f"wheel[{k}].{q}" for k in WHEELS for q in lay.to_track]
-    to_vehicle = [f"wheel[{k}].{q}" for k in WHEELS for q in lay.to_vehicle]
+    to_track = [f"wheel[{k}].{q}" for k in lay.wheels for q in lay.to_track]
+    to_vehicle = [f"wheel[{k}].{q}" for k in lay.wheels for q in lay.to_vehicle]
     if lay.force_from == "SlabTrack":
-        forces = [to_vehicle.index(f"wheel[{k}].F") for k in WHEELS]
+        forces = [to_vehicle.index(f"wheel[{k}].F") for k in lay.wheels]
     else:
-        forces = [to_track.index(f"wheel[{k}].F") for k in WHEELS]
+        forces = [to_track.index(f"wheel[{k}].F") for k in lay.wheels]
     steps = round(stop / h)
     time = np.arange(0, steps + 1) * h
     values = np.empty((steps + 1, len(forces)))
@@ -415,7 +421,7 @@ def run_jacobi(fmu_dir, version, h, stop, work, parameters=None, vehicle_fmu=Non
     for fmu in (vehicle, track):
         fmu.terminate()
         fmu.freeInstance()
-    return Run(time, {k: values[:, i] for i, k in enumerate(WHEELS)})
+    return Run(time, {k: values[:, i] for i, k in enumerate(lay.wheels)})
 
 
 # fmpy's logger proxy (fmpy.logging) keeps one logger per process, the last one registered,

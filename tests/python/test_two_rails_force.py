@@ -1,6 +1,8 @@
 """The force coupling on two rails: SlabTrackForceTwoRail (8 wheels, wheel k on the rail
 `wheel[k].rail` names, by default the left rail for odd k and the right rail for even k) and
-the roll car RailVehicleRollForce on it in the bundled master (examples/roll.ssd, examples/one_sided.ssd; docs/fmi.md, "The roll car").
+the roll car RailVehicleRollForce on it in the bundled master (examples/roll.ssd,
+examples/one_sided.ssd; docs/fmi.md, "The roll car"). Each wheel's rail is the parameter
+`wheel[k].rail` (0 left, 1 right), tested here with another wheel order.
 
 The two-rail track splits exactly into a symmetric chain, the one-rail track itself, and an
 antisymmetric one (docs/model.md, "Two rails"): equal forces on the two rails at the same x load
@@ -213,8 +215,8 @@ ORDER = [0, 2, 4, 6, 1, 3, 5, 7]
 
 def wheel_order_run(fmu_dir, tmp_path, fmi, name, order, set_rails=True):
     """SlabTrackForceTwoRail over the one-sided trough (settlement.cross_ratio = 1) under eight
-    wheels of a made-up vehicle, each an unsprung mass m = 1.2 t on a linear contact spring K_H = 1.2e9 N/m with a
-    static load P_k pressing it down (left 0.9 P0, right 1.1 P0, ±2 % per wheelset), moving at
+    wheels of a made-up vehicle, each an unsprung mass m = 1.2 t on a linear contact spring
+    K_H = 1.2e9 N/m with a static load P_k pressing it down (left 0.9 P0, right 1.1 P0, ±2 % per wheelset), moving at
     vehicle.speed; the loop is the plain Jacobi one (forces from the last rail_z, both sides
     stepped). Wheel i of this instance is wheel order[i] of the default order, and its
     `wheel[i].rail` is set to that wheel's rail (left at its default with `set_rails` false).

@@ -318,7 +318,8 @@ pub struct Config {
     pub coupling: Coupling,
     /// The rails of the packaged track, the start value of `track.rails`: 1, or 2 for the
     /// force coupling on the two-rail track (`rails = 2`, SlabTrackForceTwoRail; wheel k on
-    /// the left rail for even k, the right for odd k).
+    /// the rail `wheel[k].rail` names, by default the left rail for even 0-based k, the right
+    /// for odd k).
     pub rails: usize,
 }
 
