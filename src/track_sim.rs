@@ -371,7 +371,7 @@ impl TrackSim {
             self.on_track(k, xk)?;
         }
         if let Some(t) = &mut self.two {
-            let info = t.track.equilibrate_loads(x, loads)?;
+            let info = start_moving_two(t, x, loads, self.speed)?;
             let spring = self.system.spring();
             for k in 0..n {
                 self.x[k] = x[k];
@@ -722,6 +722,99 @@ impl TrackSim {
     }
 }
 
+/// The start of the two-rail track under wheel loads at `speed`: its static equilibrium
+/// brought to the state in which it moves with the wheels, as [`System::start`] brings the
+/// one-rail track's. Each of the two parts (symmetric and antisymmetric) carries a moving
+/// deflection Q(x − v t); from the static solution Q₀ the derivatives by central differences
+/// over ±1 mm of static solves (one-sided ones of the same order within 1 mm of a track end)
+/// give q̇ = −v ∂Q₀/∂x_w and q̈ = v² ∂²Q₀/∂x_w²; the static solve under the moving frame's
+/// further load −M q̈ − C q̇ on each part (the zone's points across the width coupling the
+/// two, as in every solve) gives Q₁, and the state is Q₁ with those velocities and
+/// accelerations, which satisfy M q̈ + C q̇ + K Q₁ = F but for the zone's dampers. Under
+/// symmetric loading the antisymmetric part stays at rest and the symmetric one, the one-rail
+/// track, starts as the one-rail track does but for its accelerations, which the one-rail start
+/// takes from the equations of motion instead. At `speed = 0` the start is the static
+/// equilibrium.
+fn start_moving_two(
+    t: &mut TwoRails,
+    x: &[f64],
+    loads: &[f64],
+    speed: f64,
+) -> Result<StepInfo, SolveError> {
+    let info = t.track.equilibrate_loads(x, loads)?;
+    if speed == 0.0 {
+        return Ok(info);
+    }
+    const DELTA: f64 = 1e-3;
+    let q0 = t.track.state();
+    let length = t.track.symmetric().length();
+    let first = x.iter().copied().fold(f64::INFINITY, f64::min);
+    let last = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let side = if first - DELTA < 0.0 {
+        1.0
+    } else if last + DELTA > length {
+        -1.0
+    } else {
+        0.0
+    };
+    let shifted = |t: &mut TwoRails, dx: f64| -> Result<(Vec<f64>, Vec<f64>), SolveError> {
+        let xs: Vec<f64> = x.iter().map(|&xi| xi + dx).collect();
+        t.track.restore(&q0);
+        t.track.equilibrate_loads(&xs, loads)?;
+        Ok((
+            t.track.symmetric().state.q.clone(),
+            t.track.antisymmetric().state.q.clone(),
+        ))
+    };
+    let (n_s, n_a) = (q0.symmetric.q.len(), q0.antisymmetric.q.len());
+    let (mut d1s, mut d2s) = (vec![0.0; n_s], vec![0.0; n_s]);
+    let (mut d1a, mut d2a) = (vec![0.0; n_a], vec![0.0; n_a]);
+    // d1 = −q̇ = v Q', d2 = −q̈ = −v² Q'' (the signs of System::start).
+    let derivatives = |q: &[f64], qa: &[f64], qb: &[f64], d1: &mut [f64], d2: &mut [f64]| {
+        for i in 0..q.len() {
+            if side == 0.0 {
+                d1[i] = -speed * (qa[i] - qb[i]) / (2.0 * DELTA);
+                d2[i] = -speed * speed * (qa[i] - 2.0 * q[i] + qb[i]) / (DELTA * DELTA);
+            } else {
+                let h = side * DELTA;
+                d1[i] = -speed * (-3.0 * q[i] + 4.0 * qa[i] - qb[i]) / (2.0 * h);
+                d2[i] = -speed * speed * (q[i] - 2.0 * qa[i] + qb[i]) / (h * h);
+            }
+        }
+    };
+    let (a, b) = if side == 0.0 {
+        (DELTA, -DELTA)
+    } else {
+        (side * DELTA, 2.0 * side * DELTA)
+    };
+    let (sa, aa) = shifted(t, a)?;
+    let (sb, ab) = shifted(t, b)?;
+    derivatives(&q0.symmetric.q, &sa, &sb, &mut d1s, &mut d2s);
+    derivatives(&q0.antisymmetric.q, &aa, &ab, &mut d1a, &mut d2a);
+    t.track.restore(&q0);
+    let mut extra_s = vec![0.0; n_s];
+    let mut extra_a = vec![0.0; n_a];
+    t.track.symmetric().mass_damping(&d2s, &d1s, &mut extra_s);
+    t.track
+        .antisymmetric()
+        .mass_damping(&d2a, &d1a, &mut extra_a);
+    t.track.symmetric_mut().extra_load = Some(extra_s);
+    t.track.antisymmetric_mut().extra_load = Some(extra_a);
+    let corrected = t.track.equilibrate_loads(x, loads);
+    t.track.symmetric_mut().extra_load = None;
+    t.track.antisymmetric_mut().extra_load = None;
+    corrected?;
+    let moving = |state: &mut crate::state::SystemState, d1: &[f64], d2: &[f64]| {
+        for i in 0..d1.len() {
+            state.v[i] = -d1[i];
+            state.a[i] = -d2[i];
+        }
+    };
+    moving(&mut t.track.symmetric_mut().state, &d1s, &d2s);
+    moving(&mut t.track.antisymmetric_mut().state, &d1a, &d2a);
+    Ok(info)
+}
+
 /// Keeps the two-rail track's state at the start of an advance (in place: no allocation once
 /// the copy has its size).
 fn save_two(t: &mut TwoRails) {
@@ -1070,6 +1163,53 @@ mod tests {
         assert!(o.max_gap > level.outputs().max_gap, "{o:?}");
         assert!(o.slab_roll != 0.0 && o.base_roll != 0.0, "{o:?}");
         assert!(fields(&o).iter().all(|v| v.is_finite()), "{o:?}");
+    }
+
+    /// The two-rail track's moving start is the steady state of loads moving at the speed:
+    /// constant loads (0.9 and 1.1 of the static wheel load, left and right, so that both parts
+    /// move) carried at 80 m/s for 0.01 s (100 steps of 1e-4 s) from it move the running
+    /// surface under each wheel less than from the static start. The measure is the largest
+    /// |w_k(t) − w_k(0)| over the wheels and the steps, against the static deflection under a
+    /// wheel: from the static start the track takes up its moving deflection over the first
+    /// steps and rings; from the moving one only the fastener-passage ripple and what the start
+    /// leaves out (a quasi-static expansion under the loads held) remain, so the moving start's
+    /// must be the smaller (measured 1.6e-5 m against 2.8e-5 m, the static deflection 8.4e-4 m;
+    /// a sign or a factor wrong in the start makes it larger than the static start's).
+    #[test]
+    fn the_two_rail_moving_start_is_steadier_than_the_static_one() {
+        let p = Scenario::default().vehicle.static_wheel_load();
+        let v = 80.0;
+        let x: Vec<f64> = (0..8).map(|k| [22.0, 19.5, 4.5, 2.0][k / 2]).collect();
+        let loads: Vec<f64> = (0..8)
+            .map(|k| if k % 2 == 0 { 0.9 * p } else { 1.1 * p })
+            .collect();
+        let drift = |speed: f64| {
+            let mut s = Scenario::default();
+            s.track.rails = 2;
+            s.vehicle.speed = speed;
+            let mut sim = TrackSim::new_forces(&s, 8).expect("two rails");
+            let mut z = [0.0; 8];
+            sim.equilibrate_loads(&x, &loads, &mut z).expect("start");
+            let w0: Vec<f64> = (0..8).map(|k| sim.surface_under(k, x[k])).collect();
+            let (h, mut xs, mut worst) = (1e-4, x.clone(), 0.0f64);
+            for _ in 0..100 {
+                sim.advance_forces(&xs, &[v; 8], &loads, h).expect("step");
+                for xk in &mut xs {
+                    *xk += v * h;
+                }
+                for k in 0..8 {
+                    worst = worst.max((sim.surface_under(k, xs[k]) - w0[k]).abs());
+                }
+            }
+            (worst, w0[0])
+        };
+        let (moving, w) = drift(v);
+        let (fixed, _) = drift(0.0);
+        eprintln!(
+            "largest |w - w(0)| over 0.01 s: moving start {moving:.3e} m, static start \
+             {fixed:.3e} m, static deflection {w:.3e} m"
+        );
+        assert!(moving < fixed, "{moving} vs {fixed}");
     }
 
     /// A wheel off the modelled track is refused with its number and the track's extent, at the

@@ -142,12 +142,13 @@ def test_the_roll_car_on_two_rails_in_the_bundled_master(slabtrack_bin, fmu_dir,
 
     * Symmetric trough: the left and the right wheel of each wheelset carry the same force,
       |F_L − F_R| < 1e-6 N (measured 1.0e-9 N: the antisymmetric chain is unloaded, round-off).
-    * They are the one-rail co-simulation's wheel forces once the start has died out: the
-      two-rail track starts in the static equilibrium at rest, the one-rail one in its steady
-      moving state (docs/fmi.md), so they differ by up to 2.5 kN in the first 0.01 s and
-      300 N until 0.2 s. From t = 0.2 s on the limit is
-      1e-4 P0 = 7.6 N (measured 3.0 N; 0.73 N from 0.5 s), against the forces' own swing of
-      some 10 kN over the trough.
+    * They are the one-rail co-simulation's wheel forces once the start has died out: both
+      tracks start in their steady moving state, but the one-rail start takes its derivatives
+      with the wheels held at their displacement and the two-rail one with the loads held
+      (docs/fmi.md), so they differ by up to 427 N in the first 0.01 s and 354 N until 0.2 s
+      (2467 N and 300 N from a static two-rail start). From t = 0.2 s on the limit is
+      1e-4 P0 = 7.6 N (measured 0.93 N; 0.29 N from 0.5 s), against the forces' own swing of
+      some 12 kN over the trough.
     * One-sided trough: the left and right forces differ, max |F_L − F_R| > 1 % of P0
       (measured 1449 N, 1.9 %).
     """

@@ -6,7 +6,7 @@ a plain Jacobi loop on fmpy's FMU classes, FMI 2 and 3 (`importers.py`, coupling
 
 The pair starts in the static equilibrium in one pass: the track solves it under the forces it
 is given in Initialization Mode (the vehicle's static loads, which it reports until its first
-step) and measures rail_z from it, the vehicle seats its wheels on that rail_z at its first
+step), set moving at vehicle.speed, and measures rail_z from it, the vehicle seats its wheels on that rail_z at its first
 step. h = 2e-5 s, as for the one-rail force pair (test_force_coupling.py): an explicit
 exchange of the force coupling holds to 3e-5 s in the importers that read the force one
 exchange behind (docs/fmi.md, "Step and algorithm each coupling needs").
@@ -14,19 +14,20 @@ exchange behind (docs/fmi.md, "Step and algorithm each coupling needs").
 Measured (wheel forces of all eight wheels, P0 = 76 027.5 N, the roll car's static wheel load):
 
 * F(0) = P0 to 1e-9 of P0 (measured 0 in the container, ecos and the loop; libcosim records the
-  first value after the first step: limit 1e-5, measured 2.0e-7).
+  first value after the first step: limit 1e-5, measured 2.6e-7).
 * At rest (`vehicle.speed = 0` on both FMUs, where the importer can set parameters: libcosim,
   ecos, the loop) the forces stay P0 to 1e-9 of it over 0.01 s, the round-off of the static
   solve carried through the steps (measured 3.4e-11 in ecos and the loop, 1.3e-10 in
   libcosim): the start is the pair's static equilibrium, nothing moves.
-* Moving at the default speed the track starts static, not in its steady moving state (the
-  one-rail track's start, docs/fmi.md), so the forces leave P0 as the load starts to move:
-  0.156 % per step at first, at most 1 % over the first five steps (measured 0.63 % in the loop,
-  0.65 % in the others), and a start transient max |F − P0|/P0 over t < 0.05 s below 0.05
-  (measured 0.0358 in the loop, 0.0372 in libcosim, 0.0381 in the container and ecos), against
-  0.012 for the one-rail force pair from its moving start. No wheel lifts off (least force
-  73 131 N), and the left and right wheel of each wheelset carry the same force to 1e-6 N
-  (measured 2.3e-10 N: the trough is level across the track).
+* Moving at the default speed: the track starts in its steady moving state under the loads
+  (`TrackSim::equilibrate_loads`, docs/fmi.md), so what is left is the response to the load
+  starting to move, as for the one-rail force pair: at most 1 % over the first five steps
+  (measured 0.73 % in the loop, 0.75 % in the others) and a start transient max |F − P0|/P0 over
+  t < 0.05 s below 0.02, the limit of the one-rail importer tests (measured 0.0153 in the loop,
+  0.0163 in libcosim, 0.0164 in the container and ecos; 0.036 to 0.038 from a static start;
+  the one-rail force pair 0.012). No wheel lifts off (least force 75 192 N), and the left and
+  right wheel of each wheelset carry the same force to 1e-6 N (measured 1.3e-10 N: the trough
+  is level across the track).
 """
 
 import os
@@ -84,7 +85,7 @@ def test_roll_pair_starts_in_static_equilibrium(name, version, fmu_dir, tmp_path
           f"{run.least_start_force():.0f} N, max |F_L - F_R| {left_right:.1e} N")
     assert first < (1e-5 if name.startswith("libcosim") else 1e-9)
     assert five < 0.01
-    assert transient < 0.05
+    assert transient < 0.02
     assert run.least_start_force() > 0.0
     assert left_right < 1e-6
 
