@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{44354530-a0f2-f73c-bb4b-80e23b32da13}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the left rail for odd k, on the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{d08189a0-e533-f287-2ef6-3c3b367fa766}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -28,9 +28,6 @@
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
     </Unit>
-    <Unit name="kg.m">
-      <BaseUnit kg="1" m="1"/>
-    </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
     </Unit>
@@ -53,17 +50,14 @@
     <Unit name="m3">
       <BaseUnit m="3"/>
     </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
-    <SimpleType name="RailTheory">
-      <Enumeration>
-        <Item name="euler" value="1" description="Euler-Bernoulli beam (the paper's)"/>
-        <Item name="timoshenko" value="2" description="Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia rail.rotary_inertia"/>
-      </Enumeration>
-    </SimpleType>
     <SimpleType name="RailReference">
       <Enumeration>
         <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
@@ -118,110 +112,65 @@
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.contact_ratio" valueReference="1" description="Share of the settlement length where the base bears on the subgrade" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.contact_ratio" valueReference="1" description="Share of the settlement zone's subgrade points, along the track and across the width, where the base bears" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.support_force" valueReference="2" description="Subgrade reaction inside the settlement zone" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.support_force" valueReference="2" description="Subgrade reaction inside the settlement zone, over the full width (both rails)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.max_gap" valueReference="3" description="Largest gap between base and settled subgrade" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.max_gap" valueReference="3" description="Largest gap between base and settled subgrade over the zone's points along and across the width" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.z" valueReference="4" description="Rail displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.z" valueReference="4" description="Left rail's displacement at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.v" valueReference="5" description="Rail velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.v" valueReference="5" description="Left rail's velocity at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.rail.a" valueReference="6" description="Rail acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.rail.a" valueReference="6" description="Left rail's acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.z" valueReference="7" description="Slab displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.z" valueReference="7" description="Slab displacement at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.v" valueReference="8" description="Slab velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.v" valueReference="8" description="Slab velocity at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.a" valueReference="9" description="Slab acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.a" valueReference="9" description="Slab acceleration at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.z" valueReference="10" description="Concrete base displacement at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.z" valueReference="10" description="Concrete base displacement at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.v" valueReference="11" description="Concrete base velocity at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.v" valueReference="11" description="Concrete base velocity at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.a" valueReference="12" description="Concrete base acceleration at probe.x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.a" valueReference="12" description="Concrete base acceleration at probe.x under the left rail's fastener row" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="solver.iterations" valueReference="13" description="Contact iterations used in the last communication step (most of any internal step)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="probe.subgrade.stress" valueReference="14" description="Stress at the base-subgrade interface at probe.x (compression positive; the Kelvin law over the base width, switched by the pattern inside the zone)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.subgrade.stress" valueReference="14" description="Stress at the base-subgrade interface at probe.x under the left rail (compression positive; the Kelvin law over the base width, switched by the pattern inside the zone)" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa" displayUnit="MPa"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.subgrade_stress_max" valueReference="15" description="Largest stress at the base-subgrade interface over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.subgrade_stress_max" valueReference="15" description="Largest stress at the base-subgrade interface over the settlement zone's points along and across the width" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa" displayUnit="MPa"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.rail_z_max" valueReference="16" description="Largest rail displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.rail_z_max" valueReference="16" description="Largest displacement of either rail over the settlement zone's points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.slab_z_max" valueReference="17" description="Largest slab displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.slab_z_max" valueReference="17" description="Largest slab displacement under either rail's fastener row over the settlement zone's points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's contact points" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's points along and across the width (the edges included)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="track.rail_stress_max" valueReference="19" description="Largest extreme-fibre bending stress of the rail, |M| over the head's or the foot's section modulus" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
+    <ScalarVariable name="probe.slab.roll" valueReference="35" description="Roll angle of the slab at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="track.rail_stress_max_x" valueReference="20" description="Where track.rail_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_force_max" valueReference="21" description="Largest fastener (pad) force in compression" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_force_max_x" valueReference="22" description="Where track.fastener_force_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_tension_max" valueReference="23" description="Largest fastener force in tension (pulling the rail up against the clips), 0 when none" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.fastener_tension_max_x" valueReference="24" description="Where track.fastener_tension_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.slab_stress_max" valueReference="25" description="Largest extreme-fibre bending stress of the slabs, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.slab_stress_max_x" valueReference="26" description="Where track.slab_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.base_stress_max" valueReference="27" description="Largest extreme-fibre bending stress of the concrete base, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.base_stress_max_x" valueReference="28" description="Where track.base_stress_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_pressure_max" valueReference="29" description="Largest CA mortar pressure in compression" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_pressure_max_x" valueReference="30" description="Where track.mortar_pressure_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_tension_max" valueReference="31" description="Largest CA mortar stress in tension (the layers bonded), 0 when none" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa" displayUnit="MPa"/>
-    </ScalarVariable>
-    <ScalarVariable name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" displayUnit="mm"/>
-    </ScalarVariable>
-    <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="RailTheory" start="1"/>
+    <ScalarVariable name="probe.base.roll" valueReference="36" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailReference" start="1"/>
@@ -394,110 +343,125 @@
     <ScalarVariable name="settlement.cross_ratio" valueReference="180" description="How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.0" min="-1.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rail.shear_coefficient" valueReference="181" description="Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.4" min="0.1" max="1.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="rail.GA" valueReference="182" description="Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="613000000.0" min="10000000.0" max="10000000000.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="rail.rotary_inertia" valueReference="183" description="Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m" start="0.2525" min="0.0" max="10.0"/>
-    </ScalarVariable>
     <ScalarVariable name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Contact force wheel 1 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 1 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Contact force wheel 1 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 1 runs on the rail wheel[1].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Height of the running surface under wheel 1 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[1].x); wheel 1 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Height of the running surface under wheel 1 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[1].x); wheel 1 runs on the rail wheel[1].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].rail_vz" valueReference="10006" description="Vertical velocity of the running surface under wheel 1 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[1].rail" valueReference="10007" description="The rail wheel 1 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 1: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[2].x" valueReference="10010" description="Longitudinal position of wheel 2 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Contact force wheel 2 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 2 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Contact force wheel 2 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 2 runs on the rail wheel[2].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Height of the running surface under wheel 2 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[2].x); wheel 2 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Height of the running surface under wheel 2 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[2].x); wheel 2 runs on the rail wheel[2].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].rail_vz" valueReference="10016" description="Vertical velocity of the running surface under wheel 2 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[2].rail" valueReference="10017" description="The rail wheel 2 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 2: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[3].x" valueReference="10020" description="Longitudinal position of wheel 3 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Contact force wheel 3 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 3 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Contact force wheel 3 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 3 runs on the rail wheel[3].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Height of the running surface under wheel 3 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[3].x); wheel 3 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Height of the running surface under wheel 3 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[3].x); wheel 3 runs on the rail wheel[3].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].rail_vz" valueReference="10026" description="Vertical velocity of the running surface under wheel 3 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[3].rail" valueReference="10027" description="The rail wheel 3 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 3: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[4].x" valueReference="10030" description="Longitudinal position of wheel 4 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="19.5" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Contact force wheel 4 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 4 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Contact force wheel 4 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 4 runs on the rail wheel[4].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Height of the running surface under wheel 4 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[4].x); wheel 4 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Height of the running surface under wheel 4 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[4].x); wheel 4 runs on the rail wheel[4].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].rail_vz" valueReference="10036" description="Vertical velocity of the running surface under wheel 4 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[4].rail" valueReference="10037" description="The rail wheel 4 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 4: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[5].x" valueReference="10040" description="Longitudinal position of wheel 5 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[5].F" valueReference="10043" description="Contact force wheel 5 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 5 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[5].F" valueReference="10043" description="Contact force wheel 5 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 5 runs on the rail wheel[5].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[5].rail_z" valueReference="10044" description="Height of the running surface under wheel 5 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[5].x); wheel 5 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[5].rail_z" valueReference="10044" description="Height of the running surface under wheel 5 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[5].x); wheel 5 runs on the rail wheel[5].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[5].rail_vz" valueReference="10046" description="Vertical velocity of the running surface under wheel 5 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[5].rail" valueReference="10047" description="The rail wheel 5 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 5: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[6].x" valueReference="10050" description="Longitudinal position of wheel 6 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="4.625" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[6].F" valueReference="10053" description="Contact force wheel 6 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 6 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[6].F" valueReference="10053" description="Contact force wheel 6 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 6 runs on the rail wheel[6].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[6].rail_z" valueReference="10054" description="Height of the running surface under wheel 6 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[6].x); wheel 6 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[6].rail_z" valueReference="10054" description="Height of the running surface under wheel 6 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[6].x); wheel 6 runs on the rail wheel[6].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[6].rail_vz" valueReference="10056" description="Vertical velocity of the running surface under wheel 6 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[6].rail" valueReference="10057" description="The rail wheel 6 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 6: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[7].x" valueReference="10060" description="Longitudinal position of wheel 7 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[7].F" valueReference="10063" description="Contact force wheel 7 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 7 runs on the left rail (track rail 0)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[7].F" valueReference="10063" description="Contact force wheel 7 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 7 runs on the rail wheel[7].rail names, by default the left rail (track rail 0)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[7].rail_z" valueReference="10064" description="Height of the running surface under wheel 7 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[7].x); wheel 7 runs on the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[7].rail_z" valueReference="10064" description="Height of the running surface under wheel 7 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[7].x); wheel 7 runs on the rail wheel[7].rail names, by default the left rail (track rail 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[7].rail_vz" valueReference="10066" description="Vertical velocity of the running surface under wheel 7 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel[7].rail" valueReference="10067" description="The rail wheel 7 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 0 for wheel 7: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
     <ScalarVariable name="wheel[8].x" valueReference="10070" description="Longitudinal position of wheel 8 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="2.125" min="0.0" nominal="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[8].F" valueReference="10073" description="Contact force wheel 8 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 8 runs on the right rail (track rail 1)" causality="input" variability="continuous">
+    <ScalarVariable name="wheel[8].F" valueReference="10073" description="Contact force wheel 8 puts on the rail (positive in compression; computed by the vehicle's own contact law, 0 off the rail), held over a communication step; in Initialization Mode the static load of the static equilibrium; wheel 8 runs on the rail wheel[8].rail names, by default the right rail (track rail 1)" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="76027.5" min="-100000000000.0" max="100000000000.0" nominal="100000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[8].rail_z" valueReference="10074" description="Height of the running surface under wheel 8 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[8].x); wheel 8 runs on the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[8].rail_z" valueReference="10074" description="Height of the running surface under wheel 8 (positive downward) where the last step ended: rail deflection under the force held over the step, plus the irregularity (in Initialization Mode: of the static equilibrium at wheel[8].x); wheel 8 runs on the rail wheel[8].rail names, by default the right rail (track rail 1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[8].rail_vz" valueReference="10076" description="Vertical velocity of the running surface under wheel 8 as the wheel moves (positive downward): rail_z + rail_vz t is its height t later to first order" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" nominal="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[8].rail" valueReference="10077" description="The rail wheel 8 runs on: 0 the left rail (+y), 1 the right rail (default by wheel order, 1 for wheel 8: odd wheels left, even wheels right, as a vehicle numbering each wheelset left then right). A structural parameter: the track is assembled for the wheels' rails, so it is fixed once Initialization Mode is left" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].compliance[1]" valueReference="100000" description="Track compliance d wheel[1].rail_z / d wheel[1].F: the running surface under wheel 1 at the end of the last communication step per newton of wheel 1's force held over it (in Initialization Mode the static compliance); exact for a step of one internal step (h &lt;= numerics.dt)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/N"/>
@@ -714,34 +678,30 @@
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies=""/>
-      <Unknown index="27" dependencies=""/>
-      <Unknown index="28" dependencies=""/>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
-      <Unknown index="99" dependencies=""/>
-      <Unknown index="100" dependencies=""/>
-      <Unknown index="103" dependencies=""/>
-      <Unknown index="104" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
+      <Unknown index="101" dependencies=""/>
+      <Unknown index="102" dependencies=""/>
+      <Unknown index="106" dependencies=""/>
       <Unknown index="107" dependencies=""/>
-      <Unknown index="108" dependencies=""/>
       <Unknown index="111" dependencies=""/>
       <Unknown index="112" dependencies=""/>
-      <Unknown index="115" dependencies=""/>
       <Unknown index="116" dependencies=""/>
+      <Unknown index="117" dependencies=""/>
       <Unknown index="119" dependencies=""/>
       <Unknown index="120" dependencies=""/>
+      <Unknown index="121" dependencies=""/>
+      <Unknown index="122" dependencies=""/>
       <Unknown index="123" dependencies=""/>
       <Unknown index="124" dependencies=""/>
+      <Unknown index="125" dependencies=""/>
+      <Unknown index="126" dependencies=""/>
       <Unknown index="127" dependencies=""/>
       <Unknown index="128" dependencies=""/>
       <Unknown index="129" dependencies=""/>
@@ -798,16 +758,6 @@
       <Unknown index="180" dependencies=""/>
       <Unknown index="181" dependencies=""/>
       <Unknown index="182" dependencies=""/>
-      <Unknown index="183" dependencies=""/>
-      <Unknown index="184" dependencies=""/>
-      <Unknown index="185" dependencies=""/>
-      <Unknown index="186" dependencies=""/>
-      <Unknown index="187" dependencies=""/>
-      <Unknown index="188" dependencies=""/>
-      <Unknown index="189" dependencies=""/>
-      <Unknown index="190" dependencies=""/>
-      <Unknown index="191" dependencies=""/>
-      <Unknown index="192" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -830,34 +780,30 @@
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="106"/>
       <Unknown index="107"/>
-      <Unknown index="108"/>
       <Unknown index="111"/>
       <Unknown index="112"/>
-      <Unknown index="115"/>
       <Unknown index="116"/>
+      <Unknown index="117"/>
       <Unknown index="119"/>
       <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
       <Unknown index="123"/>
       <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
       <Unknown index="127"/>
       <Unknown index="128"/>
       <Unknown index="129"/>
@@ -914,16 +860,6 @@
       <Unknown index="180"/>
       <Unknown index="181"/>
       <Unknown index="182"/>
-      <Unknown index="183"/>
-      <Unknown index="184"/>
-      <Unknown index="185"/>
-      <Unknown index="186"/>
-      <Unknown index="187"/>
-      <Unknown index="188"/>
-      <Unknown index="189"/>
-      <Unknown index="190"/>
-      <Unknown index="191"/>
-      <Unknown index="192"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -18,7 +18,8 @@
 //! With `track.rails = 2` ([`TrackSim::new_forces`]) the force coupling runs on the two-rail
 //! track ([`crate::fe::TwoRailTrack`]): wheel k runs on rail [`TrackSim::rail_of`]`(k)`, the
 //! left rail (0) for even k and the right rail (1) for odd k (the roll car's order, per
-//! wheelset left then right). Its running surface is its rail's deflection with the interior
+//! wheelset left then right), or on the rails [`TrackSim::new_forces_on`] is given, in any
+//! order (a 3-D vehicle that numbers its left wheels first). Its running surface is its rail's deflection with the interior
 //! deflection under its force and its rail's irregularity η_r(x) (the vertical profile ± half
 //! the cross-level), and the compliance has the cross-rail terms of
 //! [`crate::fe::TwoRailTrack::load_compliance`]. The wheels as contact springs (the kinematic
@@ -75,6 +76,13 @@ pub struct TrackOutputs {
     /// The same of the settled track at rest under gravity alone, before the train arrives
     /// ([`crate::outputs::STRUCTURE_STATIC`]; NaN before the first static equilibrium).
     pub structure_static: [f64; structure::COLUMNS],
+    /// The slab's roll angle at the probe, rad, positive with the left side down (two rails;
+    /// NaN on one).
+    #[serde(default)]
+    pub slab_roll: f64,
+    /// The base's roll angle at the probe, rad (two rails; NaN on one).
+    #[serde(default)]
+    pub base_roll: f64,
 }
 
 /// Everything a restart of [`TrackSim`] needs.
@@ -101,6 +109,15 @@ struct TwoRails {
     surface: RailSurface,
     probe_x: f64,
     saved: TwoRailState,
+    /// The lateral positions y_i of the zone's points across the width, m (left positive).
+    across_y: Vec<f64>,
+    /// The settlement's variation across the width: s(x, y) = s(x) (1 + ρ y / b), b the
+    /// base's width (`settlement.cross_ratio`, `base.width`).
+    cross_ratio: f64,
+    /// b, m.
+    base_width: f64,
+    /// a, half the rail spacing, m.
+    half_spacing: f64,
 }
 
 /// Says that a two-rail track is driven through the force coupling only.
@@ -142,7 +159,16 @@ impl TrackSim {
     /// ([`TrackSim::advance_forces`]): with `track.rails = 2` the two-rail track (finite
     /// elements only), wheel k on rail [`TrackSim::rail_of`]`(k)`.
     pub fn new_forces(scenario: &Scenario, n_wheels: usize) -> Result<Self, ModelError> {
+        let wheel_rails: Vec<usize> = (0..n_wheels).map(Self::rail_of).collect();
+        Self::new_forces_on(scenario, &wheel_rails)
+    }
+
+    /// As [`TrackSim::new_forces`] with one wheel per entry of `wheel_rails`, the rail it runs
+    /// on when the track has two ([`rails::LEFT`] or [`rails::RIGHT`]; any order, as a 3-D
+    /// vehicle numbers its wheels); on one rail the entries are not used.
+    pub fn new_forces_on(scenario: &Scenario, wheel_rails: &[usize]) -> Result<Self, ModelError> {
         scenario.validate()?;
+        let n_wheels = wheel_rails.len();
         let system = System::new(scenario, false, n_wheels);
         let system_state = system.state().clone();
         let fields = ZoneFields::new(&system, scenario);
@@ -158,12 +184,22 @@ impl TrackSim {
                 )
                 .into());
             }
-            let wheel_rails: Vec<usize> = (0..n_wheels).map(Self::rail_of).collect();
+            if let Some(k) = wheel_rails.iter().position(|&r| r > rails::RIGHT) {
+                return Err(crate::params::ParamError::text(
+                    "wheel rail",
+                    &wheel_rails[k].to_string(),
+                    &format!(
+                        "wheel {}: must be 0 (left) or 1 (right) with track.rails = 2",
+                        k + 1
+                    ),
+                )
+                .into());
+            }
             let track = TwoRailTrack::new(
                 &scenario.track,
                 &scenario.settlement,
                 &numerics,
-                &wheel_rails,
+                wheel_rails,
             )
             .map_err(|e| {
                 crate::params::ParamError::text(
@@ -174,12 +210,16 @@ impl TrackSim {
             })?;
             let saved = track.state();
             Some(Box::new(TwoRails {
+                across_y: track.across_y(),
                 track,
                 surface: scenario
                     .irregularity
                     .rail_surface(scenario.track.length(), 2),
                 probe_x: scenario.run.probe_x,
                 saved,
+                cross_ratio: scenario.settlement.cross_ratio,
+                base_width: scenario.track.base_width,
+                half_spacing: 0.5 * scenario.track.rail_spacing,
             }))
         } else {
             None
@@ -202,14 +242,21 @@ impl TrackSim {
         })
     }
 
-    /// The rail wheel `k` runs on when the track has two: 0 (left) for even k, 1 (right) for
-    /// odd k.
+    /// The rail wheel `k` runs on by default when the track has two: 0 (left) for even k, 1
+    /// (right) for odd k ([`TrackSim::new_forces_on`] takes any other order).
     pub fn rail_of(k: usize) -> usize {
         if k.is_multiple_of(2) {
             rails::LEFT
         } else {
             rails::RIGHT
         }
+    }
+
+    /// The rail wheel `k` runs on: that of the two-rail track, 0 on one rail.
+    pub fn wheel_rail(&self, k: usize) -> usize {
+        self.two
+            .as_ref()
+            .map_or(rails::LEFT, |t| t.track.rail_of(k))
     }
 
     /// Whether the track has two rails.
@@ -334,7 +381,7 @@ impl TrackSim {
             self.on_track(k, xk)?;
         }
         if let Some(t) = &mut self.two {
-            let info = t.track.equilibrate_loads(x, loads)?;
+            let info = start_moving_two(t, x, loads, self.speed)?;
             let spring = self.system.spring();
             for k in 0..n {
                 self.x[k] = x[k];
@@ -516,7 +563,7 @@ impl TrackSim {
     pub fn surface_under(&self, k: usize, x: f64) -> f64 {
         match &self.two {
             Some(t) => {
-                t.track.wheel_rail_displacement(k, x) + t.surface.height(Self::rail_of(k), x)
+                t.track.wheel_rail_displacement(k, x) + t.surface.height(t.track.rail_of(k), x)
             }
             None => self.system.wheel_rail_displacement(k, x),
         }
@@ -531,7 +578,7 @@ impl TrackSim {
         let rail_v = match &self.two {
             Some(t) => {
                 let (sym, anti) = (t.track.symmetric(), t.track.antisymmetric());
-                let sign = if Self::rail_of(k) == rails::LEFT {
+                let sign = if t.track.rail_of(k) == rails::LEFT {
                     1.0
                 } else {
                     -1.0
@@ -614,7 +661,7 @@ impl TrackSim {
     /// solve put them, and at rest under gravity alone).
     pub fn outputs(&mut self) -> TrackOutputs {
         if let Some(t) = &self.two {
-            return two_rail_outputs(t);
+            return two_rail_outputs(t, &self.fields);
         }
         // A restored state may precede any static equilibrium of this track; a failure is left
         // to the static equilibrium to report (the outputs are then NaN).
@@ -701,6 +748,99 @@ impl TrackSim {
     }
 }
 
+/// The start of the two-rail track under wheel loads at `speed`: its static equilibrium
+/// brought to the state in which it moves with the wheels, as [`System::start`] brings the
+/// one-rail track's. Each of the two parts (symmetric and antisymmetric) carries a moving
+/// deflection Q(x − v t); from the static solution Q₀ the derivatives by central differences
+/// over ±1 mm of static solves (one-sided ones of the same order within 1 mm of a track end)
+/// give q̇ = −v ∂Q₀/∂x_w and q̈ = v² ∂²Q₀/∂x_w²; the static solve under the moving frame's
+/// further load −M q̈ − C q̇ on each part (the zone's points across the width coupling the
+/// two, as in every solve) gives Q₁, and the state is Q₁ with those velocities and
+/// accelerations, which satisfy M q̈ + C q̇ + K Q₁ = F but for the zone's dampers. Under
+/// symmetric loading the antisymmetric part stays at rest and the symmetric one, the one-rail
+/// track, starts as the one-rail track does but for its accelerations, which the one-rail start
+/// takes from the equations of motion instead. At `speed = 0` the start is the static
+/// equilibrium.
+fn start_moving_two(
+    t: &mut TwoRails,
+    x: &[f64],
+    loads: &[f64],
+    speed: f64,
+) -> Result<StepInfo, SolveError> {
+    let info = t.track.equilibrate_loads(x, loads)?;
+    if speed == 0.0 {
+        return Ok(info);
+    }
+    const DELTA: f64 = 1e-3;
+    let q0 = t.track.state();
+    let length = t.track.symmetric().length();
+    let first = x.iter().copied().fold(f64::INFINITY, f64::min);
+    let last = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let side = if first - DELTA < 0.0 {
+        1.0
+    } else if last + DELTA > length {
+        -1.0
+    } else {
+        0.0
+    };
+    let shifted = |t: &mut TwoRails, dx: f64| -> Result<(Vec<f64>, Vec<f64>), SolveError> {
+        let xs: Vec<f64> = x.iter().map(|&xi| xi + dx).collect();
+        t.track.restore(&q0);
+        t.track.equilibrate_loads(&xs, loads)?;
+        Ok((
+            t.track.symmetric().state.q.clone(),
+            t.track.antisymmetric().state.q.clone(),
+        ))
+    };
+    let (n_s, n_a) = (q0.symmetric.q.len(), q0.antisymmetric.q.len());
+    let (mut d1s, mut d2s) = (vec![0.0; n_s], vec![0.0; n_s]);
+    let (mut d1a, mut d2a) = (vec![0.0; n_a], vec![0.0; n_a]);
+    // d1 = −q̇ = v Q', d2 = −q̈ = −v² Q'' (the signs of System::start).
+    let derivatives = |q: &[f64], qa: &[f64], qb: &[f64], d1: &mut [f64], d2: &mut [f64]| {
+        for i in 0..q.len() {
+            if side == 0.0 {
+                d1[i] = -speed * (qa[i] - qb[i]) / (2.0 * DELTA);
+                d2[i] = -speed * speed * (qa[i] - 2.0 * q[i] + qb[i]) / (DELTA * DELTA);
+            } else {
+                let h = side * DELTA;
+                d1[i] = -speed * (-3.0 * q[i] + 4.0 * qa[i] - qb[i]) / (2.0 * h);
+                d2[i] = -speed * speed * (q[i] - 2.0 * qa[i] + qb[i]) / (h * h);
+            }
+        }
+    };
+    let (a, b) = if side == 0.0 {
+        (DELTA, -DELTA)
+    } else {
+        (side * DELTA, 2.0 * side * DELTA)
+    };
+    let (sa, aa) = shifted(t, a)?;
+    let (sb, ab) = shifted(t, b)?;
+    derivatives(&q0.symmetric.q, &sa, &sb, &mut d1s, &mut d2s);
+    derivatives(&q0.antisymmetric.q, &aa, &ab, &mut d1a, &mut d2a);
+    t.track.restore(&q0);
+    let mut extra_s = vec![0.0; n_s];
+    let mut extra_a = vec![0.0; n_a];
+    t.track.symmetric().mass_damping(&d2s, &d1s, &mut extra_s);
+    t.track
+        .antisymmetric()
+        .mass_damping(&d2a, &d1a, &mut extra_a);
+    t.track.symmetric_mut().extra_load = Some(extra_s);
+    t.track.antisymmetric_mut().extra_load = Some(extra_a);
+    let corrected = t.track.equilibrate_loads(x, loads);
+    t.track.symmetric_mut().extra_load = None;
+    t.track.antisymmetric_mut().extra_load = None;
+    corrected?;
+    let moving = |state: &mut crate::state::SystemState, d1: &[f64], d2: &[f64]| {
+        for i in 0..d1.len() {
+            state.v[i] = -d1[i];
+            state.a[i] = -d2[i];
+        }
+    };
+    moving(&mut t.track.symmetric_mut().state, &d1s, &d2s);
+    moving(&mut t.track.antisymmetric_mut().state, &d1a, &d2a);
+    Ok(info)
+}
+
 /// Keeps the two-rail track's state at the start of an advance (in place: no allocation once
 /// the copy has its size).
 fn save_two(t: &mut TwoRails) {
@@ -716,11 +856,24 @@ fn save_two(t: &mut TwoRails) {
     t.track.copy_zone(bears, forces);
 }
 
-/// The outputs of the two-rail track: the probe on the left rail (the rail, and the slab's
-/// and the base's deflection under its fastener row), the zone's contact ratio over its points
-/// along and across and its support force (both rails); the rest, read on the one-rail track
-/// only, NaN.
-fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
+/// The outputs of the two-rail track, read on the whole cross-section.
+///
+/// * The probe: the left rail, and the slab's and the base's deflection under its fastener row
+///   (y = a, a half the rail spacing); the slab's and the base's roll angle there.
+/// * The zone's points along (x_j) and across (y_i): the base there is
+///   u(x_j, y_i) = u_s(x_j) + (y_i / a) u_a(x_j) (u_s, u_a the symmetric and the antisymmetric
+///   part's base under the rail row), the settled surface s(x_j) (1 + ρ y_i / b). The contact
+///   ratio is the share of the points that bear, the support force the points' forces over the
+///   full width, the largest gap max(s − u) over the points, the base's largest displacement
+///   max u over them (the edges included), the rail's and the slab's largest displacement the
+///   larger of the two rails' (and of the slab under them) at the x_j.
+/// * The interface stress: at a point that bears, the Kelvin law (k_g (u − s) + c_g u̇) / b of
+///   the one-rail track per rail (each rail's half of the layer is b wide), which is the
+///   point's force of the last solve over the area it stands for (0 where it does not bear);
+///   at the probe the same law under the left rail, switched by the pattern inside the zone.
+///
+/// The structure's assessment ([`crate::outputs::STRUCTURE`]) is of the one-rail track: NaN.
+fn two_rail_outputs(t: &TwoRails, fields: &ZoneFields) -> TrackOutputs {
     let tr = &t.track;
     let (sym, anti) = (tr.symmetric(), tr.antisymmetric());
     let x = t.probe_x;
@@ -729,15 +882,48 @@ fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
         v: sym.beam_value(x, b, &sym.state.v) + anti.beam_value(x, b, &anti.state.v),
         a: sym.beam_value(x, b, &sym.state.a) + anti.beam_value(x, b, &anti.state.a),
     };
-    let nz = sym.zone.x.len();
+    let zone = &sym.zone;
+    let nz = zone.x.len();
     let across = tr.points_across();
+    let a = t.half_spacing;
     let (mut bearing, mut force) = (0usize, 0.0);
+    let (mut max_gap, mut stress_max) = (0.0f64, f64::NEG_INFINITY);
+    let (mut rail_max, mut slab_max, mut base_max) =
+        (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for j in 0..nz {
-        for i in 0..across {
-            bearing += usize::from(tr.zone_bears(j, i));
+        let xj = zone.x[j];
+        let (us, ua) = (
+            sym.beam_value(xj, Beam::Base, &sym.state.q),
+            anti.beam_value(xj, Beam::Base, &anti.state.q),
+        );
+        let (vs, va) = (
+            sym.beam_value(xj, Beam::Base, &sym.state.v),
+            anti.beam_value(xj, Beam::Base, &anti.state.v),
+        );
+        for rail in [rails::LEFT, rails::RIGHT] {
+            rail_max = rail_max.max(tr.deflection(Beam::Rail, rail, xj));
+            slab_max = slab_max.max(tr.deflection(Beam::Slab, rail, xj));
+        }
+        for (i, &y) in t.across_y.iter().enumerate() {
+            let u = us + y / a * ua;
+            let surface = zone.surface[j] * (1.0 + t.cross_ratio * y / t.base_width);
+            max_gap = max_gap.max(surface - u);
+            base_max = base_max.max(u);
+            let bears = tr.zone_bears(j, i);
+            bearing += usize::from(bears);
             force += 2.0 * tr.zone_force(j, i);
+            let stress = if bears {
+                (fields.stiffness * (u - surface) + fields.damping * (vs + y / a * va))
+                    / fields.width
+            } else {
+                0.0
+            };
+            stress_max = stress_max.max(stress);
         }
     }
+    let nan_if_empty = |v: f64| if v.is_finite() { v } else { f64::NAN };
+    let base = probe(Beam::Base);
+    let scale = 1.0 + t.cross_ratio * a / t.base_width;
     TrackOutputs {
         contact_ratio: if nz > 0 {
             bearing as f64 / (nz * across) as f64
@@ -745,17 +931,19 @@ fn two_rail_outputs(t: &TwoRails) -> TrackOutputs {
             1.0
         },
         support_force: force,
-        max_gap: f64::NAN,
+        max_gap,
         rail: probe(Beam::Rail),
         slab: probe(Beam::Slab),
-        base: probe(Beam::Base),
-        subgrade_stress_probe: f64::NAN,
-        subgrade_stress_max: f64::NAN,
-        rail_z_max: f64::NAN,
-        slab_z_max: f64::NAN,
-        base_z_max: f64::NAN,
+        subgrade_stress_probe: fields.probe_stress(base.z, base.v, scale),
+        base,
+        subgrade_stress_max: nan_if_empty(stress_max),
+        rail_z_max: nan_if_empty(rail_max),
+        slab_z_max: nan_if_empty(slab_max),
+        base_z_max: nan_if_empty(base_max),
         structure: [f64::NAN; structure::COLUMNS],
         structure_static: [f64::NAN; structure::COLUMNS],
+        slab_roll: tr.slab_roll(x),
+        base_roll: tr.base_roll(x),
     }
 }
 
@@ -800,9 +988,10 @@ impl ZoneFields {
 
     /// Stress at the interface under the probe, Pa, compression positive: the Kelvin law
     /// k_g (u_h − s) + c_g u̇_h over the base's width, switched by the pattern inside the zone
-    /// (bilateral outside it).
-    fn probe_stress(&self, u: f64, v: f64) -> f64 {
-        let Some(s) = self.probe_surface else {
+    /// (bilateral outside it), the settled surface there `scale` times the settlement's (1 on
+    /// one rail; under a rail of two, where the settlement varies across the width).
+    fn probe_stress(&self, u: f64, v: f64, scale: f64) -> f64 {
+        let Some(s) = self.probe_surface.map(|s| s * scale) else {
             return (self.stiffness * u + self.damping * v) / self.width;
         };
         let f = self.stiffness * (u - s) + self.damping * v;
@@ -856,7 +1045,7 @@ impl ZoneFields {
             max_gap,
             rail: probe(Beam::Rail),
             slab: probe(Beam::Slab),
-            subgrade_stress_probe: self.probe_stress(base.z, base.v),
+            subgrade_stress_probe: self.probe_stress(base.z, base.v, 1.0),
             base,
             subgrade_stress_max: nan_if_empty(stress),
             rail_z_max: nan_if_empty(peak(Beam::Rail)),
@@ -864,6 +1053,8 @@ impl ZoneFields {
             base_z_max: nan_if_empty(zone_u.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
             structure: [f64::NAN; structure::COLUMNS],
             structure_static: [f64::NAN; structure::COLUMNS],
+            slab_roll: f64::NAN,
+            base_roll: f64::NAN,
         }
     }
 }
@@ -907,6 +1098,146 @@ mod tests {
             matches!(e, SolveError::BadInput { value, .. } if value == -1.0),
             "{e}"
         );
+    }
+
+    /// The two-rail track's zone, probe and stress outputs are the one-rail track's under
+    /// symmetric loading (the same forces on both rails at the same x, a settlement the same
+    /// across): the symmetric part is the one-rail track and the antisymmetric one is unloaded
+    /// (docs/model.md, "Two rails"), so every point across the width is where the one-rail
+    /// track's zone point is (the support force, of both rails, twice the one rail's). The outputs are read another way on two rails (the zone points
+    /// along and across, the Kelvin law at each), so they agree to round-off: 1e-9 of each
+    /// output's scale, in the static start and after ten steps of 2e-4 s under forces that
+    /// vary, a bogie over the default trough (partial contact: the base lifts off part of it),
+    /// both started at rest.
+    /// Over a one-sided trough (`settlement.cross_ratio = 1`) the largest gap grows (the left
+    /// edge's surface is twice as deep), the roll angles are not zero, and every output but
+    /// the structure's is finite.
+    #[test]
+    fn two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs() {
+        let x = [61.25, 58.75, 43.75, 41.25];
+        let p = Scenario::default().vehicle.static_wheel_load();
+        // Both start static (the one-rail track would start in its steady moving state).
+        let mut one_s = Scenario::default();
+        one_s.vehicle.speed = 0.0;
+        let mut two_s = one_s.clone();
+        two_s.track.rails = 2;
+        let mut one = TrackSim::new_forces(&one_s, 4).expect("one rail");
+        let mut two = TrackSim::new_forces(&two_s, 8).expect("two rails");
+        let x2: Vec<f64> = (0..8).map(|k| x[k / 2]).collect();
+        let mut z = [0.0; 8];
+        one.equilibrate_loads(&x, &[p; 4], &mut z[..4])
+            .expect("one");
+        two.equilibrate_loads(&x2, &[p; 8], &mut z).expect("two");
+        let fields = |o: &TrackOutputs| {
+            [
+                o.contact_ratio,
+                o.support_force,
+                o.max_gap,
+                o.rail.z,
+                o.slab.z,
+                o.base.z,
+                o.base.v,
+                o.subgrade_stress_probe,
+                o.subgrade_stress_max,
+                o.rail_z_max,
+                o.slab_z_max,
+                o.base_z_max,
+            ]
+        };
+        let compare = |a: TrackOutputs, mut b: TrackOutputs, when: &str| {
+            // The support force is of both rails.
+            b.support_force *= 0.5;
+            for (i, (u, v)) in fields(&a).iter().zip(fields(&b)).enumerate() {
+                assert!(
+                    u.is_finite() && v.is_finite(),
+                    "{when}, output {i}: {u} {v}"
+                );
+                assert!(
+                    (u - v).abs() <= 1e-9 * u.abs().max(1e-12),
+                    "{when}, output {i}: one rail {u}, two rails {v}"
+                );
+            }
+            assert!(b.slab_roll.abs() < 1e-12 && b.base_roll.abs() < 1e-12);
+            assert!(a.max_gap > 0.0 && a.contact_ratio < 1.0, "{when}: {a:?}");
+        };
+        compare(one.outputs(), two.outputs(), "static start");
+        let (h, v) = (2e-4, 80.0);
+        let mut xs = x;
+        for n in 0..10 {
+            let f: Vec<f64> = (0..4)
+                .map(|k| p * (1.0 + 0.1 * ((n + k) as f64).sin()))
+                .collect();
+            let f2: Vec<f64> = (0..8).map(|k| f[k / 2]).collect();
+            let x2: Vec<f64> = (0..8).map(|k| xs[k / 2]).collect();
+            one.advance_forces(&xs, &[v; 4], &f, h).expect("one");
+            two.advance_forces(&x2, &[v; 8], &f2, h).expect("two");
+            for xk in &mut xs {
+                *xk += v * h;
+            }
+        }
+        let symmetric = two.outputs();
+        compare(one.outputs(), symmetric, "after ten steps");
+        let mut sided = two_s.clone();
+        sided.settlement.cross_ratio = 1.0;
+        let mut two = TrackSim::new_forces(&sided, 8).expect("one-sided");
+        let x2: Vec<f64> = (0..8).map(|k| x[k / 2]).collect();
+        two.equilibrate_loads(&x2, &[p; 8], &mut z)
+            .expect("one-sided");
+        let o = two.outputs();
+        let mut level = TrackSim::new_forces(&two_s, 8).expect("level");
+        level
+            .equilibrate_loads(&x2, &[p; 8], &mut z)
+            .expect("level");
+        assert!(o.max_gap > level.outputs().max_gap, "{o:?}");
+        assert!(o.slab_roll != 0.0 && o.base_roll != 0.0, "{o:?}");
+        assert!(fields(&o).iter().all(|v| v.is_finite()), "{o:?}");
+    }
+
+    /// The two-rail track's moving start is the steady state of loads moving at the speed:
+    /// constant loads (0.9 and 1.1 of the static wheel load, left and right, so that both parts
+    /// move) carried at 80 m/s for 0.01 s (100 steps of 1e-4 s) from it move the running
+    /// surface under each wheel less than from the static start. The measure is the largest
+    /// |w_k(t) − w_k(0)| over the wheels and the steps, against the static deflection under a
+    /// wheel: from the static start the track takes up its moving deflection over the first
+    /// steps and rings; from the moving one only the fastener-passage ripple and what the start
+    /// leaves out (a quasi-static expansion under the loads held) remain, so the moving start's
+    /// must be the smaller (measured 1.6e-5 m against 2.8e-5 m, the static deflection 8.4e-4 m;
+    /// a sign or a factor wrong in the start makes it larger than the static start's).
+    #[test]
+    fn the_two_rail_moving_start_is_steadier_than_the_static_one() {
+        let p = Scenario::default().vehicle.static_wheel_load();
+        let v = 80.0;
+        let x: Vec<f64> = (0..8).map(|k| [22.0, 19.5, 4.5, 2.0][k / 2]).collect();
+        let loads: Vec<f64> = (0..8)
+            .map(|k| if k % 2 == 0 { 0.9 * p } else { 1.1 * p })
+            .collect();
+        let drift = |speed: f64| {
+            let mut s = Scenario::default();
+            s.track.rails = 2;
+            s.vehicle.speed = speed;
+            let mut sim = TrackSim::new_forces(&s, 8).expect("two rails");
+            let mut z = [0.0; 8];
+            sim.equilibrate_loads(&x, &loads, &mut z).expect("start");
+            let w0: Vec<f64> = (0..8).map(|k| sim.surface_under(k, x[k])).collect();
+            let (h, mut xs, mut worst) = (1e-4, x.clone(), 0.0f64);
+            for _ in 0..100 {
+                sim.advance_forces(&xs, &[v; 8], &loads, h).expect("step");
+                for xk in &mut xs {
+                    *xk += v * h;
+                }
+                for k in 0..8 {
+                    worst = worst.max((sim.surface_under(k, xs[k]) - w0[k]).abs());
+                }
+            }
+            (worst, w0[0])
+        };
+        let (moving, w) = drift(v);
+        let (fixed, _) = drift(0.0);
+        eprintln!(
+            "largest |w - w(0)| over 0.01 s: moving start {moving:.3e} m, static start \
+             {fixed:.3e} m, static deflection {w:.3e} m"
+        );
+        assert!(moving < fixed, "{moving} vs {fixed}");
     }
 
     /// A wheel off the modelled track is refused with its number and the track's extent, at the

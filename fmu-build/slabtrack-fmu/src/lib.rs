@@ -162,6 +162,9 @@ pub enum WheelVar {
     StaticLoad = 5,
     /// `wheel[k].rail_vz` (output of the force coupling).
     RailVz = 6,
+    /// `wheel[k].rail` (parameter of the force coupling on two rails): the rail wheel k runs
+    /// on, an Integer (0 left, 1 right).
+    Rail = 7,
 }
 
 /// The value reference of quantity `q` of wheel `k` (0-based).
@@ -179,6 +182,7 @@ fn decode_wheel(vr: u32) -> Option<(usize, WheelVar)> {
         WheelVar::RailZ,
         WheelVar::StaticLoad,
         WheelVar::RailVz,
+        WheelVar::Rail,
     ]
     .get(j as usize)
     .copied()?;
@@ -241,10 +245,86 @@ const SCALAR_OUTPUTS: [(u32, &str, &str, &str); 49] = [
 
 /// Value reference of the first of the structure's outputs ([`outputs::STRUCTURE`]).
 pub const VR_STRUCTURE0: u32 = 19;
+/// Value reference of the last of the structure's outputs.
+const VR_STRUCTURE_LAST: u32 = 34;
+/// Value reference of `probe.slab.roll` (two rails).
+pub const VR_SLAB_ROLL: u32 = 51;
+/// Value reference of `probe.base.roll` (two rails).
+pub const VR_BASE_ROLL: u32 = 52;
+
+/// The outputs of the two-rail track only: value reference, name, unit, description.
+const TWO_RAIL_OUTPUTS: [(u32, &str, &str, &str); 2] = [
+    (
+        VR_SLAB_ROLL,
+        "probe.slab.roll",
+        "rad",
+        "Roll angle of the slab at probe.x (positive with the left side down)",
+    ),
+    (
+        VR_BASE_ROLL,
+        "probe.base.roll",
+        "rad",
+        "Roll angle of the concrete base at probe.x (positive with the left side down)",
+    ),
+];
+
+/// Whether the scalar output `vr` is declared by a track with `rails` rails: the structure's
+/// assessment (during the passage and at rest) is of the one-rail track only, the roll angles of the two-rail one only.
+fn declares_output(vr: u32, rails: usize) -> bool {
+    match vr {
+        VR_STRUCTURE0..=VR_STRUCTURE_LAST | VR_STRUCTURE_STATIC0..=VR_STRUCTURE_STATIC_LAST => {
+            rails == 1
+        }
+        VR_SLAB_ROLL | VR_BASE_ROLL => rails == 2,
+        _ => true,
+    }
+}
+
+/// The description of scalar output `vr` on two rails, where it is read on the whole
+/// cross-section (`TrackSim::outputs`); `None` where the one-rail description holds.
+fn two_rail_description(vr: u32) -> Option<&'static str> {
+    Some(match vr {
+        1 => {
+            "Share of the settlement zone's subgrade points, along the track and across the width, where the base bears"
+        }
+        2 => "Subgrade reaction inside the settlement zone, over the full width (both rails)",
+        3 => {
+            "Largest gap between base and settled subgrade over the zone's points along and across the width"
+        }
+        4 => "Left rail's displacement at probe.x",
+        5 => "Left rail's velocity at probe.x",
+        6 => "Left rail's acceleration at probe.x",
+        7 => "Slab displacement at probe.x under the left rail's fastener row",
+        8 => "Slab velocity at probe.x under the left rail's fastener row",
+        9 => "Slab acceleration at probe.x under the left rail's fastener row",
+        10 => "Concrete base displacement at probe.x under the left rail's fastener row",
+        11 => "Concrete base velocity at probe.x under the left rail's fastener row",
+        12 => "Concrete base acceleration at probe.x under the left rail's fastener row",
+        14 => {
+            "Stress at the base-subgrade interface at probe.x under the left rail (compression positive; \
+               the Kelvin law over the base width, switched by the pattern inside the zone)"
+        }
+        15 => {
+            "Largest stress at the base-subgrade interface over the settlement zone's points along and \
+               across the width"
+        }
+        16 => "Largest displacement of either rail over the settlement zone's points",
+        17 => {
+            "Largest slab displacement under either rail's fastener row over the settlement zone's points"
+        }
+        18 => {
+            "Largest base displacement over the settlement zone's points along and across the width \
+               (the edges included)"
+        }
+        _ => return None,
+    })
+}
 
 /// Value reference of the first of the structure's outputs at rest under gravity alone
 /// ([`outputs::STRUCTURE_STATIC`]).
 pub const VR_STRUCTURE_STATIC0: u32 = 35;
+/// Value reference of the last of the structure's outputs at rest.
+const VR_STRUCTURE_STATIC_LAST: u32 = 50;
 
 const fn scalar(vr: u32, o: outputs::Output) -> (u32, &'static str, &'static str, &'static str) {
     (vr, o.name, o.unit, o.description)
@@ -264,7 +344,8 @@ pub struct Config {
     pub coupling: Coupling,
     /// The rails of the packaged track, the start value of `track.rails`: 1, or 2 for the
     /// force coupling on the two-rail track (`rails = 2`, SlabTrackForceTwoRail; wheel k on
-    /// the left rail for even k, the right for odd k).
+    /// the rail `wheel[k].rail` names, by default the left rail for even 0-based k, the right
+    /// for odd k).
     pub rails: usize,
 }
 
@@ -308,13 +389,19 @@ fn scenario_with_rails(rails: usize) -> Scenario {
     s
 }
 
-/// The rail wheel k (0-based) runs on, as the model description names it.
+/// The rail wheel k (0-based) runs on by default, as the model description names it.
 fn rail_name(k: usize) -> &'static str {
     if TrackSim::rail_of(k) == 0 {
         "left rail (track rail 0)"
     } else {
         "right rail (track rail 1)"
     }
+}
+
+/// The default rails of `n` wheels: by wheel order, left then right per wheelset
+/// ([`TrackSim::rail_of`]).
+fn default_rails(n: usize) -> Vec<usize> {
+    (0..n).map(TrackSim::rail_of).collect()
 }
 
 /// Registry parameters the track uses (plus `vehicle.speed`, the fallback wheel speed).
@@ -403,7 +490,12 @@ pub fn variables(config: &Config) -> VariableTable {
         initial: None,
         description: "Simulation time".into(),
     });
-    for (vr, name, unit, description) in SCALAR_OUTPUTS {
+    let two_rails = config.rails == 2;
+    let scalars = SCALAR_OUTPUTS.iter().chain(&TWO_RAIL_OUTPUTS);
+    for &(vr, name, unit, description) in scalars.filter(|o| declares_output(o.0, config.rails)) {
+        let description = two_rail_description(vr)
+            .filter(|_| two_rails)
+            .unwrap_or(description);
         t.push(real_var(
             name.into(),
             vr,
@@ -744,7 +836,8 @@ pub fn variables(config: &Config) -> VariableTable {
         );
         t.depends(wheel_vr(k, WheelVar::RailZ), vec![wheel_vr(k, WheelVar::X)]);
     }
-    for (vr, ..) in SCALAR_OUTPUTS {
+    let scalars = SCALAR_OUTPUTS.iter().chain(&TWO_RAIL_OUTPUTS);
+    for &(vr, ..) in scalars.filter(|o| declares_output(o.0, config.rails)) {
         t.depends(vr, Vec::new());
     }
     t.depends(VR_ITERATIONS, Vec::new());
@@ -759,10 +852,35 @@ fn force_wheels(t: &mut VariableTable, wheels: usize, rails: usize) {
     for k in 0..wheels {
         let n = k + 1;
         let on = if rails == 2 {
-            format!("; wheel {n} runs on the {}", rail_name(k))
+            format!(
+                "; wheel {n} runs on the rail wheel[{n}].rail names, by default the {}",
+                rail_name(k)
+            )
         } else {
             String::new()
         };
+        if rails == 2 {
+            let default = TrackSim::rail_of(k);
+            t.push(Variable {
+                name: format!("wheel[{n}].rail"),
+                vr: wheel_vr(k, WheelVar::Rail),
+                ty: VarType::Integer {
+                    start: Some(default as i32),
+                    min: Some(0),
+                    max: Some(1),
+                },
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                description: format!(
+                    "The rail wheel {n} runs on: 0 the left rail (+y), 1 the right rail (default \
+                     by wheel order, {default} for wheel {n}: odd wheels left, even wheels right, \
+                     as a vehicle numbering each wheelset left then right). A structural \
+                     parameter: the track is assembled for the wheels' rails, so it is fixed once \
+                     Initialization Mode is left"
+                ),
+            });
+        }
         t.push(
             real_var(
                 format!("wheel[{n}].x"),
@@ -884,6 +1002,8 @@ enum Phase {
 struct Built {
     sim: TrackSim,
     scenario: Scenario,
+    /// The rail of each wheel the track was assembled for.
+    wheel_rails: Vec<usize>,
     pristine: TrackState,
 }
 
@@ -922,6 +1042,8 @@ pub struct SlabTrackState {
     relative: bool,
     #[serde(default)]
     vx: Vec<f64>,
+    #[serde(default)]
+    wheel_rails: Vec<usize>,
 }
 
 /// The SlabTrack model behind the FMI boundary.
@@ -981,6 +1103,9 @@ pub struct SlabTrackModel {
     relative: bool,
     /// The packaged rails (the start value of `track.rails`).
     rails: usize,
+    /// `wheel[k].rail`: the rail each wheel runs on (two rails; the default order
+    /// otherwise, unused).
+    wheel_rails: Vec<usize>,
 }
 
 fn start_wheels(n: usize, rails: usize) -> Vec<WheelInput> {
@@ -1058,9 +1183,9 @@ impl SlabTrackModel {
 
     /// A track for `scenario`: the force coupling's on one rail or two, the kinematic
     /// coupling's on one rail only.
-    fn new_sim(&self, scenario: &Scenario) -> FmiResult<TrackSim> {
+    fn new_sim(&self, scenario: &Scenario, wheel_rails: &[usize]) -> FmiResult<TrackSim> {
         Ok(match self.coupling {
-            Coupling::Force => TrackSim::new_forces(scenario, self.n)?,
+            Coupling::Force => TrackSim::new_forces_on(scenario, wheel_rails)?,
             Coupling::Kinematics => TrackSim::new(scenario, self.n)?,
         })
     }
@@ -1077,7 +1202,7 @@ impl SlabTrackModel {
         if self
             .built
             .as_ref()
-            .is_some_and(|b| b.scenario == self.scenario)
+            .is_some_and(|b| b.scenario == self.scenario && b.wheel_rails == self.wheel_rails)
         {
             return Ok(());
         }
@@ -1087,11 +1212,12 @@ impl SlabTrackModel {
         {
             return Err(Failure::error(slabtrack::system::MODAL_FORCES));
         }
-        let sim = self.new_sim(&self.scenario)?;
+        let sim = self.new_sim(&self.scenario, &self.wheel_rails)?;
         let pristine = sim.state();
         self.built = Some(Built {
             sim,
             scenario: self.scenario.clone(),
+            wheel_rails: self.wheel_rails.clone(),
             pristine,
         });
         self.equilibrium_for = None;
@@ -1367,7 +1493,7 @@ impl SlabTrackModel {
                 s.wheel_contact(k, w.x, w.z - self.offsets[k]).1
             }),
             WheelVar::StaticLoad => self.static_load[k],
-            WheelVar::RailVz => f64::NAN,
+            WheelVar::RailVz | WheelVar::Rail => f64::NAN,
         }
     }
 }
@@ -1397,7 +1523,7 @@ impl Model for SlabTrackModel {
                 model_name: "SlabTrackForceTwoRail",
                 description: "CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / \
                               gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on \
-                              the left rail for odd k, on the right for even k) and returning the running surface's height, \
+                              the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, \
                               velocity and compliance under each wheel",
                 ..Self::info()
             },
@@ -1528,8 +1654,15 @@ impl Model for SlabTrackModel {
                  <h2>Start state</h2>\n<p>In Initialization Mode the track solves its static equilibrium under the forces it \
                  is given at the wheel positions it is given and sets it moving at <code>vehicle.speed</code>. A tensile force \
                  is applied as given and reported once per wheel as a Warning. <code>numerics.discretization = modal</code> is \
-                 refused.</p>\n",
-                config.wheels
+                 refused.</p>\n{}",
+                config.wheels,
+                if config.rails == 2 {
+                    "<h2>Two rails</h2>\n<p>Wheel k runs on the rail <code>wheel[k].rail</code> names (0 left, 1 right; \
+                     by default by wheel order, the left rail for odd k and the right for even k), a fixed parameter: a \
+                     vehicle that numbers its wheels otherwise sets each wheel's rail.</p>\n"
+                } else {
+                    ""
+                }
             );
         }
         format!(
@@ -1601,6 +1734,7 @@ impl Model for SlabTrackModel {
             warned: vec![false; n],
             relative: true,
             rails: config.rails,
+            wheel_rails: default_rails(n),
         })
     }
 
@@ -1624,6 +1758,7 @@ impl Model for SlabTrackModel {
         self.force_key = None;
         self.warned.fill(false);
         self.relative = true;
+        self.wheel_rails = default_rails(self.n);
         Ok(Outcome::Ok)
     }
 
@@ -1673,8 +1808,12 @@ impl Model for SlabTrackModel {
             16 => o.rail_z_max,
             17 => o.slab_z_max,
             18 => o.base_z_max,
-            VR_STRUCTURE0..=34 => o.structure[(vr - VR_STRUCTURE0) as usize],
-            VR_STRUCTURE_STATIC0..=50 => o.structure_static[(vr - VR_STRUCTURE_STATIC0) as usize],
+            VR_STRUCTURE0..=VR_STRUCTURE_LAST => o.structure[(vr - VR_STRUCTURE0) as usize],
+            VR_STRUCTURE_STATIC0..=VR_STRUCTURE_STATIC_LAST => {
+                o.structure_static[(vr - VR_STRUCTURE_STATIC0) as usize]
+            }
+            VR_SLAB_ROLL => o.slab_roll,
+            VR_BASE_ROLL => o.base_roll,
             _ if split_compliance(vr).is_some() => {
                 let (i, j) = split_compliance(vr).expect("matched");
                 self.compliance[i * self.n + j]
@@ -1703,8 +1842,8 @@ impl Model for SlabTrackModel {
                     self.equilibrium_for = None;
                 }
                 WheelVar::F if self.coupling == Coupling::Force => self.forces[k] = value,
-                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz => {
-                    unreachable!("outputs are rejected by the boundary")
+                WheelVar::F | WheelVar::RailZ | WheelVar::RailVz | WheelVar::Rail => {
+                    unreachable!("outputs and integers are rejected by the boundary")
                 }
             }
         } else {
@@ -1731,6 +1870,10 @@ impl Model for SlabTrackModel {
                     2
                 }
             }
+            slabtrack_fmi_export::wheels::VR0.. => match decode_wheel(vr) {
+                Some((k, WheelVar::Rail)) => self.wheel_rails[k] as i32,
+                _ => unreachable!("checked by the boundary"),
+            },
             _ => self.scenario.get(Self::param_index(vr)) as i32,
         }
     }
@@ -1759,6 +1902,11 @@ impl Model for SlabTrackModel {
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        if let Some((k, WheelVar::Rail)) = decode_wheel(vr) {
+            // In range (0 or 1): checked by the boundary against the variable's min and max.
+            self.wheel_rails[k] = value as usize;
+            return Ok(Outcome::Ok);
+        }
         if vr == VR_PATTERN {
             self.scenario
                 .set_pattern(Pattern::ALL[(value - 1) as usize]);
@@ -1890,6 +2038,7 @@ impl Model for SlabTrackModel {
             warned: self.warned.clone(),
             relative: self.relative,
             vx: self.vx.clone(),
+            wheel_rails: self.wheel_rails.clone(),
         })
     }
 
@@ -1930,15 +2079,33 @@ impl Model for SlabTrackModel {
         scenario.irregularity.measured = self.measured_for(scenario.irregularity.spectrum)?;
         scenario.track.contact_law = ContactLaw::ALL[index(s.contact_law, ContactLaw::ALL.len())?];
         scenario.track.rail_theory = RailTheory::ALL[index(s.rail_theory, RailTheory::ALL.len())?];
+        // A state saved before the rails were a parameter holds the default order.
+        let wheel_rails = if s.wheel_rails.is_empty() {
+            default_rails(self.n)
+        } else if s.wheel_rails.len() == self.n && s.wheel_rails.iter().all(|&r| r < 2) {
+            s.wheel_rails.clone()
+        } else {
+            return Err(Failure::error(format!(
+                "the state holds {} wheel rails {:?}, this FMU has {} wheels on rails 0 or 1",
+                s.wheel_rails.len(),
+                s.wheel_rails,
+                self.n
+            )));
+        };
         if let Some(track) = &s.track {
             // Assemble first (the only step that can fail), then change nothing else on failure.
-            if !self.built.as_ref().is_some_and(|b| b.scenario == scenario) {
+            if !self
+                .built
+                .as_ref()
+                .is_some_and(|b| b.scenario == scenario && b.wheel_rails == wheel_rails)
+            {
                 scenario.validate()?;
-                let sim = self.new_sim(&scenario)?;
+                let sim = self.new_sim(&scenario, &wheel_rails)?;
                 let pristine = sim.state();
                 self.built = Some(Built {
                     sim,
                     scenario: scenario.clone(),
+                    wheel_rails: wheel_rails.clone(),
                     pristine,
                 });
             }
@@ -1947,6 +2114,7 @@ impl Model for SlabTrackModel {
             self.outputs = b.sim.outputs();
         }
         self.scenario = scenario;
+        self.wheel_rails = wheel_rails;
         self.phase = s.phase;
         self.time = s.time;
         self.wheels = wheel_inputs(&s.wheels);
