@@ -110,6 +110,11 @@ pub struct TrackSim {
     /// Where the outputs are read.
     fields: ZoneFields,
     structure: StructureFields,
+    /// The wheel positions of the last [`TrackSim::outputs_deferred`], while its structure
+    /// outputs are still to be computed (`structure_pending`), and those outputs.
+    structure_x: Vec<f64>,
+    structure_pending: bool,
+    structure_row: [f64; structure::COLUMNS],
     dt: f64,
     is_static: bool,
     last: StepInfo,
@@ -181,6 +186,9 @@ impl TrackSim {
             system,
             fields,
             structure,
+            structure_x: vec![0.0; n_wheels],
+            structure_pending: false,
+            structure_row: [f64::NAN; structure::COLUMNS],
             dt: scenario.numerics.dt,
             is_static: true,
             last: StepInfo::default(),
@@ -231,6 +239,7 @@ impl TrackSim {
 
     /// Sets the time (at the start of a simulation).
     pub fn set_time(&mut self, time: f64) {
+        self.settle_structure();
         self.system.state_mut().time = time;
         if let Some(t) = &mut self.two {
             t.track.symmetric_mut().state.time = time;
@@ -276,6 +285,7 @@ impl TrackSim {
     /// `vehicle.speed` ([`System::start_moving`]: the wheels' `vz` is not used, as the
     /// vehicle starts at rest); the time is unchanged.
     pub fn equilibrate(&mut self, wheels: &[WheelInput]) -> Result<StepInfo, SolveError> {
+        self.settle_structure();
         assert_eq!(wheels.len(), self.n_wheels(), "one input per wheel");
         self.one_rail()?;
         self.check(wheels)?;
@@ -303,6 +313,7 @@ impl TrackSim {
         loads: &[f64],
         z_eq: &mut [f64],
     ) -> Result<StepInfo, SolveError> {
+        self.settle_structure();
         let n = self.n_wheels();
         assert!(
             x.len() == n && loads.len() == n && z_eq.len() == n,
@@ -397,6 +408,9 @@ impl TrackSim {
         self.is_static = false;
         self.substep = dt;
         self.last = info;
+        // The deferred structure outputs were the state's before this advance.
+        self.structure_pending = false;
+        self.structure_row.fill(f64::NAN);
         Ok(info)
     }
 
@@ -413,6 +427,7 @@ impl TrackSim {
         forces: &[f64],
         h: f64,
     ) -> Result<StepInfo, SolveError> {
+        self.settle_structure();
         let n = self.n_wheels();
         assert!(
             x.len() == n && vx.len() == n && forces.len() == n,
@@ -548,6 +563,7 @@ impl TrackSim {
     /// one internal step (h ≤ Δt) the derivative of that advance, in a static state the static
     /// compliance ([`crate::fe::FeSystem::load_compliance`]).
     pub fn compliance(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
+        self.settle_structure();
         let dt = (!self.is_static && self.substep > 0.0).then_some(self.substep);
         match &mut self.two {
             Some(t) => t.track.load_compliance(dt, x, out),
@@ -602,6 +618,39 @@ impl TrackSim {
         out
     }
 
+    /// [`TrackSim::outputs`] with the structure's left NaN: [`TrackSim::deferred_structure`]
+    /// computes them only if they are asked for (the recovery of the internal forces costs
+    /// about as much as a step). They are the values `outputs` gives here: a method that
+    /// changes the state computes them first, except an advance, which keeps them when it
+    /// fails (it rolls the state back) and drops them when it succeeds (call this again).
+    pub fn outputs_deferred(&mut self) -> TrackOutputs {
+        if self.two.is_some() {
+            return self.outputs();
+        }
+        let mut out = self.fields.outputs(&self.system);
+        out.structure.fill(f64::NAN);
+        self.structure_x.copy_from_slice(&self.x);
+        self.structure_pending = true;
+        self.structure_row.fill(f64::NAN);
+        out
+    }
+
+    /// The structure's outputs of the last [`TrackSim::outputs_deferred`] (NaN after a
+    /// successful advance since; nothing allocates).
+    pub fn deferred_structure(&mut self) -> &[f64; structure::COLUMNS] {
+        self.settle_structure();
+        &self.structure_row
+    }
+
+    /// Computes the deferred structure outputs before the state changes.
+    fn settle_structure(&mut self) {
+        if self.structure_pending {
+            self.structure_pending = false;
+            self.structure
+                .update(&self.system, &self.structure_x, &mut self.structure_row);
+        }
+    }
+
     /// ∂F_i/∂z_j and ∂u_r(x_i)/∂z_j (row-major n × n) for wheels at `wheels`: in a static
     /// state through the track's static compliance, after a step for the current state (the
     /// rail is then a state: ∂F/∂z = K_H where the wheel is in contact, ∂u_r/∂z = 0).
@@ -611,6 +660,7 @@ impl TrackSim {
         dfdz: &mut [f64],
         drail_dz: &mut [f64],
     ) -> Result<(), SolveError> {
+        self.settle_structure();
         let n = self.n_wheels();
         assert_eq!(wheels.len(), n, "one input per wheel");
         self.one_rail()?;
@@ -651,6 +701,7 @@ impl TrackSim {
 
     /// Restores a state taken from a track of the same shape.
     pub fn restore(&mut self, state: &TrackState) -> Result<(), ModelError> {
+        self.settle_structure();
         if !self.system.restore(&state.system) {
             return Err(ModelError::StateShape {
                 expected: self.system.state().q.len(),

@@ -291,3 +291,56 @@ fn the_void_under_a_deep_trough() {
     let (two, _, _) = void(&s);
     assert!((two - length).abs() < 0.2, "{two} vs {length}");
 }
+
+/// The structure outputs a track defers (`TrackSim::outputs_deferred`) are those `outputs`
+/// gives, bit for bit, whether they are asked for after the advance, after a failed advance or
+/// after a method that changes the state, and NaN once a later advance has succeeded.
+#[test]
+fn deferred_structure_outputs_are_the_eager_ones() {
+    use slabtrack::{TrackSim, WheelInput};
+    let s = Scenario::default();
+    let n = s.vehicle.n_wheels();
+    let (mut eager, mut lazy) = (
+        TrackSim::new(&s, n).expect("default scenario"),
+        TrackSim::new(&s, n).expect("default scenario"),
+    );
+    let mut wheels: Vec<WheelInput> = (0..n)
+        .map(|k| WheelInput {
+            x: s.vehicle.x0 - s.vehicle.wheel_offset(k),
+            z: 1e-3,
+            vz: 0.0,
+        })
+        .collect();
+    eager.equilibrate(&wheels).expect("static start");
+    lazy.equilibrate(&wheels).expect("static start");
+    let vx = vec![s.vehicle.speed; n];
+    let dt = s.numerics.dt;
+    let (mut jf, mut jr) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for i in 0..40 {
+        for w in &mut wheels {
+            w.x += s.vehicle.speed * dt;
+        }
+        eager.advance(&wheels, &vx, dt).expect("advance");
+        lazy.advance(&wheels, &vx, dt).expect("advance");
+        let want = eager.outputs().structure;
+        let got = lazy.outputs_deferred();
+        assert!(got.structure.iter().all(|v| v.is_nan()), "deferred: NaN");
+        match i % 4 {
+            // A failed advance leaves the state, and the deferred outputs, as they were.
+            1 => assert!(lazy.advance(&wheels, &vx, -dt).is_err()),
+            // The Jacobian may use the state's workspaces: the outputs are computed first.
+            2 => lazy
+                .force_jacobian(&wheels, &mut jf, &mut jr)
+                .expect("Jacobian"),
+            3 => continue,
+            _ => {}
+        }
+        let got = lazy.deferred_structure();
+        for (j, (a, b)) in want.iter().zip(got).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "step {i}, column {j}: {a} vs {b}");
+        }
+    }
+    // Dropped by the advance after them: they were the state's before it.
+    lazy.advance(&wheels, &vx, dt).expect("advance");
+    assert!(lazy.deferred_structure().iter().all(|v| v.is_nan()));
+}

@@ -27,7 +27,7 @@ use crate::SolveError;
 /// Runs `f` compiled for the processor's vector instructions (AVX2 and FMA where present):
 /// the block kernels below are `#[inline(always)]` so that they are compiled inside it.
 #[inline(always)]
-fn vectorized<R>(f: impl FnOnce() -> R) -> R {
+pub(crate) fn vectorized<R>(f: impl FnOnce() -> R) -> R {
     struct Op<F>(F);
     impl<R, F: FnOnce() -> R> WithSimd for Op<F> {
         type Output = R;

@@ -28,9 +28,9 @@
 
 use super::FeSystem;
 use super::assembly::outside;
-use super::chain::{Slot, node};
+use super::chain::{Slot, Vec6, nodes, vectorized};
 use super::hermite::{self, ElementMatrix};
-use crate::params::GRAVITY;
+use crate::params::{GRAVITY, TrackParams};
 
 /// The internal forces of the track at one instant, per node (see the module docs).
 #[derive(Clone, Debug)]
@@ -65,14 +65,93 @@ pub struct InternalForces {
 }
 
 /// What the recovery needs of the mesh beyond the system: the subgrade's unit Winkler matrix
-/// of each element's part outside the zone and each element's zone points.
+/// of each element's part outside the zone, each element's zone points, and the beams'
+/// element matrices and loads, formed once per distinct element length.
 #[derive(Clone, Debug)]
 struct Recovery {
     winkler: Vec<ElementMatrix>,
     zone_range: Vec<(usize, usize)>,
+    /// Index into `table` of each element.
+    kind: Vec<usize>,
+    table: Vec<Element>,
+    /// The beams' properties `table` was formed with ([`Recovery::key`]).
+    key: [f64; 6],
+}
+
+/// The matrices and loads of the beams on one element length, each matrix transposed (see
+/// [`mat_vec`]): the same values [`hermite`] gives, formed once rather than per element and
+/// instant.
+#[derive(Clone, Debug)]
+struct Element {
+    l: f64,
+    rail_k: ElementMatrix,
+    rail_m: ElementMatrix,
+    rail_f: [f64; 4],
+    nn: ElementMatrix,
+    slab_k: ElementMatrix,
+    slab_m: ElementMatrix,
+    slab_f: [f64; 4],
+    base_k: ElementMatrix,
+    base_m: ElementMatrix,
+    base_f: [f64; 4],
+}
+
+fn transpose(m: ElementMatrix) -> ElementMatrix {
+    let mut t = [[0.0; 4]; 4];
+    for (i, row) in m.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            t[j][i] = v;
+        }
+    }
+    t
+}
+
+impl Element {
+    fn new(p: &TrackParams, l: f64) -> Self {
+        Self {
+            l,
+            rail_k: transpose(hermite::stiffness(p.rail_ei, l)),
+            rail_m: transpose(hermite::mass(p.rail_mass, l)),
+            rail_f: hermite::load(p.rail_mass * GRAVITY, l),
+            nn: transpose(hermite::mass(1.0, l)),
+            slab_k: transpose(hermite::stiffness(p.slab_ei(), l)),
+            slab_m: transpose(hermite::mass(p.slab_mass(), l)),
+            slab_f: hermite::load(p.slab_mass() * GRAVITY, l),
+            base_k: transpose(hermite::stiffness(p.base_ei(), l)),
+            base_m: transpose(hermite::mass(p.base_mass(), l)),
+            base_f: hermite::load(p.base_mass() * GRAVITY, l),
+        }
+    }
 }
 
 impl Recovery {
+    fn key(p: &TrackParams) -> [f64; 6] {
+        [
+            p.rail_ei,
+            p.rail_mass,
+            p.slab_ei(),
+            p.slab_mass(),
+            p.base_ei(),
+            p.base_mass(),
+        ]
+    }
+
+    /// Forms the table again if the beams' properties changed since (in place: the lengths
+    /// are the mesh's).
+    fn refresh(&mut self, p: &TrackParams) {
+        let key = Self::key(p);
+        if key
+            .iter()
+            .zip(&self.key)
+            .any(|(a, b)| a.to_bits() != b.to_bits())
+        {
+            for el in &mut self.table {
+                *el = Element::new(p, el.l);
+            }
+            self.key = key;
+        }
+    }
+
     fn new(sys: &FeSystem) -> Self {
         let mesh = &sys.mesh;
         let zone = sys.settlement.intervals();
@@ -92,7 +171,7 @@ impl Recovery {
                         }
                     }
                 }
-                m
+                transpose(m)
             })
             .collect();
         let mut zone_range = vec![(0, 0); ne];
@@ -106,17 +185,43 @@ impl Recovery {
             *r = (start, j);
         }
         debug_assert_eq!(j, el.len(), "the zone's points are in increasing x");
+        let mut table: Vec<Element> = Vec::new();
+        let kind = (0..ne)
+            .map(|e| {
+                let l = mesh.length(e);
+                match table.iter().position(|t| t.l.to_bits() == l.to_bits()) {
+                    Some(k) => k,
+                    None => {
+                        table.push(Element::new(&sys.params, l));
+                        table.len() - 1
+                    }
+                }
+            })
+            .collect();
         Self {
             winkler,
             zone_range,
+            kind,
+            table,
+            key: Self::key(&sys.params),
         }
     }
 }
 
-fn mat_vec(m: &ElementMatrix, u: &[f64; 4]) -> [f64; 4] {
-    let mut out = [0.0; 4];
-    for (o, row) in out.iter_mut().zip(m) {
-        *o = row.iter().zip(u).map(|(a, b)| a * b).sum();
+/// M u from the transpose `t` of M, column by column: out_i = Σ_j M_ij u_j summed in j's
+/// order, as a row-by-row sum gives it, in a form the vector units take four rows at a time.
+#[inline(always)]
+fn mat_vec(t: &ElementMatrix, u: &[f64; 4]) -> [f64; 4] {
+    let mut out = [
+        t[0][0] * u[0],
+        t[0][1] * u[0],
+        t[0][2] * u[0],
+        t[0][3] * u[0],
+    ];
+    for (col, &uj) in t.iter().zip(u).skip(1) {
+        for (o, &m) in out.iter_mut().zip(col) {
+            *o += m * uj;
+        }
     }
     out
 }
@@ -163,6 +268,12 @@ impl FeSystem {
     /// The internal forces of the current state with the wheels at `x` bearing the state's
     /// wheel forces (into `out`, sized by [`InternalForces::new`]; nothing allocates).
     pub fn internal_forces(&self, x: &[f64], out: &mut InternalForces) {
+        out.rec.refresh(&self.params);
+        vectorized(|| self.recover(x, out));
+    }
+
+    #[inline(always)]
+    fn recover(&self, x: &[f64], out: &mut InternalForces) {
         let p = &self.params;
         let s = &self.state;
         let (q, v, a) = (&s.q[self.nv..], &s.v[self.nv..], &s.a[self.nv..]);
@@ -171,10 +282,12 @@ impl FeSystem {
             out.wheel_elem[w] = e;
             out.wheel_xi[w] = xi;
         }
-        let nodes = self.mesh.nodes();
-        let get = |t: &[f64], e: usize, slot: Slot| {
+        let n_nodes = self.mesh.nodes();
+        let (qn, vn, an) = (nodes(q), nodes(v), nodes(a));
+        assert!(qn.len() == n_nodes && vn.len() == n_nodes && an.len() == n_nodes);
+        let get = |t: &[Vec6], e: usize, slot: Slot| {
             let s = slot as usize;
-            let (i, j) = (node(t, e), node(t, e + 1));
+            let (i, j) = (&t[e], &t[e + 1]);
             [i[s], i[s + 1], j[s], j[s + 1]]
         };
         let sub = |x: [f64; 4], y: [f64; 4]| [x[0] - y[0], x[1] - y[1], x[2] - y[2], x[3] - y[3]];
@@ -192,23 +305,24 @@ impl FeSystem {
             }
             m[e + 1] = right;
         };
-        for e in 0..nodes - 1 {
-            let l = self.mesh.length(e);
+        for e in 0..n_nodes - 1 {
+            let c = &out.rec.table[out.rec.kind[e]];
+            let l = c.l;
             let on_slab = self.mesh.element_slab[e].is_some();
             let (ur, us, uh) = (
-                get(q, e, Slot::RailW),
-                get(q, e, Slot::SlabW),
-                get(q, e, Slot::BaseW),
+                get(qn, e, Slot::RailW),
+                get(qn, e, Slot::SlabW),
+                get(qn, e, Slot::BaseW),
             );
-            let (vs, vh) = (get(v, e, Slot::SlabW), get(v, e, Slot::BaseW));
+            let (vs, vh) = (get(vn, e, Slot::SlabW), get(vn, e, Slot::BaseW));
             let (ar, as_, ah) = (
-                get(a, e, Slot::RailW),
-                get(a, e, Slot::SlabW),
-                get(a, e, Slot::BaseW),
+                get(an, e, Slot::RailW),
+                get(an, e, Slot::SlabW),
+                get(an, e, Slot::BaseW),
             );
             // Rail: weight, inertia, the wheels in the element.
-            let mut f = hermite::load(p.rail_mass * GRAVITY, l);
-            let inertia = mat_vec(&hermite::mass(p.rail_mass, l), &ar);
+            let mut f = c.rail_f;
+            let inertia = mat_vec(&c.rail_m, &ar);
             for (fi, ii) in f.iter_mut().zip(&inertia) {
                 *fi -= ii;
             }
@@ -221,12 +335,12 @@ impl FeSystem {
                     }
                 }
             }
-            let end = sub(mat_vec(&hermite::stiffness(p.rail_ei, l), &ur), f);
+            let end = sub(mat_vec(&c.rail_k, &ur), f);
             record(&mut out.rail, e, end[1], -end[3], e == 0);
             if e == 0 {
                 supports[0][0] = -end[0];
             }
-            if e + 2 == nodes {
+            if e + 2 == n_nodes {
                 supports[0][1] = -end[2];
             }
             for w in 0..x.len() {
@@ -245,18 +359,17 @@ impl FeSystem {
             // Mortar on the slab's elements: k_sh ∫NNᵀ (w_s − w_h) + c_sh ∫NNᵀ (ẇ_s − ẇ_h).
             let mut mortar = [0.0; 4];
             if on_slab {
-                let nn = hermite::mass(1.0, l);
-                let du = mat_vec(&nn, &sub(us, uh));
-                let dv = mat_vec(&nn, &sub(vs, vh));
+                let du = mat_vec(&c.nn, &sub(us, uh));
+                let dv = mat_vec(&c.nn, &sub(vs, vh));
                 for k in 0..4 {
                     mortar[k] = p.mortar_stiffness * du[k] + p.mortar_damping * dv[k];
                 }
-                let mut f = hermite::load(p.slab_mass() * GRAVITY, l);
-                let inertia = mat_vec(&hermite::mass(p.slab_mass(), l), &as_);
+                let mut f = c.slab_f;
+                let inertia = mat_vec(&c.slab_m, &as_);
                 for k in 0..4 {
                     f[k] -= inertia[k] + mortar[k];
                 }
-                let end = sub(mat_vec(&hermite::stiffness(p.slab_ei(), l), &us), f);
+                let end = sub(mat_vec(&c.slab_k, &us), f);
                 record(&mut out.slab, e, end[1], -end[3], e == 0);
                 for (i, k) in [(e, 0), (e + 1, 2)] {
                     out.mortar[i] = (p.mortar_stiffness * (us[k] - uh[k])
@@ -265,8 +378,8 @@ impl FeSystem {
                 }
             }
             // Base: weight, inertia, the mortar, the subgrade outside the zone, the zone points.
-            let mut f = hermite::load(p.base_mass() * GRAVITY, l);
-            let inertia = mat_vec(&hermite::mass(p.base_mass(), l), &ah);
+            let mut f = c.base_f;
+            let inertia = mat_vec(&c.base_m, &ah);
             let wu = mat_vec(&out.rec.winkler[e], &uh);
             let wv = mat_vec(&out.rec.winkler[e], &vh);
             for k in 0..4 {
@@ -285,12 +398,12 @@ impl FeSystem {
                     *fi -= s.zone_force[j] * ni;
                 }
             }
-            let end = sub(mat_vec(&hermite::stiffness(p.base_ei(), l), &uh), f);
+            let end = sub(mat_vec(&c.base_k, &uh), f);
             record(&mut out.base, e, end[1], -end[3], e == 0);
             if e == 0 {
                 supports[1][0] = -end[0];
             }
-            if e + 2 == nodes {
+            if e + 2 == n_nodes {
                 supports[1][1] = -end[2];
             }
         }
@@ -298,7 +411,7 @@ impl FeSystem {
         out.subgrade = subgrade;
         out.supports = supports;
         for (k, &i) in self.mesh.fastener_node.iter().enumerate() {
-            let (qi, vi) = (node(q, i), node(v, i));
+            let (qi, vi) = (&qn[i], &vn[i]);
             let (r, sl) = (Slot::RailW as usize, Slot::SlabW as usize);
             out.fastener[k] =
                 p.fastener_stiffness * (qi[r] - qi[sl]) + p.fastener_damping * (vi[r] - vi[sl]);

@@ -395,6 +395,7 @@ impl<M: Model> Instance<M> {
         self.check_len(vrs.len(), out.len())?;
         self.lookup_all(vrs, Access::Real)?;
         let outcome = self.before_get()?;
+        self.model.evaluate_reals(vrs);
         for (vr, o) in vrs.iter().zip(out) {
             *o = self.model.get_real(*vr);
         }

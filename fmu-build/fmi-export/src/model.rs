@@ -82,6 +82,11 @@ pub trait Model: Sized + Send + 'static {
     /// Called before a batch of getters (lazy evaluation of outputs).
     fn refresh(&mut self) -> FmiResult;
 
+    /// Called before a batch of real getters after [`Model::refresh`], with their value
+    /// references: outputs that cost a computation of their own are evaluated here only when
+    /// one of them is asked for. Nothing by default.
+    fn evaluate_reals(&mut self, _vrs: &[u32]) {}
+
     /// Current value of a real variable.
     fn get_real(&self, vr: u32) -> f64;
 

@@ -909,6 +909,9 @@ pub struct SlabTrackModel {
     equilibrium_for: Option<Vec<WheelInput>>,
     iterations: u32,
     outputs: TrackOutputs,
+    /// `outputs.structure` is still the track's to compute ([`TrackSim::deferred_structure`]):
+    /// only when an importer reads one of them.
+    structure_deferred: bool,
     jac_f: Vec<f64>,
     jac_rail: Vec<f64>,
     /// The wheel inputs and the equilibrium `jac_f` / `jac_rail` hold the static Jacobian of:
@@ -1020,7 +1023,8 @@ impl SlabTrackModel {
             .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
         self.time = t + h;
         self.iterations = info.iterations;
-        self.outputs = b.sim.outputs();
+        self.outputs = b.sim.outputs_deferred();
+        self.structure_deferred = true;
         self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
@@ -1041,6 +1045,15 @@ impl SlabTrackModel {
             .ok_or_else(|| Failure::error("the track is not assembled yet"))
     }
 
+    /// Takes the structure outputs the track deferred ([`TrackSim::outputs_deferred`]).
+    fn settle_structure(&mut self) {
+        if std::mem::take(&mut self.structure_deferred)
+            && let Some(b) = self.built.as_mut()
+        {
+            self.outputs.structure = *b.sim.deferred_structure();
+        }
+    }
+
     /// Assembles the track if there is none for the current parameters.
     fn ensure_built(&mut self) -> FmiResult<()> {
         if self
@@ -1058,6 +1071,7 @@ impl SlabTrackModel {
         }
         let sim = self.new_sim(&self.scenario)?;
         let pristine = sim.state();
+        self.settle_structure();
         self.built = Some(Built {
             sim,
             scenario: self.scenario.clone(),
@@ -1124,6 +1138,7 @@ impl SlabTrackModel {
         .map_err(|e| Failure::error(format!("static equilibrium: {e}")))?;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         self.equilibrium_for = Some(key);
         Ok(())
     }
@@ -1157,6 +1172,7 @@ impl SlabTrackModel {
             .map_err(|e| Failure::error(format!("static compliance: {e}")))?;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         let mut key = self.xs.clone();
         key.extend_from_slice(&self.forces);
         self.force_key = Some(key);
@@ -1223,6 +1239,7 @@ impl SlabTrackModel {
         self.time = t + h;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         self.reached.clone_from(&self.wheels);
         let mut outcome = Outcome::Ok;
         for k in 0..self.n {
@@ -1550,6 +1567,7 @@ impl Model for SlabTrackModel {
             equilibrium_for: None,
             iterations: 0,
             outputs: TrackOutputs::default(),
+            structure_deferred: false,
             jac_f: vec![0.0; n * n],
             jac_rail: vec![0.0; n * n],
             static_jacobian_for: None,
@@ -1619,6 +1637,12 @@ impl Model for SlabTrackModel {
             self.ensure_equilibrium()?;
         }
         Ok(Outcome::Ok)
+    }
+
+    fn evaluate_reals(&mut self, vrs: &[u32]) {
+        if self.structure_deferred && vrs.iter().any(|vr| (VR_STRUCTURE0..=34).contains(vr)) {
+            self.settle_structure();
+        }
     }
 
     fn get_real(&self, vr: u32) -> f64 {
@@ -1822,7 +1846,8 @@ impl Model for SlabTrackModel {
         }
         self.time = t + h;
         self.iterations = info.iterations;
-        self.outputs = b.sim.outputs();
+        self.outputs = b.sim.outputs_deferred();
+        self.structure_deferred = true;
         self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
@@ -1899,6 +1924,7 @@ impl Model for SlabTrackModel {
                 scenario.validate()?;
                 let sim = self.new_sim(&scenario)?;
                 let pristine = sim.state();
+                self.settle_structure();
                 self.built = Some(Built {
                     sim,
                     scenario: scenario.clone(),
@@ -1908,6 +1934,7 @@ impl Model for SlabTrackModel {
             let b = self.built.as_mut().expect("assembled");
             b.sim.restore(track)?;
             self.outputs = b.sim.outputs();
+            self.structure_deferred = false;
         }
         self.scenario = scenario;
         self.phase = s.phase;
