@@ -193,22 +193,18 @@ impl Band {
     }
 
     fn push(&mut self, v: &[f64], first: bool) {
-        if first {
-            self.first.copy_from_slice(v);
-        }
-        // Selects rather than branches, so that the points are taken a vector at a time.
-        for ((lo, hi), &x) in self.min.iter_mut().zip(&mut self.max).zip(v) {
-            let finite = x.is_finite();
-            *lo = if finite && (lo.is_nan() || x < *lo) {
-                x
-            } else {
-                *lo
-            };
-            *hi = if finite && (hi.is_nan() || x > *hi) {
-                x
-            } else {
-                *hi
-            };
+        for (i, &x) in v.iter().enumerate() {
+            if first {
+                self.first[i] = x;
+            }
+            if x.is_finite() {
+                if self.min[i].is_nan() || x < self.min[i] {
+                    self.min[i] = x;
+                }
+                if self.max[i].is_nan() || x > self.max[i] {
+                    self.max[i] = x;
+                }
+            }
         }
     }
 }

@@ -61,6 +61,8 @@ pub struct InternalForces {
     pub mismatch: f64,
     wheel_elem: Vec<usize>,
     wheel_xi: Vec<f64>,
+    /// Whether an element carries a wheel (false again after each recovery).
+    wheeled: Vec<bool>,
     rec: Recovery,
 }
 
@@ -259,6 +261,7 @@ impl InternalForces {
             mismatch: 0.0,
             wheel_elem: vec![0; nw],
             wheel_xi: vec![0.0; nw],
+            wheeled: vec![false; n - 1],
             rec: Recovery::new(sys),
         }
     }
@@ -281,6 +284,7 @@ impl FeSystem {
             let (e, xi) = self.mesh.locate(xw);
             out.wheel_elem[w] = e;
             out.wheel_xi[w] = xi;
+            out.wheeled[e] = true;
         }
         let n_nodes = self.mesh.nodes();
         let (qn, vn, an) = (nodes(q), nodes(v), nodes(a));
@@ -327,7 +331,8 @@ impl FeSystem {
                 *fi -= ii;
             }
             let mean = (f[0] + f[2]) / l;
-            for w in 0..x.len() {
+            let wheeled = out.wheeled[e];
+            for w in (0..x.len()).filter(|_| wheeled) {
                 if out.wheel_elem[w] == e {
                     let n = hermite::shapes(l, out.wheel_xi[w]);
                     for (fi, ni) in f.iter_mut().zip(&n) {
@@ -343,7 +348,7 @@ impl FeSystem {
             if e + 2 == n_nodes {
                 supports[0][1] = -end[2];
             }
-            for w in 0..x.len() {
+            for w in (0..x.len()).filter(|_| wheeled) {
                 if out.wheel_elem[w] == e {
                     let xi = out.wheel_xi[w];
                     let mut m =
@@ -406,6 +411,9 @@ impl FeSystem {
             if e + 2 == n_nodes {
                 supports[1][1] = -end[2];
             }
+        }
+        for &e in &out.wheel_elem {
+            out.wheeled[e] = false;
         }
         out.mismatch = mismatch;
         out.subgrade = subgrade;
