@@ -287,6 +287,12 @@ impl Coupled {
         &self.structure
     }
 
+    /// Keeps no envelopes along the track from now on (for a caller that does not write them:
+    /// taking them costs a pass over every node per row). The rows are unchanged.
+    pub fn without_envelope(&mut self) {
+        self.envelope = None;
+    }
+
     /// The envelopes along the track over the rows recorded (finite elements; the first row,
     /// the static start, is their static state).
     pub fn envelope(&self) -> Option<&Envelope> {

@@ -56,6 +56,9 @@ pub struct Outcome {
     pub steps: usize,
     /// Wall time of the passage (assembly included), s.
     pub wall_s: f64,
+    /// The passage ended at the row where an index broke its limit (one seed): the verdict
+    /// is a failure as the whole passage's, the indices are those of the rows up to there.
+    pub cut_short: bool,
 }
 
 /// One case: a depth on a series.
@@ -386,15 +389,34 @@ pub struct Runner<'a> {
 
 impl Runner<'_> {
     /// The case on each of the seeds' rails, each index at the percentile over them (one seed:
-    /// that passage's indices).
+    /// that passage's indices). With one seed a failing passage ends where an index has
+    /// broken its limit ([`Outcome::cut_short`]); over several seeds the percentile needs every
+    /// passage whole.
     pub fn run(&self, series: &Series, depth: f64) -> Result<Outcome, String> {
+        let cut = (self.plan.seeds.len() == 1).then_some(&self.plan.limits);
+        self.run_with(series, depth, cut)
+    }
+
+    /// [`Runner::run`] with every passage run to its end.
+    pub fn run_whole(&self, series: &Series, depth: f64) -> Result<Outcome, String> {
+        self.run_with(series, depth, None)
+    }
+
+    fn run_with(
+        &self,
+        series: &Series,
+        depth: f64,
+        cut: Option<&Limits>,
+    ) -> Result<Outcome, String> {
         let start = Instant::now();
         let mut runs = Vec::with_capacity(self.plan.seeds.len());
         let mut steps = 0;
+        let mut cut_short = false;
         for &seed in &self.plan.seeds {
-            let (values, n) = self.passage(series, depth, seed)?;
+            let (values, n, broke) = self.passage(series, depth, seed, cut)?;
             runs.push(values);
             steps += n;
+            cut_short |= broke;
         }
         let values = if runs.len() == 1 {
             runs.pop().expect("one run")
@@ -407,17 +429,20 @@ impl Runner<'_> {
             verdict,
             steps,
             wall_s: start.elapsed().as_secs_f64(),
+            cut_short,
         })
     }
 
     /// One passage on the rail of `seed`, its indices from its rows exactly as `slabtrack
-    /// solve` computes them, and its steps.
+    /// solve` computes them, and its steps; with `cut` it ends where an index has broken its
+    /// limit there (the third value).
     pub fn passage(
         &self,
         series: &Series,
         depth: f64,
         seed: usize,
-    ) -> Result<(Values, usize), String> {
+        cut: Option<&Limits>,
+    ) -> Result<(Values, usize, bool), String> {
         if let Some(reason) = (self.stop)() {
             return Err(reason);
         }
@@ -430,8 +455,8 @@ impl Runner<'_> {
         };
         let mut s = case::scenario(self.plan.file.as_ref(), Some(series.pattern), &flags)?;
         s.irregularity.seed = seed;
-        let (m, values) = case::assessed_passage(&s, self.stop)?;
-        Ok((values, m.steps))
+        let (m, values, broke) = case::assessed_passage(&s, self.stop, cut)?;
+        Ok((values, m.steps, broke))
     }
 }
 
@@ -568,6 +593,25 @@ pub fn search(
         }
         entries[i].located = Some(located);
         cases.extend(found);
+    }
+    // The failing end of each bracket names the governing index, the one furthest beyond its
+    // limit over the whole passage: a case cut short there runs again to its end.
+    let whole: Vec<usize> = entries
+        .iter()
+        .filter(|e| matches!(e.status, Status::Found | Status::BelowGrid))
+        .filter_map(|e| {
+            let hi = e.bracket().1?;
+            cases
+                .iter()
+                .position(|c| c.series == e.series && c.depth == hi)
+                .filter(|&k| cases[k].run.as_ref().is_ok_and(|o| o.cut_short))
+        })
+        .collect();
+    let rerun = scheduler.map(&whole, &|&k| {
+        runner.run_whole(&plan.series[cases[k].series], cases[k].depth)
+    });
+    for (k, run) in whole.into_iter().zip(rerun) {
+        cases[k].run = run;
     }
     Map {
         series: plan.series.clone(),

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use slabtrack::{Coupled, ParamError, Pattern, Scenario, Summary};
 
-use crate::indices::{Indices, Values};
+use crate::indices::{Indices, Limits, Values};
 
 /// Asked between the rows of a passage: `Some(reason)` ends it with the reason as its error
 /// (a signal, a cancelled task).
@@ -167,19 +167,28 @@ pub fn scenario(
 
 /// One passage of `s` of which only the summary and the engineering indices are kept (they
 /// cover the static start and every step); a reason from `stop` ends it with the reason as its
-/// error.
-pub fn assessed_passage(s: &Scenario, stop: &Stop<'_>) -> Result<(Summary, Values), String> {
+/// error. With `limits` the passage also ends at the first row after which an index that can
+/// only grow breaks its limit ([`Indices::breaks`]): its verdict is then known to be a failure,
+/// its indices are those of the rows so far, and the third value says so.
+pub fn assessed_passage(
+    s: &Scenario,
+    stop: &Stop<'_>,
+    limits: Option<&Limits>,
+) -> Result<(Summary, Values, bool), String> {
     let mut model = Coupled::new(s).map_err(|e| e.to_string())?;
+    model.without_envelope();
     let mut m = Summary::default();
     let mut indices = Indices::new(&model.columns(), Some(s.vehicle.static_wheel_load()));
     let mut stopped = None;
+    let mut broke = false;
     model
         .run_into(
             &mut m,
             |row| {
                 indices.push(row);
                 stopped = stop();
-                if stopped.is_some() {
+                broke = limits.is_some_and(|l| indices.breaks(l));
+                if stopped.is_some() || broke {
                     ControlFlow::Break(())
                 } else {
                     ControlFlow::Continue(())
@@ -191,5 +200,5 @@ pub fn assessed_passage(s: &Scenario, stop: &Stop<'_>) -> Result<(Summary, Value
     if let Some(reason) = stopped.or_else(stop) {
         return Err(reason);
     }
-    Ok((m, indices.values()))
+    Ok((m, indices.values(), broke))
 }

@@ -563,6 +563,35 @@ impl Indices {
         }
     }
 
+    /// Whether an index that can only grow over a run (each assessed index but Sperling's,
+    /// which is a spectrum's) already breaks its limit in `limits`: the run then fails
+    /// whatever its remaining rows (nothing allocates).
+    pub fn breaks(&self, limits: &Limits) -> bool {
+        ASSESSED.iter().any(|&k| {
+            let Some(limit) = limits.of(k) else {
+                return false;
+            };
+            let v = match k {
+                "wheel_load_reduction_max" => match &self.p0 {
+                    Some(p0) if self.rows > 0 => p0
+                        .iter()
+                        .zip(&self.force_min)
+                        .map(|(&p, &f)| (p - f) / p)
+                        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
+                    _ => None,
+                },
+                "carbody_acc_max_ms2" => self.acc_max,
+                "sperling_vertical" => None,
+                "subgrade_stress_max_Pa" => self.maxima[0].1,
+                _ => STRUCTURE[1..]
+                    .iter()
+                    .position(|&s| s == k)
+                    .and_then(|i| self.maxima[5 + i].1),
+            };
+            v.is_some_and(|v| v / limit > 1.0)
+        })
+    }
+
     /// The indices of the rows so far.
     pub fn values(&self) -> Values {
         let reduction: Vec<f64> = match &self.p0 {
@@ -608,6 +637,36 @@ impl Indices {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// A run stops being able to pass at the first row after which a growing index is beyond
+    /// its limit: `breaks` turns true there, stays true, and the whole run's verdict is a
+    /// failure however the later rows go; below the limit it is false.
+    #[test]
+    fn breaks_at_the_first_row_beyond_a_limit() {
+        let columns = outputs::passage_columns(4, 1);
+        let rail = columns
+            .iter()
+            .position(|c| c == STRUCTURE_COLUMNS[0])
+            .expect("rail stress column");
+        let p = 70e3;
+        let limits = Limits {
+            structure: [Some(100e6), None, None, None, None, None],
+            ..Limits::from(&AssessmentLimits::default())
+        };
+        let mut ind = Indices::new(&columns, Some(p));
+        let stress = [10e6, 60e6, 100e6, 101e6, 20e6, 5e6];
+        for (i, &sigma) in stress.iter().enumerate() {
+            let mut row = vec![f64::NAN; columns.len()];
+            row[0] = i as f64 * 1e-3;
+            for &c in &ind.wheels.clone() {
+                row[c] = p;
+            }
+            row[rail] = sigma;
+            ind.push(&row);
+            assert_eq!(ind.breaks(&limits), i >= 3, "row {i}");
+        }
+        assert!(!ind.values().assess(&limits).pass);
+    }
 
     /// The percentile over seeds is numpy's default (linear between order statistics):
     /// np.percentile([4, 1, 3, 2], 95) = 3.85, the 0th and 100th the extremes, one value itself.

@@ -355,7 +355,7 @@ impl Runner<'_> {
             return Err(reason);
         }
         let s = self.scenario(series, Some(depth), Some(pattern))?;
-        let (m, indices) = case::assessed_passage(&s, self.stop)?;
+        let (m, indices, _) = case::assessed_passage(&s, self.stop, None)?;
         Ok(PatternRun {
             wheel_force_max: m.wheel_force_max_n,
             carbody_acc_max: m.carbody_acc_max_ms2,
