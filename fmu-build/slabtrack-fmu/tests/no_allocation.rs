@@ -49,7 +49,7 @@ static ALLOCATOR: Counting = Counting;
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// One communication step of 5e-4 s from step `n`: inputs, step, outputs.
-fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[u32; 25]) {
+fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[u32; 41]) {
     let h = 5e-4;
     let t = n as f64 * h;
     let mut values = [0.0; 12];
@@ -59,7 +59,7 @@ fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[
         values[3 * k + 1] = 1e-3 + 1e-5 * ((n + k) as f64).sin();
         values[3 * k + 2] = 0.0;
     }
-    let mut out = [0.0; 25];
+    let mut out = [0.0; 41];
     let (mut a, mut b, mut e, mut last) = (0u8, 0u8, 0u8, 0.0);
     unsafe {
         assert_eq!(
@@ -71,11 +71,12 @@ fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[
             OK
         );
         assert_eq!(
-            fmi3GetFloat64(c, outputs.as_ptr(), 25, out.as_mut_ptr(), 25),
+            fmi3GetFloat64(c, outputs.as_ptr(), 41, out.as_mut_ptr(), 41),
             OK
         );
     }
-    assert!(out[17] > 0.0, "wheel 1 bears on the rail");
+    assert!(out[33] > 0.0, "wheel 1 bears on the rail");
+    assert!(out[17] > 0.0, "the rail stress is computed");
 }
 
 #[test]
@@ -109,15 +110,16 @@ fn communication_steps_do_not_allocate() {
         inputs[3 * k + 1] = wheel_vr(k, WheelVar::Z);
         inputs[3 * k + 2] = wheel_vr(k, WheelVar::Vz);
     }
-    // Every scalar output (1 to 18 but 13) and each wheel's force and rail displacement.
-    let mut outputs = [0u32; 25];
-    let scalars = (1..=18).filter(|&vr| vr != 13);
+    // Every scalar output (1 to 34 but 13: the structure's too, which SlabTrack computes when
+    // they are read) and each wheel's force and rail displacement.
+    let mut outputs = [0u32; 41];
+    let scalars = (1..=34).filter(|&vr| vr != 13);
     for (o, vr) in outputs.iter_mut().zip(scalars) {
         *o = vr;
     }
     for k in 0..4 {
-        outputs[17 + 2 * k] = wheel_vr(k, WheelVar::F);
-        outputs[18 + 2 * k] = wheel_vr(k, WheelVar::RailZ);
+        outputs[33 + 2 * k] = wheel_vr(k, WheelVar::F);
+        outputs[34 + 2 * k] = wheel_vr(k, WheelVar::RailZ);
     }
     unsafe {
         assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);
