@@ -107,7 +107,8 @@ def test_force_coupling_agrees_with_the_kinematic_coupling_and_the_solver(
         flags = ["--pattern", "partial", "--wavelength", "10", "--depth", "0.007",
                  "--set", f"settlement.start={start!r}"]
     force, summary = cosim(slabtrack_bin, force_ssd, tmp_path / "force")
-    kinematic, _ = cosim(slabtrack_bin, default_ssd, tmp_path / "kinematic")
+    # The kinematic coupling at the force coupling's step (the system's own is 2.5e-4 s).
+    kinematic, _ = cosim(slabtrack_bin, default_ssd, tmp_path / "kinematic", "--step", "1e-4")
     reference = solve(slabtrack_bin, tmp_path / "solve", *flags)
     vs_solver = agreement(force, reference)
     vs_kinematic = agreement(force, kinematic)
