@@ -5,7 +5,10 @@ and reports a case that cannot run instead of dropping it.
 The map is small (L = 10 m at 350 km/h, both patterns, 12 grid depths from 0.5 to 300 mm,
 resolution 5 %) and the passages short (the vehicle starts 7.5 m before the zone and stops 1 m
 past it, Δt = 2e-4 s): the machinery is under test, not the figures. Both sides run the same
-program on the same numbers, so the indices must agree to round-off (1e-12 relative).
+program on the same numbers, so the indices must agree to round-off (1e-12 relative). The dask
+map runs every passage to its end (`slabtrack solve`), so the local map it is compared with does
+too (`--whole-passages`); by default the local map ends a failing passage at its break, which
+gives the same map (`test_failing_passages_cut_short_give_the_same_map`).
 """
 
 import csv
@@ -34,7 +37,7 @@ DEPTH, POINTS, RESOLUTION = "0.5e-3..300e-3", 12, 0.05
 INDICES = list(al.ASSESSED) + ["subgrade_stress_probe_max_Pa", "rail_displacement_max_m"]
 
 
-def local_map(slabtrack_bin, out, sets=SETS, wavelength="10", extra=()):
+def local_map(slabtrack_bin, out, sets=SETS, wavelength="10", extra=("--whole-passages",)):
     cmd = [slabtrack_bin, "allowable", "--wavelength", wavelength, "--speed", "350",
            "--depth", DEPTH, "--points", str(POINTS), "--resolution", str(RESOLUTION),
            "--threads", "2", *extra]
@@ -162,8 +165,31 @@ def test_the_dask_map_over_seeds_equals_the_local_one(client, slabtrack_bin, tmp
     the dask map's per-case reduction (`over_seeds`) gives the local map's indices, verdicts
     and depths (the percentile is the same linear one on the same numbers)."""
     sets = SETS + ["irregularity.spectrum=cn-hsr"]
-    local = local_map(slabtrack_bin, tmp_path / "local", sets=sets, extra=["--seeds", "2"])
+    local = local_map(slabtrack_bin, tmp_path / "local", sets=sets,
+                      extra=["--seeds", "2", "--whole-passages"])
     assert all(e["seeds"] == [1, 2] for e in local[1]["entries"])
     m = run_dask(client, slabtrack_bin, sets=sets, seeds=[1, 2])
     assert_same(local, m)
     assert all(e["seeds"] == [1, 2] for e in al.entries_json(m))
+
+
+def test_failing_passages_cut_short_give_the_same_map(local, slabtrack_bin, tmp_path):
+    """A failing passage ended at the row where an index broke its limit (the default) gives
+    the map of whole passages: every entry (status, depth, bracket, governing index), every
+    case's verdict, and every passing case's indices to the last digit; a failing case runs
+    fewer steps, and the failing case at each bracket's deep end its whole passage."""
+    cases, doc = local
+    cut_cases, cut_doc = local_map(slabtrack_bin, tmp_path / "cut", extra=())
+    assert cut_doc["entries"] == doc["entries"]
+    whole = {key(r): r for r in cases}
+    cut = {key(r): r for r in cut_cases}
+    assert set(cut) == set(whole)
+    for k, r in whole.items():
+        c = cut[k]
+        assert (c["error"], c["pass"]) == (r["error"], r["pass"]), k
+        if r["pass"] == "true":
+            assert {col: c[col] for col in INDICES + ["steps"]} == \
+                {col: r[col] for col in INDICES + ["steps"]}, k
+        elif not r["error"]:
+            assert int(c["steps"]) <= int(r["steps"]), k
+    assert sum(int(c["steps"]) for c in cut_cases) < sum(int(r["steps"]) for r in cases)

@@ -67,6 +67,11 @@ pub struct AllowableArgs {
     /// both, comma-separated.
     #[arg(long, default_value = "vehicle,structure")]
     pub criteria: String,
+    /// Run every passage to its end: a failing case's indices in cases.csv are then the whole
+    /// passage's (by default a failing passage ends where an index broke its limit; the map is
+    /// the same)
+    #[arg(long)]
+    pub whole_passages: bool,
     /// Print the columns of cases.csv (one line, comma-separated) and exit: the layout the dask
     /// sweep writes too.
     #[arg(long)]
@@ -92,6 +97,7 @@ impl AllowableArgs {
             percentile: self.percentile,
             threads: self.threads,
             criteria: self.criteria.clone(),
+            whole_passages: self.whole_passages,
         }
     }
 }

@@ -209,6 +209,8 @@ pub struct Plan {
     pub seeds: Vec<usize>,
     /// The percentile of the indices over the seeds.
     pub percentile: f64,
+    /// Every passage runs to its end, also a failing one ([`Runner::run`]).
+    pub whole_passages: bool,
 }
 
 /// Most seeds per case.
@@ -244,6 +246,9 @@ pub struct Request {
     /// The criteria the depth must meet: `vehicle`, `structure` or both (comma-separated);
     /// both when empty.
     pub criteria: String,
+    /// Every passage to its end (`--whole-passages`): a failing case's indices are then the
+    /// whole passage's, as `slabtrack solve` gives them.
+    pub whole_passages: bool,
 }
 
 /// Builds the plan from the arguments (nothing runs yet): the axes, the patterns, the limits
@@ -376,6 +381,7 @@ pub fn plan(args: &Request) -> Result<Plan, String> {
         },
         seeds,
         percentile: args.percentile,
+        whole_passages: args.whole_passages,
     })
 }
 
@@ -390,10 +396,11 @@ pub struct Runner<'a> {
 impl Runner<'_> {
     /// The case on each of the seeds' rails, each index at the percentile over them (one seed:
     /// that passage's indices). With one seed a failing passage ends where an index has
-    /// broken its limit ([`Outcome::cut_short`]); over several seeds the percentile needs every
-    /// passage whole.
+    /// broken its limit ([`Outcome::cut_short`]) unless the plan asks for whole passages; over
+    /// several seeds the percentile needs every passage whole.
     pub fn run(&self, series: &Series, depth: f64) -> Result<Outcome, String> {
-        let cut = (self.plan.seeds.len() == 1).then_some(&self.plan.limits);
+        let cut =
+            (self.plan.seeds.len() == 1 && !self.plan.whole_passages).then_some(&self.plan.limits);
         self.run_with(series, depth, cut)
     }
 
