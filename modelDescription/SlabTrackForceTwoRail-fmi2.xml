@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{d08189a0-e533-f287-2ef6-3c3b367fa766}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{e8d2f1bc-e49b-64a1-a579-a7fafa360b96}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -27,6 +27,9 @@
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
+    </Unit>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
     </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
@@ -58,6 +61,12 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="RailTheory">
+      <Enumeration>
+        <Item name="euler" value="1" description="Euler-Bernoulli beam (the paper's)"/>
+        <Item name="timoshenko" value="2" description="Timoshenko beam: shear rail.shear_coefficient x rail.GA, rotary inertia rail.rotary_inertia"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="RailReference">
       <Enumeration>
         <Item name="start" value="1" description="rail_z less each wheel's running surface in the static start: 0 at t = 0"/>
@@ -166,11 +175,14 @@
     <ScalarVariable name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's points along and across the width (the edges included)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.slab.roll" valueReference="35" description="Roll angle of the slab at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.slab.roll" valueReference="51" description="Roll angle of the slab at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="probe.base.roll" valueReference="36" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="probe.base.roll" valueReference="52" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="RailTheory" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="rail_z.reference" valueReference="93" description="What wheel[k].rail_z is measured from: start (default; the running surface less its height under wheel k in the static equilibrium the run starts from, so a vehicle seated on a rigid rail with its static loads is in equilibrium with the track in one pass of any importer) or absolute (the height itself, for a vehicle that seats itself on rail_z in an iterated initialization)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailReference" start="1"/>
@@ -342,6 +354,15 @@
     </ScalarVariable>
     <ScalarVariable name="settlement.cross_ratio" valueReference="180" description="How the settlement varies across the width with track.rails = 2: at y (left positive) it is s(x) (1 + ratio y / base.width), linear across, the left edge (1 + ratio) s, the right edge (1 - ratio) s; 1: a one-sided trough, all under the left edge. Default 0 (the same across)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.0" min="-1.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.shear_coefficient" valueReference="181" description="Shear coefficient kappa of the rail section in vertical bending, with rail.theory = timoshenko. Default 0.4 (the value Thompson 2009, Railway Noise and Vibration, gives for a UIC 60 rail; not checked against the book here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.4" min="0.1" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.GA" valueReference="182" description="Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" displayUnit="kN" start="613000000.0" min="10000000.0" max="10000000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rail.rotary_inertia" valueReference="183" description="Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m" start="0.2525" min="0.0" max="10.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].x" valueReference="10000" description="Longitudinal position of wheel 1 on the track (0 to its length, slab.count x (slab.length + slab.joint))" causality="input" variability="continuous">
       <Real unit="m" start="22.0" min="0.0" nominal="10.0"/>
@@ -678,26 +699,22 @@
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
-      <Unknown index="81" dependencies=""/>
-      <Unknown index="82" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
       <Unknown index="86" dependencies=""/>
-      <Unknown index="87" dependencies=""/>
+      <Unknown index="90" dependencies=""/>
       <Unknown index="91" dependencies=""/>
-      <Unknown index="92" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
-      <Unknown index="97" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
       <Unknown index="101" dependencies=""/>
-      <Unknown index="102" dependencies=""/>
+      <Unknown index="105" dependencies=""/>
       <Unknown index="106" dependencies=""/>
-      <Unknown index="107" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
       <Unknown index="111" dependencies=""/>
-      <Unknown index="112" dependencies=""/>
+      <Unknown index="115" dependencies=""/>
       <Unknown index="116" dependencies=""/>
-      <Unknown index="117" dependencies=""/>
-      <Unknown index="119" dependencies=""/>
       <Unknown index="120" dependencies=""/>
       <Unknown index="121" dependencies=""/>
-      <Unknown index="122" dependencies=""/>
       <Unknown index="123" dependencies=""/>
       <Unknown index="124" dependencies=""/>
       <Unknown index="125" dependencies=""/>
@@ -758,6 +775,10 @@
       <Unknown index="180" dependencies=""/>
       <Unknown index="181" dependencies=""/>
       <Unknown index="182" dependencies=""/>
+      <Unknown index="183" dependencies=""/>
+      <Unknown index="184" dependencies=""/>
+      <Unknown index="185" dependencies=""/>
+      <Unknown index="186" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -780,26 +801,22 @@
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
+      <Unknown index="85"/>
       <Unknown index="86"/>
-      <Unknown index="87"/>
+      <Unknown index="90"/>
       <Unknown index="91"/>
-      <Unknown index="92"/>
+      <Unknown index="95"/>
       <Unknown index="96"/>
-      <Unknown index="97"/>
+      <Unknown index="100"/>
       <Unknown index="101"/>
-      <Unknown index="102"/>
+      <Unknown index="105"/>
       <Unknown index="106"/>
-      <Unknown index="107"/>
+      <Unknown index="110"/>
       <Unknown index="111"/>
-      <Unknown index="112"/>
+      <Unknown index="115"/>
       <Unknown index="116"/>
-      <Unknown index="117"/>
-      <Unknown index="119"/>
       <Unknown index="120"/>
       <Unknown index="121"/>
-      <Unknown index="122"/>
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
@@ -860,6 +877,10 @@
       <Unknown index="180"/>
       <Unknown index="181"/>
       <Unknown index="182"/>
+      <Unknown index="183"/>
+      <Unknown index="184"/>
+      <Unknown index="185"/>
+      <Unknown index="186"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -111,7 +111,8 @@ impl StructureFields {
         match (self.forces.as_mut(), system) {
             (Some(f), System::Fe(fe)) => fe.internal_forces(x, f),
             (Some(f), System::Modal(m)) => m.internal_forces(x, f),
-            (None, _) => {}
+            // The two-rail track has no recovery (`forces` is None there).
+            (Some(_), System::TwoRail(_)) | (None, _) => {}
         }
         if let Some(f) = &self.forces {
             let rail = peak(

@@ -1062,6 +1062,9 @@ pub struct SlabTrackModel {
     equilibrium_for: Option<Vec<WheelInput>>,
     iterations: u32,
     outputs: TrackOutputs,
+    /// `outputs.structure` is still the track's to compute ([`TrackSim::deferred_structure`]):
+    /// only when an importer reads one of them.
+    structure_deferred: bool,
     jac_f: Vec<f64>,
     jac_rail: Vec<f64>,
     /// The wheel inputs and the equilibrium `jac_f` / `jac_rail` hold the static Jacobian of:
@@ -1176,7 +1179,8 @@ impl SlabTrackModel {
             .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
         self.time = t + h;
         self.iterations = info.iterations;
-        self.outputs = b.sim.outputs();
+        self.outputs = b.sim.outputs_deferred();
+        self.structure_deferred = true;
         self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
@@ -1197,6 +1201,15 @@ impl SlabTrackModel {
             .ok_or_else(|| Failure::error("the track is not assembled yet"))
     }
 
+    /// Takes the structure outputs the track deferred ([`TrackSim::outputs_deferred`]).
+    fn settle_structure(&mut self) {
+        if std::mem::take(&mut self.structure_deferred)
+            && let Some(b) = self.built.as_mut()
+        {
+            self.outputs.structure = *b.sim.deferred_structure();
+        }
+    }
+
     /// Assembles the track if there is none for the current parameters.
     fn ensure_built(&mut self) -> FmiResult<()> {
         if self
@@ -1214,6 +1227,7 @@ impl SlabTrackModel {
         }
         let sim = self.new_sim(&self.scenario, &self.wheel_rails)?;
         let pristine = sim.state();
+        self.settle_structure();
         self.built = Some(Built {
             sim,
             scenario: self.scenario.clone(),
@@ -1281,6 +1295,7 @@ impl SlabTrackModel {
         .map_err(|e| Failure::error(format!("static equilibrium: {e}")))?;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         self.equilibrium_for = Some(key);
         Ok(())
     }
@@ -1314,6 +1329,7 @@ impl SlabTrackModel {
             .map_err(|e| Failure::error(format!("static compliance: {e}")))?;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         let mut key = self.xs.clone();
         key.extend_from_slice(&self.forces);
         self.force_key = Some(key);
@@ -1380,6 +1396,7 @@ impl SlabTrackModel {
         self.time = t + h;
         self.iterations = info.iterations;
         self.outputs = b.sim.outputs();
+        self.structure_deferred = false;
         self.reached.clone_from(&self.wheels);
         let mut outcome = Outcome::Ok;
         for k in 0..self.n {
@@ -1714,6 +1731,7 @@ impl Model for SlabTrackModel {
             equilibrium_for: None,
             iterations: 0,
             outputs: TrackOutputs::default(),
+            structure_deferred: false,
             jac_f: vec![0.0; n * n],
             jac_rail: vec![0.0; n * n],
             static_jacobian_for: None,
@@ -1785,6 +1803,12 @@ impl Model for SlabTrackModel {
             self.ensure_equilibrium()?;
         }
         Ok(Outcome::Ok)
+    }
+
+    fn evaluate_reals(&mut self, vrs: &[u32]) {
+        if self.structure_deferred && vrs.iter().any(|vr| (VR_STRUCTURE0..=34).contains(vr)) {
+            self.settle_structure();
+        }
     }
 
     fn get_real(&self, vr: u32) -> f64 {
@@ -2005,7 +2029,8 @@ impl Model for SlabTrackModel {
         }
         self.time = t + h;
         self.iterations = info.iterations;
-        self.outputs = b.sim.outputs();
+        self.outputs = b.sim.outputs_deferred();
+        self.structure_deferred = true;
         self.reached.clone_from(&self.wheels);
         Ok(Outcome::Ok)
     }
@@ -2102,6 +2127,7 @@ impl Model for SlabTrackModel {
                 scenario.validate()?;
                 let sim = self.new_sim(&scenario, &wheel_rails)?;
                 let pristine = sim.state();
+                self.settle_structure();
                 self.built = Some(Built {
                     sim,
                     scenario: scenario.clone(),
@@ -2112,6 +2138,7 @@ impl Model for SlabTrackModel {
             let b = self.built.as_mut().expect("assembled");
             b.sim.restore(track)?;
             self.outputs = b.sim.outputs();
+            self.structure_deferred = false;
         }
         self.scenario = scenario;
         self.wheel_rails = wheel_rails;
