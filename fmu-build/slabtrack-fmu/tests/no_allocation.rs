@@ -9,9 +9,9 @@
 )]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use slabtrack_fmi_export::types::*;
 use slabtrack_fmi_export::wheels::compliance_vr;
@@ -20,12 +20,20 @@ use slabtrack_fmu::*;
 
 struct Counting;
 
-static COUNT: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread: the test harness's own threads allocate while a test runs.
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
 
-// SAFETY: every call is forwarded to the system allocator; the counter is an atomic.
+fn allocations() -> usize {
+    COUNT.with(Cell::get)
+}
+
+// SAFETY: every call is forwarded to the system allocator; the counter is a const-initialised
+// thread-local that allocates nothing itself.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
+        COUNT.with(|c| c.set(c.get() + 1));
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.alloc(layout) }
     }
@@ -36,7 +44,7 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
+        COUNT.with(|c| c.set(c.get() + 1));
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -44,9 +52,6 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
-
-/// The tests count on one global counter: one at a time.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// One communication step of 5e-4 s from step `n`: inputs, step, outputs.
 fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[u32; 41]) {
@@ -81,7 +86,6 @@ fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[
 
 #[test]
 fn communication_steps_do_not_allocate() {
-    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let token = CString::new(description::token::<SlabTrackModel>(
         FmiVersion::Fmi3,
         &Config::with_wheels(4),
@@ -135,12 +139,12 @@ fn communication_steps_do_not_allocate() {
         assert_eq!(fmi3ExitInitializationMode(c), OK);
     }
     communication_step(c, 0, &inputs, &outputs);
-    let before = COUNT.load(Ordering::Relaxed);
+    let before = allocations();
     for n in 1..=100 {
         communication_step(c, n, &inputs, &outputs);
     }
     assert_eq!(
-        COUNT.load(Ordering::Relaxed) - before,
+        allocations() - before,
         0,
         "allocations in 100 communication steps"
     );
@@ -179,7 +183,6 @@ fn two_rail_step(c: fmi3Instance, n: usize, inputs: &[u32; 16], outputs: &[u32; 
 
 #[test]
 fn two_rail_force_steps_do_not_allocate() {
-    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // The packaged configuration, read from the resources at instantiation.
     let resources = std::env::temp_dir().join(format!("slabtrack-two-rail-{}", std::process::id()));
     std::fs::create_dir_all(&resources).unwrap();
@@ -241,12 +244,12 @@ fn two_rail_force_steps_do_not_allocate() {
         assert_eq!(fmi3ExitInitializationMode(c), OK);
     }
     two_rail_step(c, 0, &inputs, &outputs);
-    let before = COUNT.load(Ordering::Relaxed);
+    let before = allocations();
     for n in 1..=50 {
         two_rail_step(c, n, &inputs, &outputs);
     }
     assert_eq!(
-        COUNT.load(Ordering::Relaxed) - before,
+        allocations() - before,
         0,
         "allocations in 50 communication steps on two rails"
     );
