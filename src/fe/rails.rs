@@ -627,22 +627,7 @@ fn coupled_iterate(
         t.anti.solution_in_place(ea, Wheels::Loads(&t.anti_loads));
     }
     // The points' forces and each chain's bearing set.
-    for j in 0..nz {
-        let (w, phi) = (t.sym.uz[j], t.phi[j]);
-        let (mut fs, mut fa, mut any) = (0.0, 0.0, false);
-        for i in 0..n {
-            let k = j * n + i;
-            let f = t.edge_k[k] * (w + t.beta[i] * phi) - t.edge_d[k];
-            t.edge_force[k] = f;
-            fs += f;
-            fa += t.beta[i] * f;
-            any |= t.edge_active[k];
-        }
-        t.sym.fz[j] = fs;
-        t.anti.fz[j] = fa;
-        t.sym.set[j] = any;
-        t.anti.set[j] = any;
-    }
+    t.zone_forces();
     Ok((it as u32, residual))
 }
 
@@ -846,6 +831,63 @@ fn zone_values(t: &mut TwoRailTrack, start: bool) {
     }
 }
 
+impl TwoRailTrack {
+    /// The present trial's springs summed into each chain's zone springs, their coupling and
+    /// offsets (the first part of a Gauss–Seidel solve); whether any point couples the chains.
+    fn sum_springs(&mut self) -> bool {
+        let n = self.beta.len();
+        let mut coupled = false;
+        for j in 0..self.sym.zone.x.len() {
+            let (mut ks, mut ka, mut kc, mut ds, mut da) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..n.div_ceil(2) {
+                let m = n - 1 - i;
+                let pair: &[usize] = if m == i { &[i] } else { &[i, m] };
+                let (mut pc, mut pa) = (0.0, 0.0);
+                for &q in pair {
+                    let k = j * n + q;
+                    let (kk, d) = (self.edge_k[k], self.edge_d[k]);
+                    ks += kk;
+                    pa += kk * self.beta[q] * self.beta[q];
+                    pc += kk * self.beta[q];
+                    ds += d;
+                    da += self.beta[q] * d;
+                }
+                ka += pa;
+                kc += pc;
+            }
+            self.sym.zk[j] = ks;
+            self.anti.zk[j] = ka;
+            self.coupling[j] = kc;
+            self.sym_offset[j] = ds;
+            self.anti_offset[j] = da;
+            coupled |= kc != 0.0;
+        }
+        coupled
+    }
+
+    /// The zone points' forces of the last solve (w in the symmetric chain's `uz`, φ in `phi`)
+    /// and each chain's bearing set and zone forces.
+    fn zone_forces(&mut self) {
+        let n = self.beta.len();
+        for j in 0..self.sym.zone.x.len() {
+            let (w, phi) = (self.sym.uz[j], self.phi[j]);
+            let (mut fs, mut fa, mut any) = (0.0, 0.0, false);
+            for i in 0..n {
+                let k = j * n + i;
+                let f = self.edge_k[k] * (w + self.beta[i] * phi) - self.edge_d[k];
+                self.edge_force[k] = f;
+                fs += f;
+                fa += self.beta[i] * f;
+                any |= self.edge_active[k];
+            }
+            self.sym.fz[j] = fs;
+            self.anti.fz[j] = fa;
+            self.sym.set[j] = any;
+            self.anti.set[j] = any;
+        }
+    }
+}
+
 /// One trial set's solve: the zone points' springs `edge_k` and offsets `edge_d` summed into
 /// each chain's springs and the coupling between them, then Gauss–Seidel passes between the
 /// chains' zone solves (each with the other's last iterate in its offsets) until neither w
@@ -857,36 +899,9 @@ fn gauss_seidel(
     ea: &mut Effective,
     it: usize,
 ) -> Result<(), SolveError> {
-    let n = t.beta.len();
     let nz = t.sym.zone.x.len();
     let tol = t.sym.numerics.tolerance;
-    let mut coupled = false;
-    for j in 0..nz {
-        let (mut ks, mut ka, mut kc, mut ds, mut da) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        // Symmetric pairs of points together, so that a pair acting alike adds no coupling.
-        for i in 0..n.div_ceil(2) {
-            let m = n - 1 - i;
-            let pair: &[usize] = if m == i { &[i] } else { &[i, m] };
-            let (mut pc, mut pa) = (0.0, 0.0);
-            for &q in pair {
-                let k = j * n + q;
-                let (kk, d) = (t.edge_k[k], t.edge_d[k]);
-                ks += kk;
-                pa += kk * t.beta[q] * t.beta[q];
-                pc += kk * t.beta[q];
-                ds += d;
-                da += t.beta[q] * d;
-            }
-            ka += pa;
-            kc += pc;
-        }
-        t.sym.zk[j] = ks;
-        t.anti.zk[j] = ka;
-        t.coupling[j] = kc;
-        t.sym_offset[j] = ds;
-        t.anti_offset[j] = da;
-        coupled |= kc != 0.0;
-    }
+    let coupled = t.sum_springs();
     let mut passes = 0;
     loop {
         passes += 1;

@@ -924,63 +924,6 @@ impl TwoRailSystem {
     }
 }
 
-impl TwoRailTrack {
-    /// The present trial's springs summed into each chain's zone springs, their coupling and
-    /// offsets (the first part of a Gauss–Seidel solve); whether any point couples the chains.
-    fn sum_springs(&mut self) -> bool {
-        let n = self.beta.len();
-        let mut coupled = false;
-        for j in 0..self.sym.zone.x.len() {
-            let (mut ks, mut ka, mut kc, mut ds, mut da) = (0.0, 0.0, 0.0, 0.0, 0.0);
-            for i in 0..n.div_ceil(2) {
-                let m = n - 1 - i;
-                let pair: &[usize] = if m == i { &[i] } else { &[i, m] };
-                let (mut pc, mut pa) = (0.0, 0.0);
-                for &q in pair {
-                    let k = j * n + q;
-                    let (kk, d) = (self.edge_k[k], self.edge_d[k]);
-                    ks += kk;
-                    pa += kk * self.beta[q] * self.beta[q];
-                    pc += kk * self.beta[q];
-                    ds += d;
-                    da += self.beta[q] * d;
-                }
-                ka += pa;
-                kc += pc;
-            }
-            self.sym.zk[j] = ks;
-            self.anti.zk[j] = ka;
-            self.coupling[j] = kc;
-            self.sym_offset[j] = ds;
-            self.anti_offset[j] = da;
-            coupled |= kc != 0.0;
-        }
-        coupled
-    }
-
-    /// The zone points' forces of the last solve (w in the symmetric chain's `uz`, φ in `phi`)
-    /// and each chain's bearing set and zone forces.
-    fn zone_forces(&mut self) {
-        let n = self.beta.len();
-        for j in 0..self.sym.zone.x.len() {
-            let (w, phi) = (self.sym.uz[j], self.phi[j]);
-            let (mut fs, mut fa, mut any) = (0.0, 0.0, false);
-            for i in 0..n {
-                let k = j * n + i;
-                let f = self.edge_k[k] * (w + self.beta[i] * phi) - self.edge_d[k];
-                self.edge_force[k] = f;
-                fs += f;
-                fa += self.beta[i] * f;
-                any |= self.edge_active[k];
-            }
-            self.sym.fz[j] = fs;
-            self.anti.fz[j] = fa;
-            self.sym.set[j] = any;
-            self.anti.set[j] = any;
-        }
-    }
-}
-
 impl Track for TwoRailSystem {
     fn surface(&self) -> &RailSurface {
         &self.surface
