@@ -375,3 +375,101 @@ fn zero_frequency_is_the_force_coupled_compliance() {
         assert!(err < 1e-9, "{theory:?}: {total} vs {}", c[0]);
     }
 }
+
+/// The amplitude (a, b) of a sin ωt + b cos ωt + c fitted by least squares to `y` sampled at
+/// `t` (the normal equations of the three functions, solved by Cramer's rule).
+fn fit_harmonic(omega: f64, t: &[f64], y: &[f64]) -> (f64, f64) {
+    let mut n = [[0.0; 3]; 3];
+    let mut r = [0.0; 3];
+    for (&t, &y) in t.iter().zip(y) {
+        let g = [(omega * t).sin(), (omega * t).cos(), 1.0];
+        for a in 0..3 {
+            for b in 0..3 {
+                n[a][b] += g[a] * g[b];
+            }
+            r[a] += g[a] * y;
+        }
+    }
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&n);
+    let col = |k: usize| {
+        let mut m = n;
+        for a in 0..3 {
+            m[a][k] = r[a];
+        }
+        det(&m) / d
+    };
+    (col(0), col(1))
+}
+
+/// The time-domain solver reaches the receptance's steady state: the flat default track (its
+/// zone bearing everywhere, the gravity equilibrium's contact set, the time solver's default
+/// mesh of two elements per bay in both) under a force F sin ωt on the rail above the fastener
+/// nearest the middle (`FeSystem::step_loads`, one wheel standing there; F = 10 kN, far below
+/// the gravity preload that holds the zone's contact set, so the track stays linear). The
+/// rail's deflection there less its static value is fitted by least squares with
+/// a sin ωt + b cos ωt + c over windows of ten periods until two windows in a row agree within
+/// 1e-5 (the transient's free modes decayed; the test fails if they have not within 4 s), and
+/// (a + i b)/F is compared with α(f) at 50, 200 and 800 Hz. Newmark's average acceleration
+/// rule, the solver's, with the force sampled at the step's end is the bilinear map of the
+/// continuous system: its steady state at ω is the continuous one at (2/Δt) tan(ωΔt/2), a
+/// relative frequency error of (ωΔt)²/12 = 8.2e-5 at the 200 steps per period used here, which
+/// moves α by that times the curve's logarithmic slope, of order one away from the resonances'
+/// tops. Within 1 % in magnitude (the criterion of the check) and 1 % of |α| for the complex
+/// difference. Measured: 6.5e-5, 6.5e-5 and 9.8e-5 in magnitude (complex 7.8e-5, 1.2e-4,
+/// 1.2e-4), steady after 0.80, 0.30 and 0.21 s.
+#[test]
+fn time_steps_reach_the_harmonic_steady_state() {
+    let s = Scenario::default();
+    let settlement = flat(&s);
+    let force = 1e4;
+    let steps_per_period = 200;
+    for f in [50.0, 200.0, 800.0] {
+        let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 1);
+        let (x, _) = bay_near(&sys, &s, 0.5 * s.track.length());
+        sys.equilibrate_loads(&[x], &[0.0])
+            .expect("gravity equilibrium");
+        let alpha = receptance(&sys, f, x, &[x])[0];
+        let u0 = sys.rail_displacement(x);
+        let omega = 2.0 * PI * f;
+        let dt = 1.0 / (f * steps_per_period as f64);
+        let window = 10 * steps_per_period;
+        let (mut t, mut y) = (vec![0.0; window], vec![0.0; window]);
+        let limit = (4.0 / (window as f64 * dt)).ceil() as usize;
+        let mut last: Option<(f64, f64)> = None;
+        let mut step = 0usize;
+        let mut got = None;
+        for w in 0..limit {
+            for j in 0..window {
+                step += 1;
+                let time = step as f64 * dt;
+                sys.step_loads(dt, &[x], &[force * (omega * time).sin()])
+                    .expect("a linear step");
+                t[j] = time;
+                y[j] = sys.rail_displacement(x) - u0;
+            }
+            let (a, b) = fit_harmonic(omega, &t, &y);
+            if let Some((a0, b0)) = last {
+                let change = ((a - a0).powi(2) + (b - b0).powi(2)).sqrt() / a.hypot(b);
+                if change < 1e-5 {
+                    got = Some((w, c64::new(a, b) / force));
+                    break;
+                }
+            }
+            last = Some((a, b));
+        }
+        let (w, g) = got.expect("the transient decays within 4 s");
+        let mag = (g.norm() - alpha.norm()).abs() / alpha.norm();
+        let cplx = (g - alpha).norm() / alpha.norm();
+        println!(
+            "{f} Hz: receptance {alpha:.6e}, time steps {g:.6e} after {:.3} s; \
+             magnitude {mag:.1e}, complex {cplx:.1e}",
+            (w + 1) as f64 * window as f64 * dt
+        );
+        assert!(mag < 0.01 && cplx < 0.01, "{f} Hz: {g} vs {alpha}");
+    }
+}
