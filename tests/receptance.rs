@@ -473,3 +473,91 @@ fn time_steps_reach_the_harmonic_steady_state() {
         assert!(mag < 0.01 && cplx < 0.01, "{f} Hz: {g} vs {alpha}");
     }
 }
+
+/// The finite track's ends reflect the rail's waves, and the curves converge with its length:
+/// the flat default track (the command's Euler mesh, 8 elements per bay) of 12, 24 (the
+/// default), 48 and 96 slabs, the point receptance above the fastener nearest a third of a
+/// slab past the track's middle (the same fastener of its slab in each, 1.54 m from the slab's
+/// start) and at the mid-span beside it, 100 log-spaced frequencies over 10 Hz – 3 kHz, each
+/// against the 96 slabs' outside ±5 % of the pinned–pinned frequency (π/d)²√(EI/m)/2π, where the
+/// undamped mode with nodes at the fasteners makes the peak's height grow with the track (on a
+/// 0.05 % grid over ±10 %: 3.8e-9, 7.5e-9, 1.5e-8 and 2.8e-8 m/N at mid-span for 12 to 96
+/// slabs, in proportion to the length; its frequency 1312.3 Hz from 24 slabs on, 1313.0 Hz on
+/// 12). Within 1 % (the check's criterion) for 24 slabs and more. Measured: 1.6e-5 (fastener)
+/// and 2.3e-5 (mid-span) for 48 slabs, 1.3e-3 and 1.8e-3 for 24, both largest where the rail
+/// rides on its pads (134–150 Hz); 12 slabs miss by 1.6e-2.
+#[test]
+fn the_receptance_converges_with_track_length() {
+    let base = Scenario::default();
+    let t = &base.track;
+    let fpp = (PI / t.fastener_spacing).powi(2) * (t.rail_ei / t.rail_mass).sqrt() / (2.0 * PI);
+    let pitch = t.slab_length + t.slab_joint;
+    let freqs: Vec<f64> = (0..100)
+        .map(|j| 10.0 * 300f64.powf(j as f64 / 99.0))
+        .collect();
+    let peak_grid: Vec<f64> = (0..=400)
+        .map(|j| fpp * (0.9 + 0.2 * j as f64 / 400.0))
+        .collect();
+    let curves: Vec<(usize, Vec<[c64; 2]>)> = [96, 48, 24, 12]
+        .into_iter()
+        .map(|slabs| {
+            let mut s = base.clone();
+            s.track.slabs = slabs;
+            s.numerics.elements_per_bay = 8;
+            let settlement = flat(&s);
+            let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);
+            sys.equilibrate_loads(&[], &[])
+                .expect("gravity equilibrium");
+            let (xf, xs) = bay_near(&sys, &s, 0.5 * s.track.length() + pitch / 3.0);
+            let curve = freqs
+                .iter()
+                .map(|&f| {
+                    [
+                        receptance(&sys, f, xf, &[xf])[0],
+                        receptance(&sys, f, xs, &[xs])[0],
+                    ]
+                })
+                .collect();
+            let (mut best, mut at) = (0.0, 0.0);
+            for &f in &peak_grid {
+                let a = receptance(&sys, f, xs, &[xs])[0].norm();
+                if a > best {
+                    (best, at) = (a, f);
+                }
+            }
+            println!(
+                "{slabs} slabs ({:.1} m), fastener at {:.3} m of its slab: pinned–pinned peak at \
+                 {at:.1} Hz, {best:.3e} m/N at mid-span",
+                s.track.length(),
+                xf - pitch * (xf / pitch).floor()
+            );
+            (slabs, curve)
+        })
+        .collect();
+    let reference = &curves[0].1;
+    for (slabs, curve) in &curves[1..] {
+        let (mut worst, mut inside): ([f64; 2], f64) = ([0.0; 2], 0.0);
+        let mut worst_f = [0.0; 2];
+        for ((&f, a), r) in freqs.iter().zip(curve).zip(reference) {
+            for p in 0..2 {
+                let err = (a[p] - r[p]).norm() / r[p].norm();
+                if (f / fpp - 1.0).abs() < 0.05 {
+                    inside = inside.max(err);
+                } else if err > worst[p] {
+                    (worst[p], worst_f[p]) = (err, f);
+                }
+            }
+        }
+        println!(
+            "{slabs} slabs against 96: fastener {:.2e} (at {:.0} Hz), mid-span {:.2e} (at {:.0} \
+             Hz); within ±5 % of the pinned–pinned frequency {inside:.2e}",
+            worst[0], worst_f[0], worst[1], worst_f[1]
+        );
+        if *slabs >= 24 {
+            assert!(
+                worst[0] < 0.01 && worst[1] < 0.01,
+                "{slabs} slabs: {worst:?} at {worst_f:?} Hz"
+            );
+        }
+    }
+}
