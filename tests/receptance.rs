@@ -375,3 +375,189 @@ fn zero_frequency_is_the_force_coupled_compliance() {
         assert!(err < 1e-9, "{theory:?}: {total} vs {}", c[0]);
     }
 }
+
+/// The amplitude (a, b) of a sin ωt + b cos ωt + c fitted by least squares to `y` sampled at
+/// `t` (the normal equations of the three functions, solved by Cramer's rule).
+fn fit_harmonic(omega: f64, t: &[f64], y: &[f64]) -> (f64, f64) {
+    let mut n = [[0.0; 3]; 3];
+    let mut r = [0.0; 3];
+    for (&t, &y) in t.iter().zip(y) {
+        let g = [(omega * t).sin(), (omega * t).cos(), 1.0];
+        for a in 0..3 {
+            for b in 0..3 {
+                n[a][b] += g[a] * g[b];
+            }
+            r[a] += g[a] * y;
+        }
+    }
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&n);
+    let col = |k: usize| {
+        let mut m = n;
+        for a in 0..3 {
+            m[a][k] = r[a];
+        }
+        det(&m) / d
+    };
+    (col(0), col(1))
+}
+
+/// The time-domain solver reaches the receptance's steady state: the flat default track (its
+/// zone bearing everywhere, the gravity equilibrium's contact set, the time solver's default
+/// mesh of two elements per bay in both) under a force F sin ωt on the rail above the fastener
+/// nearest the middle (`FeSystem::step_loads`, one wheel standing there; F = 10 kN, far below
+/// the gravity preload that holds the zone's contact set, so the track stays linear). The
+/// rail's deflection there less its static value is fitted by least squares with
+/// a sin ωt + b cos ωt + c over windows of ten periods until two windows in a row agree within
+/// 1e-5 (the transient's free modes decayed; the test fails if they have not within 4 s), and
+/// (a + i b)/F is compared with α(f) at 50, 200 and 800 Hz. Newmark's average acceleration
+/// rule, the solver's, with the force sampled at the step's end is the bilinear map of the
+/// continuous system: its steady state at ω is the continuous one at (2/Δt) tan(ωΔt/2), a
+/// relative frequency error of (ωΔt)²/12 = 8.2e-5 at the 200 steps per period used here, which
+/// moves α by that times the curve's logarithmic slope, of order one away from the resonances'
+/// tops. Within 1 % in magnitude (the criterion of the check) and 1 % of |α| for the complex
+/// difference. Measured: 6.5e-5, 6.5e-5 and 9.8e-5 in magnitude (complex 7.8e-5, 1.2e-4,
+/// 1.2e-4), steady after 0.80, 0.30 and 0.21 s.
+#[test]
+fn time_steps_reach_the_harmonic_steady_state() {
+    let s = Scenario::default();
+    let settlement = flat(&s);
+    let force = 1e4;
+    let steps_per_period = 200;
+    for f in [50.0, 200.0, 800.0] {
+        let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 1);
+        let (x, _) = bay_near(&sys, &s, 0.5 * s.track.length());
+        sys.equilibrate_loads(&[x], &[0.0])
+            .expect("gravity equilibrium");
+        let alpha = receptance(&sys, f, x, &[x])[0];
+        let u0 = sys.rail_displacement(x);
+        let omega = 2.0 * PI * f;
+        let dt = 1.0 / (f * steps_per_period as f64);
+        let window = 10 * steps_per_period;
+        let (mut t, mut y) = (vec![0.0; window], vec![0.0; window]);
+        let limit = (4.0 / (window as f64 * dt)).ceil() as usize;
+        let mut last: Option<(f64, f64)> = None;
+        let mut step = 0usize;
+        let mut got = None;
+        for w in 0..limit {
+            for j in 0..window {
+                step += 1;
+                let time = step as f64 * dt;
+                sys.step_loads(dt, &[x], &[force * (omega * time).sin()])
+                    .expect("a linear step");
+                t[j] = time;
+                y[j] = sys.rail_displacement(x) - u0;
+            }
+            let (a, b) = fit_harmonic(omega, &t, &y);
+            if let Some((a0, b0)) = last {
+                let change = ((a - a0).powi(2) + (b - b0).powi(2)).sqrt() / a.hypot(b);
+                if change < 1e-5 {
+                    got = Some((w, c64::new(a, b) / force));
+                    break;
+                }
+            }
+            last = Some((a, b));
+        }
+        let (w, g) = got.expect("the transient decays within 4 s");
+        let mag = (g.norm() - alpha.norm()).abs() / alpha.norm();
+        let cplx = (g - alpha).norm() / alpha.norm();
+        println!(
+            "{f} Hz: receptance {alpha:.6e}, time steps {g:.6e} after {:.3} s; \
+             magnitude {mag:.1e}, complex {cplx:.1e}",
+            (w + 1) as f64 * window as f64 * dt
+        );
+        assert!(mag < 0.01 && cplx < 0.01, "{f} Hz: {g} vs {alpha}");
+    }
+}
+
+/// The finite track's ends reflect the rail's waves, and the curves converge with its length:
+/// the flat default track (the command's Euler mesh, 8 elements per bay) of 12, 24 (the
+/// default), 48 and 96 slabs, the point receptance above the fastener nearest a third of a
+/// slab past the track's middle (the same fastener of its slab in each, 1.54 m from the slab's
+/// start) and at the mid-span beside it, 100 log-spaced frequencies over 10 Hz – 3 kHz, each
+/// against the 96 slabs' outside ±5 % of the pinned–pinned frequency (π/d)²√(EI/m)/2π, where the
+/// undamped mode with nodes at the fasteners makes the peak's height grow with the track (on a
+/// 0.05 % grid over ±10 %: 3.8e-9, 7.5e-9, 1.5e-8 and 2.8e-8 m/N at mid-span for 12 to 96
+/// slabs, in proportion to the length; its frequency 1312.3 Hz from 24 slabs on, 1313.0 Hz on
+/// 12). Within 1 % (the check's criterion) for 24 slabs and more. Measured: 1.6e-5 (fastener)
+/// and 2.3e-5 (mid-span) for 48 slabs, 1.3e-3 and 1.8e-3 for 24, both largest where the rail
+/// rides on its pads (134–150 Hz); 12 slabs miss by 1.6e-2.
+#[test]
+fn the_receptance_converges_with_track_length() {
+    let base = Scenario::default();
+    let t = &base.track;
+    let fpp = (PI / t.fastener_spacing).powi(2) * (t.rail_ei / t.rail_mass).sqrt() / (2.0 * PI);
+    let pitch = t.slab_length + t.slab_joint;
+    let freqs: Vec<f64> = (0..100)
+        .map(|j| 10.0 * 300f64.powf(j as f64 / 99.0))
+        .collect();
+    let peak_grid: Vec<f64> = (0..=400)
+        .map(|j| fpp * (0.9 + 0.2 * j as f64 / 400.0))
+        .collect();
+    let curves: Vec<(usize, Vec<[c64; 2]>)> = [96, 48, 24, 12]
+        .into_iter()
+        .map(|slabs| {
+            let mut s = base.clone();
+            s.track.slabs = slabs;
+            s.numerics.elements_per_bay = 8;
+            let settlement = flat(&s);
+            let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);
+            sys.equilibrate_loads(&[], &[])
+                .expect("gravity equilibrium");
+            let (xf, xs) = bay_near(&sys, &s, 0.5 * s.track.length() + pitch / 3.0);
+            let curve = freqs
+                .iter()
+                .map(|&f| {
+                    [
+                        receptance(&sys, f, xf, &[xf])[0],
+                        receptance(&sys, f, xs, &[xs])[0],
+                    ]
+                })
+                .collect();
+            let (mut best, mut at) = (0.0, 0.0);
+            for &f in &peak_grid {
+                let a = receptance(&sys, f, xs, &[xs])[0].norm();
+                if a > best {
+                    (best, at) = (a, f);
+                }
+            }
+            println!(
+                "{slabs} slabs ({:.1} m), fastener at {:.3} m of its slab: pinned–pinned peak at \
+                 {at:.1} Hz, {best:.3e} m/N at mid-span",
+                s.track.length(),
+                xf - pitch * (xf / pitch).floor()
+            );
+            (slabs, curve)
+        })
+        .collect();
+    let reference = &curves[0].1;
+    for (slabs, curve) in &curves[1..] {
+        let (mut worst, mut inside): ([f64; 2], f64) = ([0.0; 2], 0.0);
+        let mut worst_f = [0.0; 2];
+        for ((&f, a), r) in freqs.iter().zip(curve).zip(reference) {
+            for p in 0..2 {
+                let err = (a[p] - r[p]).norm() / r[p].norm();
+                if (f / fpp - 1.0).abs() < 0.05 {
+                    inside = inside.max(err);
+                } else if err > worst[p] {
+                    (worst[p], worst_f[p]) = (err, f);
+                }
+            }
+        }
+        println!(
+            "{slabs} slabs against 96: fastener {:.2e} (at {:.0} Hz), mid-span {:.2e} (at {:.0} \
+             Hz); within ±5 % of the pinned–pinned frequency {inside:.2e}",
+            worst[0], worst_f[0], worst[1], worst_f[1]
+        );
+        if *slabs >= 24 {
+            assert!(
+                worst[0] < 0.01 && worst[1] < 0.01,
+                "{slabs} slabs: {worst:?} at {worst_f:?} Hz"
+            );
+        }
+    }
+}
