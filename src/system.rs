@@ -10,6 +10,7 @@
 
 use crate::contact::WheelSpring;
 use crate::excitation::irregularity::RailSurface;
+use crate::fe::rails::TwoRailError;
 use crate::fe::{FePoint, FeSystem, TwoRailSystem};
 use crate::modal::assembly::TrackModel;
 use crate::modal::{ModalSystem, PointShapes};
@@ -108,6 +109,18 @@ impl System {
         system
     }
 
+    /// The two-rail track of `scenario` (`track.rails = 2`, finite elements) with `nw` wheels
+    /// pressed to given displacements and no vehicle ([`TwoRailSystem::pressed`]).
+    pub fn two_rail_pressed(scenario: &Scenario, nw: usize) -> Result<Self, TwoRailError> {
+        let numerics = scenario.numerics.resolved(&scenario.track);
+        let mut system =
+            TwoRailSystem::pressed(&scenario.track, &scenario.settlement, &numerics, nw)?;
+        *Track::surface_mut(&mut system) = scenario
+            .irregularity
+            .rail_surface(scenario.track.length(), 2);
+        Ok(System::TwoRail(Box::new(system)))
+    }
+
     /// The rail's running surface.
     pub fn surface(&self) -> &RailSurface {
         self.track().surface()
@@ -141,7 +154,7 @@ impl System {
         match self {
             System::Modal(m) => m.vehicle.as_ref(),
             System::Fe(f) => f.vehicle.as_ref(),
-            System::TwoRail(t) => Some(&t.vehicle),
+            System::TwoRail(t) => t.vehicle.as_ref(),
         }
     }
 

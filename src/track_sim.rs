@@ -22,8 +22,11 @@
 //! order (a 3-D vehicle that numbers its left wheels first). Its running surface is its rail's deflection with the interior
 //! deflection under its force and its rail's irregularity η_r(x) (the vertical profile ± half
 //! the cross-level), and the compliance has the cross-rail terms of
-//! [`crate::fe::TwoRailTrack::load_compliance`]. The wheels as contact springs (the kinematic
-//! coupling) are not built on two rails.
+//! [`crate::fe::TwoRailTrack::load_compliance`].
+//!
+//! The wheels as contact springs ([`TrackSim::new`]) on two rails press the two-rail track of
+//! the monolithic passage without its vehicle ([`crate::fe::TwoRailSystem::pressed`]): wheel k
+//! on rail [`TrackSim::rail_of`]`(k)`, each wheelset's two wheels at one x.
 
 use serde::{Deserialize, Serialize};
 
@@ -120,9 +123,9 @@ struct TwoRails {
     half_spacing: f64,
 }
 
-/// Says that a two-rail track is driven through the force coupling only.
-const TWO_RAILS_FORCES: &str = "track.rails = 2 runs in the force coupling only (SlabTrackForce: the \
-    vehicle owns the contact); the wheels as contact springs on two rails are not built";
+/// Says that a two-rail track built for the force coupling is driven by forces.
+const TWO_RAILS_FORCES: &str = "this two-rail track is built for the force coupling (the vehicle \
+    owns the contact): the wheels as contact springs on two rails are a track of TrackSim::new";
 
 /// The track on its subgrade with `n` wheels whose kinematics are given.
 pub struct TrackSim {
@@ -149,15 +152,41 @@ pub struct TrackSim {
     substep: f64,
     /// The state at the start of the current advance, restored when it fails.
     saved: SystemState,
+    /// Where the probe outputs are read, m.
+    probe_x: f64,
     /// The two-rail track, which then carries the wheels in place of `system`.
     two: Option<Box<TwoRails>>,
 }
 
 impl TrackSim {
     /// Assembles the track of `scenario` for `n_wheels` wheels (rest state: all zero).
+    ///
+    /// With `track.rails = 2` the two-rail track (finite elements only) with the wheels pressed
+    /// to their displacements and no vehicle: wheel k on rail [`TrackSim::rail_of`]`(k)`, an
+    /// even number of wheels, each pair 2j, 2j + 1 (a wheelset) at one x.
     pub fn new(scenario: &Scenario, n_wheels: usize) -> Result<Self, ModelError> {
-        scenario.validate_one_rail()?;
-        Self::new_forces(scenario, n_wheels)
+        if scenario.track.rails != 2 {
+            return Self::new_forces(scenario, n_wheels);
+        }
+        // The validation refuses the modal track on two rails.
+        scenario.validate()?;
+        let numerics = scenario.numerics.resolved(&scenario.track);
+        if !n_wheels.is_multiple_of(2) {
+            return Err(crate::params::ParamError::text(
+                "number of wheels",
+                &n_wheels.to_string(),
+                "must be even with track.rails = 2 (per wheelset a left and a right wheel)",
+            )
+            .into());
+        }
+        let system = System::two_rail_pressed(scenario, n_wheels).map_err(|e| {
+            crate::params::ParamError::text(
+                "numerics.zone_points_across",
+                &numerics.zone_points_across.to_string(),
+                &format!("{e}"),
+            )
+        })?;
+        Ok(Self::with_system(system, scenario, n_wheels, None))
     }
 
     /// Assembles the track of `scenario` for `n_wheels` wheels driven by forces
@@ -175,9 +204,6 @@ impl TrackSim {
         scenario.validate()?;
         let n_wheels = wheel_rails.len();
         let system = System::new(scenario, false, n_wheels);
-        let system_state = system.state().clone();
-        let fields = ZoneFields::new(&system, scenario);
-        let structure = StructureFields::new(&system, scenario);
         let two = if scenario.track.rails == 2 {
             let numerics = scenario.numerics.resolved(&scenario.track);
             if numerics.discretization != Discretization::Fe {
@@ -229,7 +255,19 @@ impl TrackSim {
         } else {
             None
         };
-        Ok(Self {
+        Ok(Self::with_system(system, scenario, n_wheels, two))
+    }
+
+    fn with_system(
+        system: System,
+        scenario: &Scenario,
+        n_wheels: usize,
+        two: Option<Box<TwoRails>>,
+    ) -> Self {
+        let system_state = system.state().clone();
+        let fields = ZoneFields::new(&system, scenario);
+        let structure = StructureFields::new(&system, scenario);
+        Self {
             system,
             fields,
             structure,
@@ -245,9 +283,10 @@ impl TrackSim {
             z: vec![0.0; n_wheels],
             speed: scenario.vehicle.speed,
             substep: 0.0,
-            saved: system_state.clone(),
+            saved: system_state,
+            probe_x: scenario.run.probe_x,
             two,
-        })
+        }
     }
 
     /// The rail wheel `k` runs on by default when the track has two: 0 (left) for even k, 1
@@ -269,7 +308,7 @@ impl TrackSim {
 
     /// Whether the track has two rails.
     pub fn two_rails(&self) -> bool {
-        self.two.is_some()
+        self.two.is_some() || matches!(self.system, System::TwoRail(_))
     }
 
     fn one_rail(&self) -> Result<(), SolveError> {
@@ -319,7 +358,22 @@ impl TrackSim {
         for (k, w) in wheels.iter().enumerate() {
             self.on_track(k, w.x)?;
         }
-        Ok(())
+        self.paired(|k| wheels[k].x)
+    }
+
+    /// On the two-rail track of the kinematic coupling, each wheelset's right wheel 2j + 1
+    /// stands at its left wheel's x.
+    fn paired(&self, x: impl Fn(usize) -> f64) -> Result<(), SolveError> {
+        if !matches!(self.system, System::TwoRail(_)) {
+            return Ok(());
+        }
+        match (1..self.n_wheels()).step_by(2).find(|&k| x(k) != x(k - 1)) {
+            Some(k) => Err(SolveError::BadInput {
+                what: "wheel x (a wheelset's right wheel at its left wheel's x on two rails)",
+                value: x(k),
+            }),
+            None => Ok(()),
+        }
     }
 
     /// The track's modes describe it between its supports only: a wheel must stand there.
@@ -391,6 +445,7 @@ impl TrackSim {
         for (k, &xk) in x.iter().enumerate() {
             self.on_track(k, xk)?;
         }
+        self.paired(|k| x[k])?;
         if let Some(t) = &mut self.two {
             let info = start_moving_two(t, x, loads, self.speed)?;
             let spring = self.system.spring();
@@ -688,7 +743,17 @@ impl TrackSim {
         self.structure
             .update(&self.system, &self.x, &mut out.structure);
         out.structure_static = self.at_rest.unwrap_or([f64::NAN; structure::COLUMNS]);
+        self.rolls(&mut out);
         out
+    }
+
+    /// The slab's and the base's roll at the probe on the two-rail track of the kinematic
+    /// coupling (NaN on one rail).
+    fn rolls(&self, out: &mut TrackOutputs) {
+        (out.slab_roll, out.base_roll) = match &self.system {
+            System::TwoRail(t) => (t.slab_roll(self.probe_x), t.base_roll(self.probe_x)),
+            _ => (f64::NAN, f64::NAN),
+        };
     }
 
     /// [`TrackSim::outputs`] with the structure's left NaN: [`TrackSim::deferred_structure`]
@@ -704,6 +769,7 @@ impl TrackSim {
             self.at_rest = None;
         }
         let mut out = self.fields.outputs(&self.system);
+        self.rolls(&mut out);
         out.structure.fill(f64::NAN);
         out.structure_static = self.at_rest.unwrap_or([f64::NAN; structure::COLUMNS]);
         self.structure_x.copy_from_slice(&self.x);

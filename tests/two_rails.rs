@@ -291,8 +291,9 @@ fn one_sided_trough_converges() {
 
 /// `track.rails = 2` is a valid scenario for the library's two-rail track, which refuses a
 /// one-rail track's parameters; a passage runs two rails under the roll car and refuses the
-/// vertical car there, naming both fields; SlabTrack refuses two rails, naming the force
-/// coupling that runs them (`TrackSim::new_forces`), the modal track always, and a settlement
+/// vertical car there, naming both fields; SlabTrack runs two rails with a wheel on each per
+/// wheelset (an even number of wheels), as the force coupling does (`TrackSim::new_forces`);
+/// the modal track is refused always, and a settlement
 /// varying across the width needs two rails.
 #[test]
 fn two_rails_where_they_run() {
@@ -308,14 +309,13 @@ fn two_rails_where_they_run() {
     let mut roll = s.clone();
     roll.vehicle.model = slabtrack::params::VehicleModel::Roll;
     roll.validate_passage().expect("the roll car on two rails");
-    let e = slabtrack::TrackSim::new(&s, 4)
+    let kinematic = slabtrack::TrackSim::new(&s, 4).expect("SlabTrack on two rails");
+    assert!(kinematic.two_rails());
+    let e = slabtrack::TrackSim::new(&s, 3)
         .err()
-        .expect("SlabTrack on one rail")
+        .expect("a wheel on each rail per wheelset")
         .to_string();
-    assert!(
-        e.starts_with("track.rails = 2:") && e.contains("SlabTrackForceTwoRail"),
-        "{e}"
-    );
+    assert!(e.starts_with("number of wheels = 3: must be even"), "{e}");
     let two = slabtrack::TrackSim::new_forces(&s, 4).expect("two rails in force coupling");
     assert!(two.two_rails());
     s.numerics.discretization = slabtrack::Discretization::Modal;

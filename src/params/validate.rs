@@ -186,8 +186,9 @@ impl Scenario {
         Ok(())
     }
 
-    /// Checks that the scenario has one rail, as SlabTrack runs it (the two-rail track runs
-    /// under given wheel forces there: SlabTrackForceTwoRail, [`crate::TrackSim::new_forces`]).
+    /// Checks that the scenario has one rail, as the one-rail SlabTrack FMU runs it (the
+    /// two-rail track runs under given wheel forces there: SlabTrackForceTwoRail,
+    /// [`crate::TrackSim::new_forces`]).
     pub fn validate_one_rail(&self) -> Result<(), ParamError> {
         if self.track.rails == 1 {
             return Ok(());

@@ -1190,7 +1190,13 @@ impl SlabTrackModel {
     fn new_sim(&self, scenario: &Scenario, wheel_rails: &[usize]) -> FmiResult<TrackSim> {
         Ok(match self.coupling {
             Coupling::Force => TrackSim::new_forces_on(scenario, wheel_rails)?,
-            Coupling::Kinematics => TrackSim::new(scenario, self.n)?,
+            Coupling::Kinematics => {
+                // The one-rail FMU declares one rail's wheels and outputs.
+                scenario
+                    .validate_one_rail()
+                    .map_err(slabtrack::ModelError::from)?;
+                TrackSim::new(scenario, self.n)?
+            }
         })
     }
 

@@ -62,6 +62,10 @@ use crate::system::TWO_RAIL_FORCES;
 use crate::track::Track;
 use crate::vehicle;
 
+/// Says that a two-rail system without a vehicle takes its wheels' displacements.
+const NO_VEHICLE: &str = "the two-rail track without a vehicle presses its wheels to given \
+    displacements";
+
 /// The vehicle's effective matrix for one step size: its lower Cholesky factor, L_v⁻¹ e_w and
 /// the wheels' vehicle part of G.
 struct VehicleFactor {
@@ -84,8 +88,9 @@ struct How {
 /// The roll car on the two-rail finite-element track, ready to step.
 pub struct TwoRailSystem {
     track: TwoRailTrack,
-    /// The vehicle.
-    pub vehicle: VehicleParams,
+    /// The vehicle; `None` when the wheels are only pressed to given displacements
+    /// ([`TwoRailSystem::pressed`]).
+    pub vehicle: Option<VehicleParams>,
     /// The rails' running surface (both rails' irregularity).
     surface: RailSurface,
     state: SystemState,
@@ -131,14 +136,40 @@ impl TwoRailSystem {
         numerics: &Numerics,
     ) -> Result<Self, TwoRailError> {
         let nw = vehicle.n_wheels();
+        Self::build(params, settlement, Some(vehicle), numerics, nw)
+    }
+
+    /// The track `params` (with `track.rails = 2`) on `settlement` with `nw` wheels (an even
+    /// number) and no vehicle: the wheels are Hertz springs pressed to given displacements,
+    /// wheel 2j on the left rail and 2j + 1 on the right, each pair at one x.
+    pub fn pressed(
+        params: &TrackParams,
+        settlement: &Settlement,
+        numerics: &Numerics,
+        nw: usize,
+    ) -> Result<Self, TwoRailError> {
+        Self::build(params, settlement, None, numerics, nw)
+    }
+
+    fn build(
+        params: &TrackParams,
+        settlement: &Settlement,
+        vehicle: Option<VehicleParams>,
+        numerics: &Numerics,
+        nw: usize,
+    ) -> Result<Self, TwoRailError> {
         let rail: Vec<usize> = (0..nw).map(|k| k % 2).collect();
         let track = TwoRailTrack::new(params, settlement, numerics, &rail)?;
-        let nv = vehicle::dof_per_car(&vehicle) * vehicle.cars;
+        let nv = vehicle
+            .as_ref()
+            .map_or(0, |v| vehicle::dof_per_car(v) * v.cars);
         let mut mv = vec![0.0; nv];
         let mut kv = Mat::zeros(nv, nv);
         let mut cv = Mat::zeros(nv, nv);
         let mut gv = vec![0.0; nv];
-        vehicle::assemble(&vehicle, 0, &mut mv, kv.as_mut(), cv.as_mut(), &mut gv);
+        if let Some(v) = &vehicle {
+            vehicle::assemble(v, 0, &mut mv, kv.as_mut(), cv.as_mut(), &mut gv);
+        }
         let nt = track.sym.mesh.nodes() * B;
         let nz = track.sym.zone.x.len();
         let n = nv + 2 * nt;
@@ -188,6 +219,23 @@ impl TwoRailSystem {
             qv: Mat::zeros(nv, 1),
             q_old: vec![0.0; nv],
         })
+    }
+
+    /// The vehicle, on the paths that solve it (the wheels not pressed: checked by
+    /// [`TwoRailSystem::wheels_given`]).
+    fn car(&self) -> &VehicleParams {
+        self.vehicle
+            .as_ref()
+            .expect("the vehicle's paths run with a vehicle")
+    }
+
+    /// Refuses a solve of the vehicle's wheels (`z` not given) without a vehicle.
+    fn wheels_given(&self, z: Option<&[f64]>) -> Result<(), SolveError> {
+        if z.is_none() && self.vehicle.is_none() {
+            Err(SolveError::Unsupported(NO_VEHICLE))
+        } else {
+            Ok(())
+        }
     }
 
     /// The two-rail track.
@@ -263,8 +311,20 @@ impl TwoRailSystem {
         if let Some(i) = self.factors.iter().position(|f| f.dt == dt) {
             return Ok(i);
         }
-        let nm = Newmark::new(dt, self.numerics.beta, self.numerics.gamma);
         let (nv, nw) = (self.nv, self.nw);
+        let Some(car) = &self.vehicle else {
+            if self.factors.len() == FACTOR_CACHE {
+                self.factors.remove(0);
+            }
+            self.factors.push(VehicleFactor {
+                dt,
+                lv: Mat::zeros(0, 0),
+                yvw: Mat::zeros(0, nw),
+                gvw: vec![0.0; nw * nw],
+            });
+            return Ok(self.factors.len() - 1);
+        };
+        let nm = Newmark::new(dt, self.numerics.beta, self.numerics.gamma);
         let av = nm.effective_dense(self.kv.as_ref(), self.cv.as_ref(), &self.mv);
         let llt = av
             .llt(Side::Lower)
@@ -272,7 +332,7 @@ impl TwoRailSystem {
         let lv = llt.L().to_owned();
         let mut yvw = Mat::zeros(nv, nw);
         for w in 0..nw {
-            for (i, c) in vehicle::wheel_terms(vehicle::wheel_dofs(&self.vehicle, w)) {
+            for (i, c) in vehicle::wheel_terms(vehicle::wheel_dofs(car, w)) {
                 yvw[(i, w)] += c;
             }
         }
@@ -320,6 +380,7 @@ impl TwoRailSystem {
     /// One Newmark step of `dt` to wheel positions `x` at its end, the wheels on the vehicle
     /// or (with `z`) pressed to the displacements `z`.
     pub fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        self.wheels_given(z)?;
         self.push();
         let vi = self.vehicle_factor(dt)?;
         let vf = self.factors.swap_remove(vi);
@@ -753,7 +814,7 @@ impl TwoRailSystem {
     /// The static equilibrium under gravity with the vehicle's statically determinate wheel
     /// loads on the rails, the vehicle seated on them.
     fn equilibrate_vehicle(&mut self, x: &[f64]) -> Result<StepInfo, SolveError> {
-        let p = vec![self.vehicle.static_wheel_load(); self.nw];
+        let p = vec![self.car().static_wheel_load(); self.nw];
         let info = self.track.equilibrate_loads(x, &p)?;
         self.pull();
         self.state.wheel_force.copy_from_slice(&p);
@@ -777,7 +838,7 @@ impl TwoRailSystem {
                 + c * p[w]
                 + self.surface.height(self.rail[w], xw);
             let target = rail + self.spring.compression(p[w]);
-            match vehicle::wheel_dofs(&self.vehicle, w) {
+            match vehicle::wheel_dofs(self.car(), w) {
                 [(d, _), (_, 0.0)] => fixed[d] = target,
                 [(d, _), (r, c)] => {
                     for (i, share) in [(d, 0.5 * target), (r, 0.5 * target / c)] {
@@ -819,6 +880,7 @@ impl TwoRailSystem {
     /// a = M⁻¹ (g − K q − C q̇ + its share of the wheel forces − its zone forces), the vehicle's
     /// from its suspensions and the wheel forces.
     fn acceleration(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<(), SolveError> {
+        self.wheels_given(z)?;
         self.push();
         let (nv, nt, nw) = (self.nv, self.nt, self.nw);
         // The wheel forces of the state's displacements.
@@ -828,7 +890,7 @@ impl TwoRailSystem {
             let zw = match z {
                 Some(z) => z[w],
                 None => {
-                    vehicle::wheel_value(vehicle::wheel_dofs(&self.vehicle, w), |i| self.state.q[i])
+                    vehicle::wheel_value(vehicle::wheel_dofs(self.car(), w), |i| self.state.q[i])
                 }
             };
             let c = self.track.sym.wheel.interior[w];
@@ -912,7 +974,7 @@ impl TwoRailSystem {
             matmul(rv.as_mut(), Accum::Add, self.kv.as_ref(), q, -1.0, Par::Seq);
             matmul(rv.as_mut(), Accum::Add, self.cv.as_ref(), v, -1.0, Par::Seq);
             for (w, &f) in wheel_f.iter().enumerate() {
-                for (i, c) in vehicle::wheel_terms(vehicle::wheel_dofs(&self.vehicle, w)) {
+                for (i, c) in vehicle::wheel_terms(vehicle::wheel_dofs(self.car(), w)) {
                     rv[(i, 0)] -= f * c;
                 }
             }
@@ -1032,6 +1094,7 @@ impl Track for TwoRailSystem {
     }
 
     fn equilibrate(&mut self, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError> {
+        self.wheels_given(z)?;
         self.push();
         match z {
             Some(z) => self.equilibrate_pressed(x, z),
