@@ -11,6 +11,18 @@
 //! - in Markdown files, a relative link `[text](path#anchor)`: the path relative to the file
 //!   (Markdown's rule), and the anchor, when the target is a Markdown file, one of its headings
 //!   (GitHub's slugs: lower case, punctuation dropped, spaces to hyphens).
+//!
+//! and, in the Markdown files other than the change log (which names files as they were), for
+//! three kinds of code name, inside inline code spans and fenced code blocks:
+//!
+//! - a path under one of the repository's top-level folders (`src/fe/mod.rs`,
+//!   `tests/python/test_ssp.py`, `examples/default.ssd`): it must exist. Patterns (`*`, `{a,b}`,
+//!   `<name>`, `…`) are skipped.
+//! - a bare file name of source, test or example kind (`passage.rs`, `test_ssp.py`,
+//!   `roll.ssd`): some file of the repository must have that name.
+//! - a test, function or key named in code: a name such as `the_static_state_is_gravity_alone`
+//!   (letters, digits and at least two underscores) must occur as a word in the code, and the
+//!   test target after `--test` must be a test file of some crate.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -150,6 +162,189 @@ fn resolves(file: &Path, name: &str) -> bool {
         .any(|d| d.join(name).exists())
 }
 
+/// The repository's top-level folders whose paths the documents name.
+const TOP_DIRS: [&str; 8] = [
+    "src/",
+    "tests/",
+    "fmu-build/",
+    "examples/",
+    "docs/",
+    "python/",
+    "modelDescription/",
+    ".ci/",
+];
+
+/// The code spans of a Markdown text, with their line numbers: the inline spans of every line
+/// outside fences, and every line of a fenced block whole.
+fn code_spans(text: &str) -> Vec<(usize, &str)> {
+    let mut spans = Vec::new();
+    let mut fenced = false;
+    for (n, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+            continue;
+        }
+        if fenced {
+            spans.push((n + 1, line));
+            continue;
+        }
+        let mut parts = line.split('`');
+        parts.next();
+        while let (Some(code), Some(_)) = (parts.next(), parts.next()) {
+            spans.push((n + 1, code));
+        }
+    }
+    spans
+}
+
+/// What a code span names: paths, bare file names, identifiers and `--test` targets, each
+/// stripped of the punctuation around it.
+#[derive(Debug, PartialEq)]
+enum CodeName<'a> {
+    Path(&'a str),
+    File(&'a str),
+    Ident(&'a str),
+    TestTarget(&'a str),
+}
+
+fn code_names(span: &str) -> Vec<CodeName<'_>> {
+    let mut out = Vec::new();
+    let mut after_test = false;
+    for raw in span.split(|c: char| {
+        c.is_whitespace() || matches!(c, ',' | ';' | '(' | ')' | '"' | '\'' | '=' | '[' | ']')
+    }) {
+        let token = raw.trim_matches(|c: char| matches!(c, ':' | '.' | '`'));
+        if token.is_empty() {
+            continue;
+        }
+        if after_test {
+            after_test = false;
+            if token.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                out.push(CodeName::TestTarget(token));
+                continue;
+            }
+        }
+        if token == "--test" {
+            after_test = true;
+            continue;
+        }
+        // A placeholder in capitals (`SYSTEM.ssd`, `NAME_phase_deg`) names no file or word.
+        let placeholder = token
+            .split(['.', '_'])
+            .next()
+            .is_some_and(|w| w.len() > 1 && w.chars().all(|c| c.is_ascii_uppercase()));
+        let pattern = placeholder || token.contains(['*', '{', '}', '<', '>', '…', '$', '#', '%']);
+        if pattern {
+            continue;
+        }
+        if TOP_DIRS.iter().any(|d| token.starts_with(d)) {
+            // `path:line` and `path::item` name the path.
+            let path = token.split("::").next().unwrap_or(token);
+            let path = path.split(':').next().unwrap_or(path);
+            out.push(CodeName::Path(path));
+        } else if !token.contains('/') {
+            let ext = token.rsplit_once('.').map(|(_, e)| e);
+            if matches!(ext, Some("rs" | "py" | "ssd" | "sh"))
+                && token
+                    .chars()
+                    .next()
+                    .is_some_and(|c| c.is_ascii_alphanumeric())
+            {
+                out.push(CodeName::File(token));
+            } else if token.matches('_').count() >= 2
+                && token.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                && token
+                    .chars()
+                    .next()
+                    .is_some_and(|c| c.is_ascii_alphabetic())
+            {
+                out.push(CodeName::Ident(token));
+            }
+        }
+    }
+    out
+}
+
+/// Every file name of the repository, and every word of its code files (`.rs`, `.py`, `.toml`,
+/// `.ssd`, `.sh`), for the code names the documents mention.
+fn code_index(files: &[PathBuf]) -> (BTreeSet<String>, BTreeSet<String>) {
+    let mut names = BTreeSet::new();
+    let mut words = BTreeSet::new();
+    for file in files {
+        if let Some(name) = file.file_name().and_then(|n| n.to_str()) {
+            names.insert(name.to_owned());
+        }
+        let code = file.extension().is_some_and(|e| e != "md");
+        if !code {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(file) else {
+            continue;
+        };
+        for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            if word.contains('_') {
+                words.insert(word.to_owned());
+            }
+        }
+    }
+    (names, words)
+}
+
+/// The test targets of every crate: the file stems under each crate's `tests/`.
+fn test_targets(files: &[PathBuf]) -> BTreeSet<String> {
+    files
+        .iter()
+        .filter(|f| {
+            f.extension().is_some_and(|e| e == "rs")
+                && f.parent()
+                    .and_then(|p| p.file_name())
+                    .is_some_and(|n| n == "tests")
+        })
+        .filter_map(|f| f.file_stem().and_then(|s| s.to_str()).map(str::to_owned))
+        .collect()
+}
+
+/// Every code name of the documents that names nothing in the repository, as
+/// `file:line: name`.
+fn dangling_code_names() -> Vec<String> {
+    let root = root();
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    files.sort();
+    let (names, words) = code_index(&files);
+    let targets = test_targets(&files);
+    let mut bad = Vec::new();
+    for file in &files {
+        let markdown = file.extension().is_some_and(|e| e == "md");
+        let history = file.file_name().is_some_and(|n| n == "CHANGELOG.md");
+        if !markdown || history {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(file) else {
+            continue;
+        };
+        let shown = file
+            .strip_prefix(&root)
+            .unwrap_or(file)
+            .display()
+            .to_string();
+        for (line, span) in code_spans(&text) {
+            for name in code_names(span) {
+                let found = match name {
+                    CodeName::Path(p) => root.join(p).exists(),
+                    CodeName::File(f) => names.contains(f),
+                    CodeName::Ident(i) => words.contains(i),
+                    CodeName::TestTarget(t) => targets.contains(t),
+                };
+                if !found {
+                    bad.push(format!("{shown}:{line}: {name:?}"));
+                }
+            }
+        }
+    }
+    bad
+}
+
 /// Every dangling reference of the repository, as `file:line: reference`.
 fn dangling() -> Vec<String> {
     let root = root();
@@ -211,6 +406,47 @@ fn every_referenced_document_exists() {
         "references to files that are not in the repository:\n  {}",
         bad.join("\n  ")
     );
+}
+
+#[test]
+fn every_file_test_and_name_the_documents_mention_exists() {
+    let bad = dangling_code_names();
+    assert!(
+        bad.is_empty(),
+        "code names in the documents that name nothing in the repository:\n  {}",
+        bad.join("\n  ")
+    );
+}
+
+/// The code-name scanner sorts what a span names, so that a clean scan means something.
+#[test]
+fn the_code_name_scanner_finds_names() {
+    use CodeName::*;
+    assert_eq!(
+        code_names("cargo test --release -p slabtrack --test closed_forms -- --nocapture"),
+        [TestTarget("closed_forms")]
+    );
+    assert_eq!(
+        code_names("tests/python/test_ssp.py, `test_examples.py`; src/fe/mod.rs:120"),
+        [
+            Path("tests/python/test_ssp.py"),
+            File("test_examples.py"),
+            Path("src/fe/mod.rs")
+        ]
+    );
+    assert_eq!(
+        code_names("the_static_state_is_gravity_alone rail.theory fmu-build/fmus/*/src"),
+        [Ident("the_static_state_is_gravity_alone")]
+    );
+    assert!(code_names("SYSTEM.ssd NAME_mag_m_per_N").is_empty());
+    let spans = code_spans("a `x` b `y z`\n```sh\nrun it\n```\nc");
+    assert_eq!(spans, [(1, "x"), (1, "y z"), (3, "run it")]);
+    let files = [root().join("tests/docs_links.rs")];
+    let (names, words) = code_index(&files);
+    assert!(names.contains("docs_links.rs"));
+    assert!(words.contains("the_code_name_scanner_finds_names"));
+    assert!(!words.contains("a_name_no_code_has_at_all".replace('a', "b").as_str()));
+    assert!(test_targets(&files).contains("docs_links"));
 }
 
 /// The scanner finds what it is meant to find, so that a clean scan means something. (The
