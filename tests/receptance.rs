@@ -178,21 +178,28 @@ fn mid_span_peaks_at_the_pinned_pinned_frequency() {
 
 /// The meshes the command uses by default are converged: on the flat default track the point
 /// receptances above a fastener and at mid-span and the transfer receptance one bay along agree
-/// with those of twice as many elements within 1 % (the issue's criterion; 100 log-spaced
-/// frequencies). The Euler rail: 8 against 16 elements per bay, 10 Hz – 3 kHz; measured 3.3e-4
-/// of the complex receptance at most (the command's 400 frequencies, magnitudes only: 0.46 % at
-/// most, at the pinned–pinned peak). The Timoshenko rail converges more slowly (its element's
-/// shear strain is constant along it, so its dynamic error falls as h², measured: a factor 5
-/// per halving) and takes 32 elements per bay against 64, 10 Hz – 2.5 kHz outside ±5 % of its
-/// pinned–pinned peak, whose sharp top (no rail damping) moves the most; measured 4.2e-3
-/// there, 6.2e-3 within the ±5 %, and 5.4 % at the sharp minimum near 2.67 kHz above the band
-/// checked (docs/model.md).
+/// with those of twice as many elements within 1 % (the issue's criterion) from 10 Hz to the
+/// band's top, 3 kHz (100 log-spaced frequencies, and for the Timoshenko rail 0.5 % steps from
+/// 2 to 6 % on either side of each pinned–pinned frequency, where its error is largest). The
+/// Euler rail: 8 against 16 elements per bay, everywhere; measured 3.3e-4 of the complex
+/// receptance at most. The Timoshenko rail converges more slowly (its element's shear strain is
+/// constant along it, so its dynamic error falls as h²: measured, a factor 4 per halving) and
+/// takes 64 elements per bay against 128, leaving out ±2 % around the rail's two pinned–pinned
+/// frequencies in the band, the simply supported Timoshenko span's first frequency for the span
+/// d (995.5 Hz) and for d/2 (2686 Hz, its second mode: nodes at the fasteners and at mid-span,
+/// so that neither load point drives it and a sharp minimum appears in all three curves). No
+/// damping acts on either mode (the rail has none, the fasteners sit at its nodes), so the top
+/// of the first and the bottom of the second move with the mesh's slight shift of their
+/// frequency and the relative difference there reaches 4 % and 86 % (measured on a 0.25 %
+/// grid; 32 elements per bay against 64: 15 % and 100 %, and 1.5 % at 2.83 kHz outside the
+/// windows, so 32 do not meet the criterion). Measured: 6.2e-3 at most outside the windows (at
+/// 2740 Hz, the second window's edge), 1.9e-2 at the one frequency of the 100 inside them.
+/// Inside the second window the minimum's frequency is what converges: the minimum of the
+/// point receptance above the fastener on a 0.1 % grid lies at the same frequency on both
+/// meshes (within one step) and within 2 % of the closed form (the issue's criterion for the
+/// pinned–pinned frequency); measured 2689.1 Hz on both meshes on a 0.05 % grid, +0.10 %.
 #[test]
 fn the_default_meshes_are_converged() {
-    let meshes = |t| match t {
-        slabtrack::RailTheory::Euler => ([8, 16], 3000.0),
-        slabtrack::RailTheory::Timoshenko => ([32, 64], 2500.0),
-    };
     for theory in [
         slabtrack::RailTheory::Euler,
         slabtrack::RailTheory::Timoshenko,
@@ -200,7 +207,8 @@ fn the_default_meshes_are_converged() {
         let mut s = Scenario::default();
         s.track.rail_theory = theory;
         let settlement = flat(&s);
-        let (pair, top) = meshes(theory);
+        let timoshenko = theory == slabtrack::RailTheory::Timoshenko;
+        let pair = if timoshenko { [64, 128] } else { [8, 16] };
         let systems: Vec<FeSystem> = pair
             .into_iter()
             .map(|e| {
@@ -214,16 +222,28 @@ fn the_default_meshes_are_converged() {
             .collect();
         let (xf, xs) = bay_near(&systems[0], &s, 0.5 * s.track.length());
         let next = xf + s.track.fastener_spacing;
-        // The Timoshenko rail's pinned–pinned peak, left out of the 1 % criterion within ±5 %.
-        let fpp = timoshenko_span_hz(&s.track, s.track.fastener_spacing);
-        let (mut worst, mut at_peak): (f64, f64) = (0.0, 0.0);
-        for j in 0..100 {
-            let f = 10.0 * 300f64.powf(j as f64 / 99.0);
-            if f > top * (1.0 + 1e-12) {
-                continue;
+        let d = s.track.fastener_spacing;
+        // The Timoshenko rail's pinned–pinned frequencies, each left out of the 1 % criterion
+        // within ±2 %.
+        let fpp = [
+            timoshenko_span_hz(&s.track, d),
+            timoshenko_span_hz(&s.track, d / 2.0),
+        ];
+        let window = 0.02;
+        let mut freqs: Vec<f64> = (0..100)
+            .map(|j| 10.0 * 300f64.powf(j as f64 / 99.0))
+            .collect();
+        if timoshenko {
+            for p in fpp {
+                for k in 0..=8 {
+                    let r = window + 0.005 * k as f64;
+                    freqs.extend([p * (1.0 - r), p * (1.0 + r)]);
+                }
             }
-            let near_peak =
-                theory == slabtrack::RailTheory::Timoshenko && (f / fpp - 1.0).abs() < 0.05;
+        }
+        let (mut worst, mut worst_f, mut inside): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for &f in &freqs {
+            let left_out = timoshenko && fpp.iter().any(|p| (f / p - 1.0).abs() < window);
             let a: Vec<Vec<c64>> = systems
                 .iter()
                 .map(|sys| {
@@ -234,11 +254,13 @@ fn the_default_meshes_are_converged() {
                 .collect();
             for (coarse, fine) in a[0].iter().zip(&a[1]) {
                 let err = (coarse - fine).norm() / fine.norm();
-                if near_peak {
-                    at_peak = at_peak.max(err);
+                if left_out {
+                    inside = inside.max(err);
                     continue;
                 }
-                worst = worst.max(err);
+                if err > worst {
+                    (worst, worst_f) = (err, f);
+                }
                 assert!(
                     err < 0.01,
                     "{theory:?}, f = {f:.1} Hz: {coarse} vs {fine} ({err:.2e})"
@@ -246,9 +268,50 @@ fn the_default_meshes_are_converged() {
             }
         }
         println!(
-            "{theory:?}: largest relative difference, {pair:?} elements per bay: {worst:.2e} \
-             (left out: {at_peak:.2e})"
+            "{theory:?}: largest relative difference, {pair:?} elements per bay: {worst:.2e} at \
+             {worst_f:.0} Hz (left out: {inside:.2e})"
         );
+        if timoshenko {
+            // The second pinned–pinned frequency's minimum, on a 0.1 % grid over the window.
+            let grid: Vec<f64> = (0..=40)
+                .map(|j| fpp[1] * (1.0 - window + 0.001 * j as f64))
+                .collect();
+            let minima: Vec<f64> = systems
+                .iter()
+                .map(|sys| {
+                    let a: Vec<f64> = grid
+                        .iter()
+                        .map(|&f| receptance(sys, f, xf, &[xf])[0].norm())
+                        .collect();
+                    let j = (0..a.len())
+                        .min_by(|&i, &k| a[i].total_cmp(&a[k]))
+                        .expect("a grid");
+                    assert!(
+                        a[j] < 0.5 * a[0].min(a[a.len() - 1]),
+                        "a sharp minimum: {} against {} and {}",
+                        a[j],
+                        a[0],
+                        a[a.len() - 1]
+                    );
+                    grid[j]
+                })
+                .collect();
+            println!(
+                "second pinned–pinned frequency {:.1} Hz: the minimum above the fastener at \
+                 {:.1} and {:.1} Hz",
+                fpp[1], minima[0], minima[1]
+            );
+            assert!(
+                (minima[0] / minima[1] - 1.0).abs() < 1.5e-3,
+                "minima at {minima:?} Hz"
+            );
+            assert!(
+                (minima[0] / fpp[1] - 1.0).abs() < 0.02,
+                "minimum at {} Hz, closed form {} Hz",
+                minima[0],
+                fpp[1]
+            );
+        }
     }
 }
 
@@ -269,14 +332,15 @@ fn timoshenko_span_hz(t: &slabtrack::params::TrackParams, d: f64) -> f64 {
 /// Timoshenko span of one fastener spacing gives it — 996 Hz for the default rail (κ = 0.4,
 /// G A = 6.13e8 N, ρI = 0.2525 kg·m), a quarter below the Euler rail's 1312 Hz. As the Euler
 /// test above: fasteners 1e9 N/m, a flat track, the peak on a 0.05 % grid over ±10 %, here with
-/// the command's mesh for this rail (32 elements per bay). Within 2 % (the issue's criterion). Measured:
-/// the peak at 996.0 Hz, 0.05 % above the closed form's 995.5 Hz (998.0 Hz with 8 elements).
+/// the command's mesh for this rail (64 elements per bay). Within 2 % (the issue's criterion).
+/// Measured: the peak at 995.5 Hz, the grid's point at the closed form (996.0 Hz with 32
+/// elements, 998.0 Hz with 8).
 #[test]
 fn timoshenko_mid_span_peaks_at_the_span_frequency() {
     let mut s = Scenario::default();
     s.track.fastener_stiffness = 1e9;
     s.track.rail_theory = slabtrack::RailTheory::Timoshenko;
-    s.numerics.elements_per_bay = 32;
+    s.numerics.elements_per_bay = 64;
     let fpp = timoshenko_span_hz(&s.track, s.track.fastener_spacing);
     let settlement = flat(&s);
     let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);

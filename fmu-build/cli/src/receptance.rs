@@ -61,7 +61,7 @@ pub struct ReceptanceArgs {
     pub points: usize,
     /// Finite elements per fastener bay of the receptance's mesh, in place of
     /// `numerics.elements_per_bay` (the time solver's default 2 does not resolve the rail's
-    /// bending waves above about 1 kHz); default 8 for the Euler rail, 32 for the Timoshenko
+    /// bending waves above about 1 kHz); default 8 for the Euler rail, 64 for the Timoshenko
     /// rail (whose elements converge more slowly, docs/model.md).
     #[arg(long)]
     pub elements_per_bay: Option<usize>,
@@ -102,12 +102,12 @@ pub const F_LIMIT: f64 = 20_000.0;
 /// Most frequencies the command takes.
 pub const POINTS_LIMIT: usize = 100_000;
 /// Most elements per fastener bay the command takes.
-pub const ELEMENTS_LIMIT: usize = 64;
+pub const ELEMENTS_LIMIT: usize = 128;
 /// Elements per fastener bay by default for the Euler rail (converged to 1 % up to 3 kHz).
 pub const EULER_ELEMENTS: usize = 8;
 /// Elements per fastener bay by default for the Timoshenko rail (converged to 1 % up to
-/// 2.5 kHz outside the pinned–pinned peak).
-pub const TIMOSHENKO_ELEMENTS: usize = 32;
+/// 3 kHz outside ±2 % of its two pinned–pinned frequencies in the band).
+pub const TIMOSHENKO_ELEMENTS: usize = 64;
 /// The transfer receptances' distances from the loaded fastener, in fastener bays.
 pub const TRANSFER_BAYS: [usize; 3] = [1, 4, 16];
 
