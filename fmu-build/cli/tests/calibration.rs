@@ -109,6 +109,60 @@ fn recovers_pad_stiffness_and_damping_from_noisy_data() {
     );
 }
 
+/// The fit with a phase column: the model with pad stiffness 6e7 N/m, pad damping 7e4 N·s/m
+/// and subgrade stiffness 3.5e8 N/m² (the defaults 4e7, 5.2e4 and 2.85e8, where the fit
+/// starts) makes the "measured" point receptance above the fastener times 1 + 0.02 (n₁ + i n₂),
+/// n₁ and n₂ seeded standard normals: 2 % noise on the magnitude and 0.02 rad (1.1°) on the
+/// phase. The fit of magnitude and phase over 20 Hz – 2 kHz recovers the three within 3 % (the
+/// issue's criterion), each error also within four of the fit's own standard uncertainties,
+/// and the rms residual (log magnitude and phase in radians together) is the noise's level,
+/// between 0.7 and 1.3 times 0.02. Measured: stiffness −0.75 %, damping +0.39 %, subgrade
+/// −0.03 %, uncertainties 0.58, 0.64 and 0.36 %, rms 0.0182 (46 evaluations).
+#[test]
+fn recovers_three_parameters_from_noisy_magnitude_and_phase() {
+    let m = model();
+    let params = calibrate::parse_fit("fastener.stiffness,fastener.damping,subgrade.stiffness")
+        .expect("names");
+    let truth = [6e7, 7e4, 3.5e8];
+    let f = band();
+    let exact = m.receptance(&params, &truth, &f).expect("the model");
+    let (n1, n2) = (normals(11, f.len()), normals(12, f.len()));
+    let noisy: Vec<_> = exact
+        .iter()
+        .zip(n1.iter().zip(&n2))
+        .map(|(a, (x, y))| a * slabtrack::fe::c64::new(1.0 + 0.02 * x, 0.02 * y))
+        .collect();
+    let measured = Measured {
+        mag: noisy.iter().map(|a| a.norm()).collect(),
+        phase_deg: Some(noisy.iter().map(|a| a.arg().to_degrees()).collect()),
+        f: f.clone(),
+    };
+    let fit = calibrate::fit(&m, &params, &measured, (20.0, 2000.0)).expect("a fit");
+    for (k, p) in params.iter().enumerate() {
+        let err = fit.values[k] / truth[k] - 1.0;
+        println!(
+            "{}: {:.5e} (truth {:.2e}, {:+.2} %), ± {:.2} %",
+            p.name,
+            fit.values[k],
+            truth[k],
+            100.0 * err,
+            100.0 * fit.sigma_rel[k]
+        );
+        assert!(err.abs() < 0.03, "{}: {err}", p.name);
+        assert!(err.abs() < 4.0 * fit.sigma_rel[k], "{}: {err} vs σ", p.name);
+        assert!(fit.identifiable[k]);
+    }
+    println!(
+        "rms {:.4} (start {:.4}), {} evaluations, {}",
+        fit.rms, fit.rms_start, fit.evaluations, fit.termination
+    );
+    assert!(
+        fit.rms > 0.7 * 0.02 && fit.rms < 1.3 * 0.02,
+        "rms {}",
+        fit.rms
+    );
+}
+
 /// A parameter the receptance does not depend on (the rail's section modulus, used only for
 /// its stress) is reported as not identifiable (its Jacobian column zero: no uncertainty to
 /// give), beside an identifiable one fitted from exact data to 1e-3 (the optimizer's
