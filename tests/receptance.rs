@@ -625,3 +625,65 @@ fn the_receptance_converges_with_track_length() {
         }
     }
 }
+
+/// The Timoshenko rail's mid-span receptance has a small peak near 442 Hz (the command's
+/// `peaks at` list on the default case and the flat track) that the Euler rail's lacks. It is
+/// the slab bending on the CA mortar: on the flat track (16 elements per bay, converged to
+/// 1e-3 below 1 kHz) the peak, located on a 1 Hz grid, does not move with the pads or the
+/// subgrade stiffened by half (a rail-on-pads or a track-on-subgrade resonance would move by
+/// up to √1.5 − 1 = 22 %; bound 0.5 %, two grid steps), and it moves up with the mortar
+/// stiffened by half and down with the slab made heavier by a fifth (bounds: at least 1.5 %
+/// each way, against √1.5 − 1 and 1 − 1/√1.2 = 22 and 8.7 % for a slab mode on the mortar
+/// alone, less where the rail and the base take part). The free–free slab's fifth bending mode
+/// on the mortar with the base held, √((k_m + E_s I_s β⁴)/m_s), β = 17.279/L_s, is at 453 Hz.
+/// Measured: 444 Hz; 444 with the pads, 445 with the subgrade, 457 (+2.9 %) with the mortar,
+/// 411 Hz (−7.4 %) with the heavier slab.
+#[test]
+fn the_timoshenko_peak_near_442_hz_is_the_slab_on_the_mortar() {
+    let peak = |vary: &dyn Fn(&mut Scenario)| -> f64 {
+        let mut s = Scenario::default();
+        s.track.rail_theory = slabtrack::RailTheory::Timoshenko;
+        s.numerics.elements_per_bay = 16;
+        vary(&mut s);
+        let settlement = flat(&s);
+        let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);
+        sys.equilibrate_loads(&[], &[])
+            .expect("gravity equilibrium");
+        let (_, xs) = bay_near(&sys, &s, 0.5 * s.track.length());
+        let grid: Vec<f64> = (0..=160).map(|j| 380.0 + j as f64).collect();
+        let a: Vec<f64> = grid
+            .iter()
+            .map(|&f| receptance(&sys, f, xs, &[xs])[0].norm())
+            .collect();
+        let maxima: Vec<f64> = (1..a.len() - 1)
+            .filter(|&j| a[j] > a[j - 1] && a[j] > a[j + 1])
+            .map(|j| grid[j])
+            .collect();
+        assert_eq!(maxima.len(), 1, "one peak in 380–540 Hz: {maxima:?}");
+        maxima[0]
+    };
+    let base = peak(&|_| {});
+    let pads = peak(&|s| s.track.fastener_stiffness *= 1.5);
+    let subgrade = peak(&|s| s.track.subgrade_stiffness *= 1.5);
+    let mortar = peak(&|s| s.track.mortar_stiffness *= 1.5);
+    let heavy = peak(&|s| s.track.slab_density *= 1.2);
+    let t = Scenario::default().track;
+    let (ms, eis) = (
+        t.slab_density * t.slab_width * t.slab_thickness,
+        t.slab_e * t.slab_width * t.slab_thickness.powi(3) / 12.0,
+    );
+    let beta = 17.279 / t.slab_length;
+    let closed = ((t.mortar_stiffness + eis * beta.powi(4)) / ms).sqrt() / (2.0 * PI);
+    println!(
+        "peak at {base} Hz; pads × 1.5: {pads}, subgrade × 1.5: {subgrade}, mortar × 1.5: \
+         {mortar}, slab density × 1.2: {heavy} Hz; the slab's fifth mode on the mortar \
+         {closed:.1} Hz"
+    );
+    assert!((pads / base - 1.0).abs() < 5e-3, "pads: {pads} vs {base}");
+    assert!(
+        (subgrade / base - 1.0).abs() < 5e-3,
+        "subgrade: {subgrade} vs {base}"
+    );
+    assert!(mortar / base - 1.0 > 0.015, "mortar: {mortar} vs {base}");
+    assert!(1.0 - heavy / base > 0.015, "slab mass: {heavy} vs {base}");
+}
