@@ -178,7 +178,7 @@ fn mid_span_peaks_at_the_pinned_pinned_frequency() {
 
 /// The meshes the command uses by default are converged: on the flat default track the point
 /// receptances above a fastener and at mid-span and the transfer receptance one bay along agree
-/// with those of twice as many elements within 1 % (the criterion) from 10 Hz to the
+/// with those of twice as many elements within 1 % (the criterion of mesh convergence) from 10 Hz to the
 /// band's top, 3 kHz (100 log-spaced frequencies, and for the Timoshenko rail 0.5 % steps from
 /// 2 to 6 % on either side of each pinned–pinned frequency, where its error is largest). The
 /// Euler rail: 8 against 16 elements per bay, everywhere; measured 3.3e-4 of the complex
@@ -196,7 +196,7 @@ fn mid_span_peaks_at_the_pinned_pinned_frequency() {
 /// 2740 Hz, the second window's edge), 1.9e-2 at the one frequency of the 100 inside them.
 /// Inside the second window the minimum's frequency is what converges: the minimum of the
 /// point receptance above the fastener on a 0.1 % grid lies at the same frequency on both
-/// meshes (within one step) and within 2 % of the closed form (the criterion for the
+/// meshes (within one step) and within 2 % of the closed form (the criterion of the check of the
 /// pinned–pinned frequency); measured 2689.1 Hz on both meshes on a 0.05 % grid, +0.10 %.
 #[test]
 fn the_default_meshes_are_converged() {
@@ -332,7 +332,7 @@ fn timoshenko_span_hz(t: &slabtrack::params::TrackParams, d: f64) -> f64 {
 /// Timoshenko span of one fastener spacing gives it — 996 Hz for the default rail (κ = 0.4,
 /// G A = 6.13e8 N, ρI = 0.2525 kg·m), a quarter below the Euler rail's 1312 Hz. As the Euler
 /// test above: fasteners 1e9 N/m, a flat track, the peak on a 0.05 % grid over ±10 %, here with
-/// the command's mesh for this rail (64 elements per bay). Within 2 % (the criterion).
+/// the command's mesh for this rail (64 elements per bay). Within 2 % (the check's criterion).
 /// Measured: the peak at 995.5 Hz, the grid's point at the closed form (996.0 Hz with 32
 /// elements, 998.0 Hz with 8).
 #[test]

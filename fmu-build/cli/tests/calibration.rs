@@ -114,7 +114,7 @@ fn recovers_pad_stiffness_and_damping_from_noisy_data() {
 /// starts) makes the "measured" point receptance above the fastener times 1 + 0.02 (n₁ + i n₂),
 /// n₁ and n₂ seeded standard normals: 2 % noise on the magnitude and 0.02 rad (1.1°) on the
 /// phase. The fit of magnitude and phase over 20 Hz – 2 kHz recovers the three within 3 % (the
-/// issue's criterion), each error also within four of the fit's own standard uncertainties,
+/// calibration's criterion), each error also within four of the fit's own standard uncertainties,
 /// and the rms residual (log magnitude and phase in radians together) is the noise's level,
 /// between 0.7 and 1.3 times 0.02. Measured: stiffness −0.75 %, damping +0.39 %, subgrade
 /// −0.03 %, uncertainties 0.58, 0.64 and 0.36 %, rms 0.0182 (46 evaluations).
