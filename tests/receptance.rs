@@ -178,21 +178,28 @@ fn mid_span_peaks_at_the_pinned_pinned_frequency() {
 
 /// The meshes the command uses by default are converged: on the flat default track the point
 /// receptances above a fastener and at mid-span and the transfer receptance one bay along agree
-/// with those of twice as many elements within 1 % (the issue's criterion; 100 log-spaced
-/// frequencies). The Euler rail: 8 against 16 elements per bay, 10 Hz – 3 kHz; measured 3.3e-4
-/// of the complex receptance at most (the command's 400 frequencies, magnitudes only: 0.46 % at
-/// most, at the pinned–pinned peak). The Timoshenko rail converges more slowly (its element's
-/// shear strain is constant along it, so its dynamic error falls as h², measured: a factor 5
-/// per halving) and takes 32 elements per bay against 64, 10 Hz – 2.5 kHz outside ±5 % of its
-/// pinned–pinned peak, whose sharp top (no rail damping) moves the most; measured 4.2e-3
-/// there, 6.2e-3 within the ±5 %, and 5.4 % at the sharp minimum near 2.67 kHz above the band
-/// checked (docs/model.md).
+/// with those of twice as many elements within 1 % (the criterion of mesh convergence) from 10 Hz to the
+/// band's top, 3 kHz (100 log-spaced frequencies, and for the Timoshenko rail 0.5 % steps from
+/// 2 to 6 % on either side of each pinned–pinned frequency, where its error is largest). The
+/// Euler rail: 8 against 16 elements per bay, everywhere; measured 3.3e-4 of the complex
+/// receptance at most. The Timoshenko rail converges more slowly (its element's shear strain is
+/// constant along it, so its dynamic error falls as h²: measured, a factor 4 per halving) and
+/// takes 64 elements per bay against 128, leaving out ±2 % around the rail's two pinned–pinned
+/// frequencies in the band, the simply supported Timoshenko span's first frequency for the span
+/// d (995.5 Hz) and for d/2 (2686 Hz, its second mode: nodes at the fasteners and at mid-span,
+/// so that neither load point drives it and a sharp minimum appears in all three curves). No
+/// damping acts on either mode (the rail has none, the fasteners sit at its nodes), so the top
+/// of the first and the bottom of the second move with the mesh's slight shift of their
+/// frequency and the relative difference there reaches 4 % and 86 % (measured on a 0.25 %
+/// grid; 32 elements per bay against 64: 15 % and 100 %, and 1.5 % at 2.83 kHz outside the
+/// windows, so 32 do not meet the criterion). Measured: 6.2e-3 at most outside the windows (at
+/// 2740 Hz, the second window's edge), 1.9e-2 at the one frequency of the 100 inside them.
+/// Inside the second window the minimum's frequency is what converges: the minimum of the
+/// point receptance above the fastener on a 0.1 % grid lies at the same frequency on both
+/// meshes (within one step) and within 2 % of the closed form (the criterion of the check of the
+/// pinned–pinned frequency); measured 2689.1 Hz on both meshes on a 0.05 % grid, +0.10 %.
 #[test]
 fn the_default_meshes_are_converged() {
-    let meshes = |t| match t {
-        slabtrack::RailTheory::Euler => ([8, 16], 3000.0),
-        slabtrack::RailTheory::Timoshenko => ([32, 64], 2500.0),
-    };
     for theory in [
         slabtrack::RailTheory::Euler,
         slabtrack::RailTheory::Timoshenko,
@@ -200,7 +207,8 @@ fn the_default_meshes_are_converged() {
         let mut s = Scenario::default();
         s.track.rail_theory = theory;
         let settlement = flat(&s);
-        let (pair, top) = meshes(theory);
+        let timoshenko = theory == slabtrack::RailTheory::Timoshenko;
+        let pair = if timoshenko { [64, 128] } else { [8, 16] };
         let systems: Vec<FeSystem> = pair
             .into_iter()
             .map(|e| {
@@ -214,16 +222,28 @@ fn the_default_meshes_are_converged() {
             .collect();
         let (xf, xs) = bay_near(&systems[0], &s, 0.5 * s.track.length());
         let next = xf + s.track.fastener_spacing;
-        // The Timoshenko rail's pinned–pinned peak, left out of the 1 % criterion within ±5 %.
-        let fpp = timoshenko_span_hz(&s.track, s.track.fastener_spacing);
-        let (mut worst, mut at_peak): (f64, f64) = (0.0, 0.0);
-        for j in 0..100 {
-            let f = 10.0 * 300f64.powf(j as f64 / 99.0);
-            if f > top * (1.0 + 1e-12) {
-                continue;
+        let d = s.track.fastener_spacing;
+        // The Timoshenko rail's pinned–pinned frequencies, each left out of the 1 % criterion
+        // within ±2 %.
+        let fpp = [
+            timoshenko_span_hz(&s.track, d),
+            timoshenko_span_hz(&s.track, d / 2.0),
+        ];
+        let window = 0.02;
+        let mut freqs: Vec<f64> = (0..100)
+            .map(|j| 10.0 * 300f64.powf(j as f64 / 99.0))
+            .collect();
+        if timoshenko {
+            for p in fpp {
+                for k in 0..=8 {
+                    let r = window + 0.005 * k as f64;
+                    freqs.extend([p * (1.0 - r), p * (1.0 + r)]);
+                }
             }
-            let near_peak =
-                theory == slabtrack::RailTheory::Timoshenko && (f / fpp - 1.0).abs() < 0.05;
+        }
+        let (mut worst, mut worst_f, mut inside): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for &f in &freqs {
+            let left_out = timoshenko && fpp.iter().any(|p| (f / p - 1.0).abs() < window);
             let a: Vec<Vec<c64>> = systems
                 .iter()
                 .map(|sys| {
@@ -234,11 +254,13 @@ fn the_default_meshes_are_converged() {
                 .collect();
             for (coarse, fine) in a[0].iter().zip(&a[1]) {
                 let err = (coarse - fine).norm() / fine.norm();
-                if near_peak {
-                    at_peak = at_peak.max(err);
+                if left_out {
+                    inside = inside.max(err);
                     continue;
                 }
-                worst = worst.max(err);
+                if err > worst {
+                    (worst, worst_f) = (err, f);
+                }
                 assert!(
                     err < 0.01,
                     "{theory:?}, f = {f:.1} Hz: {coarse} vs {fine} ({err:.2e})"
@@ -246,9 +268,50 @@ fn the_default_meshes_are_converged() {
             }
         }
         println!(
-            "{theory:?}: largest relative difference, {pair:?} elements per bay: {worst:.2e} \
-             (left out: {at_peak:.2e})"
+            "{theory:?}: largest relative difference, {pair:?} elements per bay: {worst:.2e} at \
+             {worst_f:.0} Hz (left out: {inside:.2e})"
         );
+        if timoshenko {
+            // The second pinned–pinned frequency's minimum, on a 0.1 % grid over the window.
+            let grid: Vec<f64> = (0..=40)
+                .map(|j| fpp[1] * (1.0 - window + 0.001 * j as f64))
+                .collect();
+            let minima: Vec<f64> = systems
+                .iter()
+                .map(|sys| {
+                    let a: Vec<f64> = grid
+                        .iter()
+                        .map(|&f| receptance(sys, f, xf, &[xf])[0].norm())
+                        .collect();
+                    let j = (0..a.len())
+                        .min_by(|&i, &k| a[i].total_cmp(&a[k]))
+                        .expect("a grid");
+                    assert!(
+                        a[j] < 0.5 * a[0].min(a[a.len() - 1]),
+                        "a sharp minimum: {} against {} and {}",
+                        a[j],
+                        a[0],
+                        a[a.len() - 1]
+                    );
+                    grid[j]
+                })
+                .collect();
+            println!(
+                "second pinned–pinned frequency {:.1} Hz: the minimum above the fastener at \
+                 {:.1} and {:.1} Hz",
+                fpp[1], minima[0], minima[1]
+            );
+            assert!(
+                (minima[0] / minima[1] - 1.0).abs() < 1.5e-3,
+                "minima at {minima:?} Hz"
+            );
+            assert!(
+                (minima[0] / fpp[1] - 1.0).abs() < 0.02,
+                "minimum at {} Hz, closed form {} Hz",
+                minima[0],
+                fpp[1]
+            );
+        }
     }
 }
 
@@ -269,14 +332,15 @@ fn timoshenko_span_hz(t: &slabtrack::params::TrackParams, d: f64) -> f64 {
 /// Timoshenko span of one fastener spacing gives it — 996 Hz for the default rail (κ = 0.4,
 /// G A = 6.13e8 N, ρI = 0.2525 kg·m), a quarter below the Euler rail's 1312 Hz. As the Euler
 /// test above: fasteners 1e9 N/m, a flat track, the peak on a 0.05 % grid over ±10 %, here with
-/// the command's mesh for this rail (32 elements per bay). Within 2 % (the issue's criterion). Measured:
-/// the peak at 996.0 Hz, 0.05 % above the closed form's 995.5 Hz (998.0 Hz with 8 elements).
+/// the command's mesh for this rail (64 elements per bay). Within 2 % (the check's criterion).
+/// Measured: the peak at 995.5 Hz, the grid's point at the closed form (996.0 Hz with 32
+/// elements, 998.0 Hz with 8).
 #[test]
 fn timoshenko_mid_span_peaks_at_the_span_frequency() {
     let mut s = Scenario::default();
     s.track.fastener_stiffness = 1e9;
     s.track.rail_theory = slabtrack::RailTheory::Timoshenko;
-    s.numerics.elements_per_bay = 32;
+    s.numerics.elements_per_bay = 64;
     let fpp = timoshenko_span_hz(&s.track, s.track.fastener_spacing);
     let settlement = flat(&s);
     let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);
@@ -560,4 +624,66 @@ fn the_receptance_converges_with_track_length() {
             );
         }
     }
+}
+
+/// The Timoshenko rail's mid-span receptance has a small peak near 442 Hz (the command's
+/// `peaks at` list on the default case and the flat track) that the Euler rail's lacks. It is
+/// the slab bending on the CA mortar: on the flat track (16 elements per bay, converged to
+/// 1e-3 below 1 kHz) the peak, located on a 1 Hz grid, does not move with the pads or the
+/// subgrade stiffened by half (a rail-on-pads or a track-on-subgrade resonance would move by
+/// up to √1.5 − 1 = 22 %; bound 0.5 %, two grid steps), and it moves up with the mortar
+/// stiffened by half and down with the slab made heavier by a fifth (bounds: at least 1.5 %
+/// each way, against √1.5 − 1 and 1 − 1/√1.2 = 22 and 8.7 % for a slab mode on the mortar
+/// alone, less where the rail and the base take part). The free–free slab's fifth bending mode
+/// on the mortar with the base held, √((k_m + E_s I_s β⁴)/m_s), β = 17.279/L_s, is at 453 Hz.
+/// Measured: 444 Hz; 444 with the pads, 445 with the subgrade, 457 (+2.9 %) with the mortar,
+/// 411 Hz (−7.4 %) with the heavier slab.
+#[test]
+fn the_timoshenko_peak_near_442_hz_is_the_slab_on_the_mortar() {
+    let peak = |vary: &dyn Fn(&mut Scenario)| -> f64 {
+        let mut s = Scenario::default();
+        s.track.rail_theory = slabtrack::RailTheory::Timoshenko;
+        s.numerics.elements_per_bay = 16;
+        vary(&mut s);
+        let settlement = flat(&s);
+        let mut sys = FeSystem::new(&s.track, &settlement, None, &s.numerics, 0);
+        sys.equilibrate_loads(&[], &[])
+            .expect("gravity equilibrium");
+        let (_, xs) = bay_near(&sys, &s, 0.5 * s.track.length());
+        let grid: Vec<f64> = (0..=160).map(|j| 380.0 + j as f64).collect();
+        let a: Vec<f64> = grid
+            .iter()
+            .map(|&f| receptance(&sys, f, xs, &[xs])[0].norm())
+            .collect();
+        let maxima: Vec<f64> = (1..a.len() - 1)
+            .filter(|&j| a[j] > a[j - 1] && a[j] > a[j + 1])
+            .map(|j| grid[j])
+            .collect();
+        assert_eq!(maxima.len(), 1, "one peak in 380–540 Hz: {maxima:?}");
+        maxima[0]
+    };
+    let base = peak(&|_| {});
+    let pads = peak(&|s| s.track.fastener_stiffness *= 1.5);
+    let subgrade = peak(&|s| s.track.subgrade_stiffness *= 1.5);
+    let mortar = peak(&|s| s.track.mortar_stiffness *= 1.5);
+    let heavy = peak(&|s| s.track.slab_density *= 1.2);
+    let t = Scenario::default().track;
+    let (ms, eis) = (
+        t.slab_density * t.slab_width * t.slab_thickness,
+        t.slab_e * t.slab_width * t.slab_thickness.powi(3) / 12.0,
+    );
+    let beta = 17.279 / t.slab_length;
+    let closed = ((t.mortar_stiffness + eis * beta.powi(4)) / ms).sqrt() / (2.0 * PI);
+    println!(
+        "peak at {base} Hz; pads × 1.5: {pads}, subgrade × 1.5: {subgrade}, mortar × 1.5: \
+         {mortar}, slab density × 1.2: {heavy} Hz; the slab's fifth mode on the mortar \
+         {closed:.1} Hz"
+    );
+    assert!((pads / base - 1.0).abs() < 5e-3, "pads: {pads} vs {base}");
+    assert!(
+        (subgrade / base - 1.0).abs() < 5e-3,
+        "subgrade: {subgrade} vs {base}"
+    );
+    assert!(mortar / base - 1.0 > 0.015, "mortar: {mortar} vs {base}");
+    assert!(1.0 - heavy / base > 0.015, "slab mass: {heavy} vs {base}");
 }
