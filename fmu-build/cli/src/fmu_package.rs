@@ -72,13 +72,13 @@ const LIBRARIES: [(&str, &str); 2] = [
 ];
 
 /// The configuration line of the force-coupled variants.
-const FORCE_CONFIG: &str = "coupling = force\n";
+const FORCE_CONFIG: &str = "coupling = \"force\"\n";
 
 /// The configuration line of SlabTrack's two-rail track (force coupling only).
 const TWO_RAIL_CONFIG: &str = "rails = 2\n";
 
 /// The configuration line of RailVehicle's roll car.
-const ROLL_CONFIG: &str = "vehicle = roll\n";
+const ROLL_CONFIG: &str = "vehicle = \"roll\"\n";
 
 type ArtifactFn = unsafe extern "C" fn(*const c_char, *const c_char, *mut u8, usize) -> isize;
 
@@ -172,18 +172,20 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
                     "--wheels {wheels}: must be a positive multiple of 4 (4 wheels per car)"
                 ));
             }
-            // SlabTrack's configuration carries the profile, one `irregularity = x, z` line a
-            // point (read back and checked at instantiation).
+            // SlabTrack's configuration carries the profile, `irregularity = [[x, z], …]` in m
+            // (read back and checked at instantiation; `{:?}` writes each f64 so that it
+            // reads back bit for bit, and always as a TOML float).
             let track_config = match &irregularity {
                 Some(path) => {
                     let shown = path.display().to_string();
                     let profile = slabtrack::params::MeasuredProfile::read(path, &shown)
                         .map_err(|e| format!("--irregularity {e}"))?;
-                    profile
+                    let points: Vec<String> = profile
                         .points
                         .iter()
-                        .map(|(x, z)| format!("irregularity = {x}, {z}\n"))
-                        .collect::<String>()
+                        .map(|(x, z)| format!("[{x:?}, {z:?}]"))
+                        .collect();
+                    format!("irregularity = [{}]\n", points.join(", "))
                 }
                 None => String::new(),
             };

@@ -547,54 +547,7 @@ pub fn documentation<M: Model>(config: &M::Config) -> String {
          <th>depends directly on</th><th>description</th></tr>\n",
     );
     for v in &table.variables {
-        let (unit, start, min, max) = match &v.ty {
-            VarType::Real {
-                unit,
-                start,
-                min,
-                max,
-                ..
-            } => (
-                unit.clone(),
-                start
-                    .filter(|_| v.initial != Some(Initial::Calculated))
-                    .map(real)
-                    .unwrap_or_default(),
-                min.filter(|m| m.is_finite()).map(real).unwrap_or_default(),
-                max.filter(|m| m.is_finite()).map(real).unwrap_or_default(),
-            ),
-            VarType::Integer { start, min, max } => (
-                String::new(),
-                start
-                    .filter(|_| v.initial != Some(Initial::Calculated))
-                    .map(|s| s.to_string())
-                    .unwrap_or_default(),
-                min.map(|m| m.to_string()).unwrap_or_default(),
-                max.map(|m| m.to_string()).unwrap_or_default(),
-            ),
-            VarType::Enumeration { items, start, .. } => (
-                String::new(),
-                items
-                    .get((*start - 1) as usize)
-                    .map(|i| i.0.clone())
-                    .unwrap_or_default(),
-                String::new(),
-                items
-                    .iter()
-                    .map(|i| i.0.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" / "),
-            ),
-            VarType::Boolean { start } => (
-                String::new(),
-                start.to_string(),
-                String::new(),
-                String::new(),
-            ),
-            VarType::String { start } => {
-                (String::new(), start.clone(), String::new(), String::new())
-            }
-        };
+        let (unit, start, min, max) = cells(v);
         let deps: Vec<String> = table
             .dependencies_of(v.vr)
             .iter()
@@ -620,6 +573,166 @@ pub fn documentation<M: Model>(config: &M::Config) -> String {
     }
     h.push_str("</table>\n</body>\n</html>\n");
     h
+}
+
+/// The unit, start, min and max of a variable as the documentation shows them (an
+/// enumeration's start as its item, its items as its max; no start for a calculated one).
+fn cells(v: &Variable) -> (String, String, String, String) {
+    match &v.ty {
+        VarType::Real {
+            unit,
+            start,
+            min,
+            max,
+            ..
+        } => (
+            unit.clone(),
+            start
+                .filter(|_| v.initial != Some(Initial::Calculated))
+                .map(real)
+                .unwrap_or_default(),
+            min.filter(|m| m.is_finite()).map(real).unwrap_or_default(),
+            max.filter(|m| m.is_finite()).map(real).unwrap_or_default(),
+        ),
+        VarType::Integer { start, min, max } => (
+            String::new(),
+            start
+                .filter(|_| v.initial != Some(Initial::Calculated))
+                .map(|s| s.to_string())
+                .unwrap_or_default(),
+            min.map(|m| m.to_string()).unwrap_or_default(),
+            max.map(|m| m.to_string()).unwrap_or_default(),
+        ),
+        VarType::Enumeration { items, start, .. } => (
+            String::new(),
+            items
+                .get((*start - 1) as usize)
+                .map(|i| i.0.clone())
+                .unwrap_or_default(),
+            String::new(),
+            items
+                .iter()
+                .map(|i| i.0.as_str())
+                .collect::<Vec<_>>()
+                .join(" / "),
+        ),
+        VarType::Boolean { start } => (
+            String::new(),
+            start.to_string(),
+            String::new(),
+            String::new(),
+        ),
+        VarType::String { start } => (String::new(), start.clone(), String::new(), String::new()),
+    }
+}
+
+/// One row of a variable table in a Markdown document (docs/fmi.md): a variable, or a group of
+/// them written once (`wheel[k].F`, the registry's parameters).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DocRow {
+    /// Name, e.g. `wheel[k].F`.
+    pub name: String,
+    /// Value reference, or the rule that gives it.
+    pub vr: String,
+    /// Causality.
+    pub causality: String,
+    /// Type (FMI 3 spelling).
+    pub ty: String,
+    /// Unit.
+    pub unit: String,
+    /// Start value.
+    pub start: String,
+    /// Range: min to max, or an enumeration's items.
+    pub range: String,
+    /// The inputs it depends on directly.
+    pub depends: String,
+    /// Description.
+    pub description: String,
+}
+
+impl DocRow {
+    /// The row of variable `v` of `table`.
+    pub fn of(v: &Variable, table: &VariableTable) -> DocRow {
+        let (unit, start, min, max) = cells(v);
+        let range = match (&v.ty, min.is_empty(), max.is_empty()) {
+            (VarType::Enumeration { .. }, ..) => max,
+            (_, true, true) => String::new(),
+            (_, false, true) => format!("≥ {min}"),
+            (_, true, false) => format!("≤ {max}"),
+            (_, false, false) => format!("{min} to {max}"),
+        };
+        DocRow {
+            name: v.name.clone(),
+            vr: v.vr.to_string(),
+            causality: v.causality.as_str().to_string(),
+            ty: v.ty.name().to_string(),
+            unit,
+            start,
+            range,
+            depends: table
+                .dependencies_of(v.vr)
+                .iter()
+                .filter_map(|d| table.get(*d))
+                .map(|d| d.name.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+            description: v.description.clone(),
+        }
+    }
+
+    /// A row standing for a group of variables like `v` (causality and type), named `name`,
+    /// numbered by `vr`, described by `description`.
+    pub fn group(name: &str, vr: &str, v: &Variable, description: &str) -> DocRow {
+        DocRow {
+            name: name.to_string(),
+            vr: vr.to_string(),
+            causality: v.causality.as_str().to_string(),
+            ty: String::new(),
+            unit: String::new(),
+            start: String::new(),
+            range: String::new(),
+            depends: String::new(),
+            description: description.to_string(),
+        }
+    }
+}
+
+/// A Markdown table of `rows` (names and value references as code, `|` escaped).
+pub fn markdown_table(rows: &[DocRow]) -> String {
+    let cell = |s: &str| s.replace('|', "\\|");
+    let code = |s: &str| {
+        if s.is_empty() || s.contains('[') && s.contains("](") {
+            cell(s)
+        } else {
+            format!("`{}`", cell(s))
+        }
+    };
+    let mut out = String::from(
+        "| variable | value reference | causality | type | unit | start | range | depends directly on | description |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let depends: Vec<String> = r
+            .depends
+            .split(", ")
+            .filter(|d| !d.is_empty())
+            .map(code)
+            .collect();
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            code(&r.name),
+            cell(&r.vr),
+            r.causality,
+            r.ty,
+            cell(&r.unit),
+            cell(&r.start),
+            cell(&r.range),
+            depends.join(", "),
+            cell(&r.description)
+        );
+    }
+    out
 }
 
 #[cfg(test)]

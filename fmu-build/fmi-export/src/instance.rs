@@ -145,6 +145,8 @@ pub fn artifact<M: Model>(name: &str, config: Option<&str>) -> Option<Vec<u8>> {
             crate::terminals::terminals_and_icons(&M::variables(&config))?
         }
         "documentation/index.html" => description::documentation::<M>(&config),
+        // Not packaged: docs/fmi.md's table (`slabtrack fmu docs`).
+        "variables.md" => M::variables_markdown(&config),
         "resources/config.toml" => M::config_text(&config),
         other => {
             let file = other.strip_prefix("resources/")?;

@@ -30,6 +30,8 @@
 //!   point, guid / instantiationToken) driven by the variable table.
 //! - [`model`]: the [`Model`] trait an FMU implements; [`variables`]: its variable table, the one
 //!   source of truth from which [`description`] generates both model descriptions and the documentation.
+//! - [`config`]: reading and writing `resources/config.toml`, the structural configuration an
+//!   FMU is packaged with (one TOML table per FMU, read with serde).
 //! - [`terminals`]: the FMI 3.0 `terminalsAndIcons.xml`, one wheel–rail terminal per wheel.
 //! - [`status`]: [`Outcome`] (OK/Warning) and [`Failure`] (Discard/Error/Fatal), so `?` works
 //!   through the layer and the most severe status wins.
@@ -56,6 +58,7 @@
 //!   Fatal and panics make it unusable (only FreeInstance is accepted).
 //! - No global mutable state: every instance owns its logger, model, table and returned strings.
 
+pub mod config;
 pub mod description;
 pub mod ffi;
 pub mod fmi2;

@@ -55,6 +55,13 @@ pub trait Model: Sized + Send + 'static {
     /// The variable table of a configuration (the one source of truth for the XML).
     fn variables(config: &Self::Config) -> VariableTable;
 
+    /// The variables of a configuration's variant as rows of a Markdown table (docs/fmi.md),
+    /// each group of like variables in one row ([`crate::description::markdown_table`]).
+    fn variables_markdown(config: &Self::Config) -> String {
+        let _ = config;
+        String::new()
+    }
+
     /// Extra files for `resources/` as (file name, content), e.g. the default scenario.
     fn resource_files(config: &Self::Config) -> Vec<(String, String)> {
         let _ = config;

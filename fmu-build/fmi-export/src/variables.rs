@@ -309,6 +309,7 @@ pub mod wheels {
     /// FMU's `resources/config.toml`, fixed when it is packaged: it decides the causality of
     /// the interface variables).
     #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+    #[serde(rename_all = "lowercase")]
     pub enum Coupling {
         /// The track owns the contact: wheel kinematics to the track, the contact force back.
         #[default]

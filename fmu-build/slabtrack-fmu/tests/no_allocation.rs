@@ -188,7 +188,7 @@ fn two_rail_force_steps_do_not_allocate() {
     std::fs::create_dir_all(&resources).unwrap();
     std::fs::write(
         resources.join("config.toml"),
-        "wheels = 8\ncoupling = force\nrails = 2\n",
+        "wheels = 8\ncoupling = \"force\"\nrails = 2\n",
     )
     .unwrap();
     let resource_path = CString::new(format!("{}/", resources.display())).unwrap();
