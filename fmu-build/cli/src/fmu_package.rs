@@ -1,4 +1,5 @@
-//! `slabtrack fmu build` / `slabtrack fmu xml`: packaging of the FMUs, nothing else.
+//! `slabtrack fmu build` / `slabtrack fmu xml` / `slabtrack fmu docs`: packaging of the FMUs and
+//! the copies of their interface kept in the repository, nothing else.
 //!
 //! The shared libraries are built beforehand by `cargo build --release --workspace`; this code
 //! only loads them (from the directory of the running executable, i.e. `target/release/`), asks
@@ -13,7 +14,7 @@
 //! ```
 //!
 //! for each library twice: the kinematic coupling (`SlabTrack`, `RailVehicle`) and the force
-//! coupling (`SlabTrackForce`, `RailVehicleForce`: the same library, `coupling = force` in its
+//! coupling (`SlabTrackForce`, `RailVehicleForce`: the same library, `coupling = "force"` in its
 //! `resources/config.toml`, a model description of its own; see docs/fmi.md),
 //!
 //! and beside them (for the default configuration) the compatibility information of each
@@ -54,6 +55,13 @@ enum FmuCommand {
         /// RailVehicleRoll{,Force} only (8 wheels per car: --wheels a multiple of 8).
         #[arg(long, default_value = "vertical")]
         vehicle: String,
+    },
+    /// Rewrite the variable tables of docs/fmi.md from the FMUs' variable tables (each
+    /// variant's, between its generated-table markers; a test compares them with the code).
+    Docs {
+        /// The document.
+        #[arg(long, default_value = "docs/fmi.md")]
+        file: PathBuf,
     },
     /// Write the model descriptions of the default configuration of both couplings, and of
     /// RailVehicle's one-car roll car (the copies under modelDescription/ that a test compares
@@ -242,6 +250,44 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
                     }
                 }
             }
+            Ok(())
+        }
+        FmuCommand::Docs { file } => {
+            let shown = file.display().to_string();
+            let mut doc = std::fs::read_to_string(&file).map_err(|e| format!("{shown}: {e}"))?;
+            let configs = [
+                ("slabtrack-fmu", "wheels = 4\n".to_string()),
+                ("slabtrack-fmu", format!("wheels = 4\n{FORCE_CONFIG}")),
+                (
+                    "slabtrack-fmu",
+                    format!("wheels = 8\n{FORCE_CONFIG}{TWO_RAIL_CONFIG}"),
+                ),
+                ("railvehicle-fmu", "wheels = 4\n".to_string()),
+                ("railvehicle-fmu", format!("wheels = 4\n{FORCE_CONFIG}")),
+                ("railvehicle-fmu", format!("wheels = 8\n{ROLL_CONFIG}")),
+                (
+                    "railvehicle-fmu",
+                    format!("wheels = 8\n{FORCE_CONFIG}{ROLL_CONFIG}"),
+                ),
+            ];
+            for (file, package) in LIBRARIES {
+                let lib = FmuLibrary::open(&dir.join(file), package)?;
+                for (_, config) in configs.iter().filter(|(p, _)| *p == package) {
+                    let name = lib.text("model_name", Some(config))?;
+                    let table = lib.text("variables-table", Some(config))?;
+                    doc = slabtrack_fmi_export::description::replace_doc_block(&doc, &name, &table)
+                        .ok_or_else(|| {
+                            let (open, _) =
+                                slabtrack_fmi_export::description::doc_block_markers(&name);
+                            format!(
+                                "{shown} has no table of {name}: add the line {}",
+                                open.trim()
+                            )
+                        })?;
+                }
+            }
+            std::fs::write(&file, doc).map_err(|e| format!("{shown}: {e}"))?;
+            println!("{shown}");
             Ok(())
         }
         FmuCommand::Xml { dir: xml_dir } => {

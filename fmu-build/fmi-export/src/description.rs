@@ -735,6 +735,38 @@ pub fn markdown_table(rows: &[DocRow]) -> String {
     out
 }
 
+/// The comment lines that open and close the generated variable table of `model` in a
+/// Markdown document (docs/fmi.md; `slabtrack fmu docs` rewrites what lies between).
+pub fn doc_block_markers(model: &str) -> (String, String) {
+    (
+        format!(
+            "<!-- The variables of {model}: generated from its variable table by `slabtrack fmu docs`. -->\n"
+        ),
+        format!("<!-- End of the variables of {model}. -->\n"),
+    )
+}
+
+/// The generated variable table of `model` in `doc`, if it has one.
+pub fn doc_block<'a>(doc: &'a str, model: &str) -> Option<&'a str> {
+    let (open, close) = doc_block_markers(model);
+    let start = doc.find(&open)? + open.len();
+    let end = start + doc[start..].find(&close)?;
+    Some(&doc[start..end])
+}
+
+/// `doc` with the generated variable table of `model` replaced by `table`; `None` if `doc`
+/// has no place for it.
+pub fn replace_doc_block(doc: &str, model: &str, table: &str) -> Option<String> {
+    let (open, _) = doc_block_markers(model);
+    let old = doc_block(doc, model)?;
+    let start = doc.find(&open)? + open.len();
+    Some(format!(
+        "{}{table}{}",
+        &doc[..start],
+        &doc[start + old.len()..]
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

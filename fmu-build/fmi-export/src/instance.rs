@@ -146,7 +146,7 @@ pub fn artifact<M: Model>(name: &str, config: Option<&str>) -> Option<Vec<u8>> {
         }
         "documentation/index.html" => description::documentation::<M>(&config),
         // Not packaged: docs/fmi.md's table (`slabtrack fmu docs`).
-        "variables.md" => M::variables_markdown(&config),
+        "variables-table" => M::variables_markdown(&config),
         "resources/config.toml" => M::config_text(&config),
         other => {
             let file = other.strip_prefix("resources/")?;

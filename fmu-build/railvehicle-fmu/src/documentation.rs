@@ -39,10 +39,10 @@ fn conventions(config: &Config) -> String {
 }
 
 /// The prose of `documentation/index.html` for `config` (the variable table follows it,
-/// generated from [`crate::variables`]).
+/// generated from [`crate::variables`](mod@crate::variables)).
 pub fn page(config: &Config) -> String {
     let roll = if config.roll() {
-        "<h2>The roll car</h2>\n<p>Packaged with <code>vehicle = roll</code>: the full car with carbody, bogie and \
+        "<h2>The roll car</h2>\n<p>Packaged with <code>vehicle = \"roll\"</code>: the full car with carbody, bogie and \
          wheelset roll (17 degrees of freedom per car), 8 wheels per car, per wheelset front to rear the left wheel \
          then the right (wheel[2j+1] on the left rail, wheel[2j+2] on the right); each FMI 3 terminal names its \
          wheel's rail. Roll is positive left side down (<code>carbody.roll</code>, <code>bogie[i].roll</code>). \

@@ -10,7 +10,7 @@ use slabtrack::{
 use slabtrack_fmi_export::wheels::Coupling;
 use slabtrack_fmi_export::{Failure, FmiResult, Model, ModelInfo, Outcome, VariableTable};
 
-use crate::config::Config;
+use crate::config::{Config, Variant};
 use crate::variables::*;
 
 /// The shortest communication step, s: a thousandth of the shortest internal step
@@ -213,7 +213,7 @@ impl Model for RailVehicleModel {
         let passage = Scenario::default();
         let dt = passage.numerics.dt;
         ModelInfo {
-            model_name: "RailVehicle",
+            model_name: Variant::Vertical.model_name(),
             model_identifier: "RailVehicle",
             description: "Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed, \
                           exchanging wheel-rail forces for wheel kinematics",
@@ -227,19 +227,19 @@ impl Model for RailVehicleModel {
         match (config.coupling, config.model) {
             (Coupling::Kinematics, VehicleModel::Vertical) => Self::info(),
             (Coupling::Force, VehicleModel::Vertical) => ModelInfo {
-                model_name: "RailVehicleForce",
+                model_name: Variant::Force.model_name(),
                 description: "Vertical multi-rigid-body train (carbody, bogies, wheelsets; 10 DOF per car) at constant speed \
                               that computes its own wheel-rail contact force from the rail's height and velocity",
                 ..Self::info()
             },
             (Coupling::Kinematics, VehicleModel::Roll) => ModelInfo {
-                model_name: "RailVehicleRoll",
+                model_name: Variant::Roll.model_name(),
                 description: "Multi-rigid-body train with roll on two rails (carbody, bogies, wheelsets; 17 DOF and 8 wheels \
                               per car) at constant speed, exchanging wheel-rail forces for wheel kinematics",
                 ..Self::info()
             },
             (Coupling::Force, VehicleModel::Roll) => ModelInfo {
-                model_name: "RailVehicleRollForce",
+                model_name: Variant::RollForce.model_name(),
                 description: "Multi-rigid-body train with roll on two rails (carbody, bogies, wheelsets; 17 DOF and 8 wheels \
                               per car) at constant speed that computes its own wheel-rail contact force from the rail's \
                               height and velocity",

@@ -639,8 +639,10 @@ pub fn markdown(variant: Variant) -> String {
     };
     let table = variables(&config);
     let mut rows = Vec::new();
+    let mut grouped = false;
     for v in table.variables.iter().filter(|v| v.vr < VR_CARBODY0) {
-        if v.vr == VR_PARAM0 {
+        if v.vr >= VR_PARAM0 && !grouped {
+            grouped = true;
             let count = vehicle_params().count();
             rows.push(DocRow::group(
                 &format!("the vehicle's {count} parameters of [parameters.md](parameters.md)"),
@@ -674,7 +676,12 @@ pub fn markdown(variant: Variant) -> String {
         }
     }
     let p = default_scenario(&config).vehicle.static_wheel_load();
-    for row in WHEEL_ROWS.iter().filter(|r| r.declared.contains(variant)) {
+    let mut declared: Vec<&WheelRow> = WHEEL_ROWS
+        .iter()
+        .filter(|r| r.declared.contains(variant))
+        .collect();
+    declared.sort_by_key(|r| r.vr(0));
+    for row in declared {
         let v = row.variable(0, &config, p);
         let mut r = DocRow::of(&v, &table);
         r.name = format!("wheel[k].{}", row.q.suffix());

@@ -6,7 +6,7 @@ use crate::config::Config;
 use slabtrack_fmi_export::wheels::Coupling;
 
 /// The conventions section of `documentation/index.html` for `config` (the variable table
-/// follows it, generated from [`crate::variables`]).
+/// follows it, generated from [`crate::variables`](mod@crate::variables)).
 pub fn conventions(config: &Config) -> String {
     if config.coupling == Coupling::Force {
         return format!(

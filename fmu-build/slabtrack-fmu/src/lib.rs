@@ -73,7 +73,7 @@
 //!
 //! - [`config`]: `resources/config.toml`, the structural configuration and the [`Variant`] it
 //!   packages.
-//! - [`variables`]: the variable table, every variable once with the variants that declare
+//! - [`variables`](mod@variables): the variable table, every variable once with the variants that declare
 //!   it; the model descriptions, the documentation's table and docs/fmi.md's are generated
 //!   from it.
 //! - [`model`]: [`SlabTrackModel`], the core's `TrackSim` behind the [`Model`] trait.

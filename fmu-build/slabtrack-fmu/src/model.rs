@@ -11,7 +11,7 @@ use slabtrack::{
 use slabtrack_fmi_export::wheels::{Coupling, split_compliance};
 use slabtrack_fmi_export::{Failure, FmiResult, Model, ModelInfo, Outcome, VariableTable};
 
-use crate::config::{Config, PACKAGED_PROFILE, scenario_with_rails};
+use crate::config::{Config, PACKAGED_PROFILE, Variant, scenario_with_rails};
 use crate::variables::*;
 
 /// The shortest communication step, s: a thousandth of the shortest internal step
@@ -558,7 +558,7 @@ impl Model for SlabTrackModel {
         let passage = Scenario::default();
         let dt = passage.numerics.dt;
         ModelInfo {
-            model_name: "SlabTrack",
+            model_name: Variant::Kinematic.model_name(),
             model_identifier: "SlabTrack",
             description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
                           exchanging wheel kinematics for wheel-rail forces",
@@ -572,7 +572,7 @@ impl Model for SlabTrackModel {
         match config.coupling {
             Coupling::Kinematics => Self::info(),
             Coupling::Force if config.rails == 2 => ModelInfo {
-                model_name: "SlabTrackForceTwoRail",
+                model_name: Variant::ForceTwoRail.model_name(),
                 description: "CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / \
                               gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on \
                               the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, \
@@ -580,7 +580,7 @@ impl Model for SlabTrackModel {
                 ..Self::info()
             },
             Coupling::Force => ModelInfo {
-                model_name: "SlabTrackForce",
+                model_name: Variant::Force.model_name(),
                 description: "CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), \
                               taking the wheel-rail forces of a vehicle that owns the contact and returning the running \
                               surface's height, velocity and compliance under each wheel",

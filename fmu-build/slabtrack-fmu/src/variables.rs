@@ -527,7 +527,7 @@ fn rail_name(k: usize) -> &'static str {
 
 /// The default rails of `n` wheels: by wheel order, left then right per wheelset
 /// ([`TrackSim::rail_of`]).
-pub fn default_rails(n: usize) -> Vec<usize> {
+pub(crate) fn default_rails(n: usize) -> Vec<usize> {
     (0..n).map(TrackSim::rail_of).collect()
 }
 
@@ -549,7 +549,7 @@ fn default_wheel_x(k: usize, n: usize) -> f64 {
 
 /// Start value of `wheel[k].x` on `rails` rails: on two, wheel k is of wheelset k / 2 (left
 /// then right), the wheelsets standing as [`default_wheel_x`]'s wheels of ⌈n/2⌉.
-pub fn start_wheel_x(k: usize, n: usize, rails: usize) -> f64 {
+pub(crate) fn start_wheel_x(k: usize, n: usize, rails: usize) -> f64 {
     if rails == 2 {
         default_wheel_x(k / 2, n.div_ceil(2))
     } else {
@@ -561,7 +561,7 @@ pub fn start_wheel_x(k: usize, n: usize, rails: usize) -> f64 {
 /// the rail on its fasteners smeared as a Winkler bed (docs/model.md), P/K_H + Pβ/(2k). It
 /// underestimates the sag of the whole track a little, so a wheel at its start values bears on
 /// the rail with roughly its static load; a coupled initialization replaces it.
-pub fn default_wheel_z() -> f64 {
+pub(crate) fn default_wheel_z() -> f64 {
     let d = Scenario::default();
     let p = d.vehicle.static_wheel_load();
     let k = d.track.fastener_stiffness / d.track.fastener_spacing;
@@ -1000,11 +1000,13 @@ pub fn markdown(variant: Variant) -> String {
     let table = variables(&config);
     let mut rows = Vec::new();
     let mut wheel_rows = Vec::new();
+    let mut grouped = false;
     for v in &table.variables {
         if v.vr >= slabtrack_fmi_export::wheels::VR0 {
             continue;
         }
-        if v.vr == VR_PARAM0 {
+        if v.vr >= VR_PARAM0 && !grouped {
+            grouped = true;
             let count = track_params().count();
             rows.push(DocRow::group(
                 &format!("the track's {count} parameters of [parameters.md](parameters.md)"),
@@ -1016,7 +1018,12 @@ pub fn markdown(variant: Variant) -> String {
             rows.push(DocRow::of(v, &table));
         }
     }
-    for row in WHEEL_ROWS.iter().filter(|r| r.declared.contains(variant)) {
+    let mut declared: Vec<&WheelRow> = WHEEL_ROWS
+        .iter()
+        .filter(|r| r.declared.contains(variant))
+        .collect();
+    declared.sort_by_key(|r| r.q as u32);
+    for row in declared {
         let v = row.variable(0, &config);
         let description = row
             .description
