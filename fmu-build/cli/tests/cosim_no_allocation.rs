@@ -8,36 +8,11 @@
 //! The FMUs are packaged by `slabtrack fmu build` (the test's `slabtrack`) into a scratch
 //! folder laid out as the repository is, so that the systems' relative sources resolve.
 
-use std::alloc::{GlobalAlloc, Layout, System};
+use slabtrack_test_support::Counting;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use slabtrack_cosim::{Algorithm, Master, RecordError, Recorder, Settings, SystemStructure};
-
-struct Counting;
-
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: every call is forwarded to the system allocator; the counter is an atomic.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -49,7 +24,7 @@ struct Counts {
 
 impl Recorder for Counts {
     fn record(&mut self, _row: &[f64]) -> Result<(), RecordError> {
-        let n = COUNT.load(Ordering::Relaxed);
+        let n = slabtrack_test_support::allocations();
         if self.at_row.len() < self.at_row.capacity() {
             self.at_row.push(n);
         }

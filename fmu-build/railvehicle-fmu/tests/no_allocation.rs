@@ -8,38 +8,13 @@
     reason = "each block calls an exported C function with pointers to the test's own locals"
 )]
 
-use std::alloc::{GlobalAlloc, Layout, System};
+use slabtrack_test_support::Counting;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use railvehicle_fmu::*;
 use slabtrack_fmi_export::types::*;
 use slabtrack_fmi_export::{FmiVersion, description};
-
-struct Counting;
-
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: every call is forwarded to the system allocator; the counter is an atomic.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -117,12 +92,12 @@ fn communication_steps_do_not_allocate() {
         assert_eq!(fmi3ExitInitializationMode(c), OK);
     }
     communication_step(c, 0, &inputs, &outputs);
-    let before = COUNT.load(Ordering::Relaxed);
+    let before = slabtrack_test_support::allocations();
     for n in 1..=100 {
         communication_step(c, n, &inputs, &outputs);
     }
     assert_eq!(
-        COUNT.load(Ordering::Relaxed) - before,
+        slabtrack_test_support::allocations() - before,
         0,
         "allocations in 100 communication steps"
     );

@@ -8,8 +8,6 @@
     reason = "each block calls an exported C function with pointers to the test's own locals"
 )]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
@@ -17,41 +15,15 @@ use slabtrack_fmi_export::types::*;
 use slabtrack_fmi_export::wheels::compliance_vr;
 use slabtrack_fmi_export::{FmiVersion, description};
 use slabtrack_fmu::*;
-
-struct Counting;
-
-thread_local! {
-    // Per thread: the test harness's own threads allocate while a test runs.
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn allocations() -> usize {
-    COUNT.with(Cell::get)
-}
-
-// SAFETY: every call is forwarded to the system allocator; the counter is a const-initialised
-// thread-local that allocates nothing itself.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.with(|c| c.set(c.get() + 1));
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.with(|c| c.set(c.get() + 1));
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use slabtrack_test_support::Counting;
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
+
+/// Per thread: the test harness's own threads allocate while a test runs.
+fn allocations() -> usize {
+    slabtrack_test_support::thread_allocations()
+}
 
 /// One communication step of 5e-4 s from step `n`: inputs, step, outputs.
 fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[u32; 41]) {
