@@ -1,4 +1,5 @@
-//! `slabtrack fmu build` / `slabtrack fmu xml`: packaging of the FMUs, nothing else.
+//! `slabtrack fmu build` / `slabtrack fmu xml` / `slabtrack fmu docs`: packaging of the FMUs and
+//! the copies of their interface kept in the repository, nothing else.
 //!
 //! The shared libraries are built beforehand by `cargo build --release --workspace`; this code
 //! only loads them (from the directory of the running executable, i.e. `target/release/`), asks
@@ -13,7 +14,7 @@
 //! ```
 //!
 //! for each library twice: the kinematic coupling (`SlabTrack`, `RailVehicle`) and the force
-//! coupling (`SlabTrackForce`, `RailVehicleForce`: the same library, `coupling = force` in its
+//! coupling (`SlabTrackForce`, `RailVehicleForce`: the same library, `coupling = "force"` in its
 //! `resources/config.toml`, a model description of its own; see docs/fmi.md),
 //!
 //! and beside them (for the default configuration) the compatibility information of each
@@ -55,6 +56,13 @@ enum FmuCommand {
         #[arg(long, default_value = "vertical")]
         vehicle: String,
     },
+    /// Rewrite the variable tables of docs/fmi.md from the FMUs' variable tables (each
+    /// variant's, between its generated-table markers; a test compares them with the code).
+    Docs {
+        /// The document.
+        #[arg(long, default_value = "docs/fmi.md")]
+        file: PathBuf,
+    },
     /// Write the model descriptions of the default configuration of both couplings, and of
     /// RailVehicle's one-car roll car (the copies under modelDescription/ that a test compares
     /// with the code).
@@ -72,13 +80,13 @@ const LIBRARIES: [(&str, &str); 2] = [
 ];
 
 /// The configuration line of the force-coupled variants.
-const FORCE_CONFIG: &str = "coupling = force\n";
+const FORCE_CONFIG: &str = "coupling = \"force\"\n";
 
 /// The configuration line of SlabTrack's two-rail track (force coupling only).
 const TWO_RAIL_CONFIG: &str = "rails = 2\n";
 
 /// The configuration line of RailVehicle's roll car.
-const ROLL_CONFIG: &str = "vehicle = roll\n";
+const ROLL_CONFIG: &str = "vehicle = \"roll\"\n";
 
 type ArtifactFn = unsafe extern "C" fn(*const c_char, *const c_char, *mut u8, usize) -> isize;
 
@@ -172,18 +180,20 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
                     "--wheels {wheels}: must be a positive multiple of 4 (4 wheels per car)"
                 ));
             }
-            // SlabTrack's configuration carries the profile, one `irregularity = x, z` line a
-            // point (read back and checked at instantiation).
+            // SlabTrack's configuration carries the profile, `irregularity = [[x, z], …]` in m
+            // (read back and checked at instantiation; `{:?}` writes each f64 so that it
+            // reads back bit for bit, and always as a TOML float).
             let track_config = match &irregularity {
                 Some(path) => {
                     let shown = path.display().to_string();
                     let profile = slabtrack::params::MeasuredProfile::read(path, &shown)
                         .map_err(|e| format!("--irregularity {e}"))?;
-                    profile
+                    let points: Vec<String> = profile
                         .points
                         .iter()
-                        .map(|(x, z)| format!("irregularity = {x}, {z}\n"))
-                        .collect::<String>()
+                        .map(|(x, z)| format!("[{x:?}, {z:?}]"))
+                        .collect();
+                    format!("irregularity = [{}]\n", points.join(", "))
                 }
                 None => String::new(),
             };
@@ -240,6 +250,44 @@ pub fn run(args: FmuArgs) -> Result<(), String> {
                     }
                 }
             }
+            Ok(())
+        }
+        FmuCommand::Docs { file } => {
+            let shown = file.display().to_string();
+            let mut doc = std::fs::read_to_string(&file).map_err(|e| format!("{shown}: {e}"))?;
+            let configs = [
+                ("slabtrack-fmu", "wheels = 4\n".to_string()),
+                ("slabtrack-fmu", format!("wheels = 4\n{FORCE_CONFIG}")),
+                (
+                    "slabtrack-fmu",
+                    format!("wheels = 8\n{FORCE_CONFIG}{TWO_RAIL_CONFIG}"),
+                ),
+                ("railvehicle-fmu", "wheels = 4\n".to_string()),
+                ("railvehicle-fmu", format!("wheels = 4\n{FORCE_CONFIG}")),
+                ("railvehicle-fmu", format!("wheels = 8\n{ROLL_CONFIG}")),
+                (
+                    "railvehicle-fmu",
+                    format!("wheels = 8\n{FORCE_CONFIG}{ROLL_CONFIG}"),
+                ),
+            ];
+            for (file, package) in LIBRARIES {
+                let lib = FmuLibrary::open(&dir.join(file), package)?;
+                for (_, config) in configs.iter().filter(|(p, _)| *p == package) {
+                    let name = lib.text("model_name", Some(config))?;
+                    let table = lib.text("variables-table", Some(config))?;
+                    doc = slabtrack_fmi_export::description::replace_doc_block(&doc, &name, &table)
+                        .ok_or_else(|| {
+                            let (open, _) =
+                                slabtrack_fmi_export::description::doc_block_markers(&name);
+                            format!(
+                                "{shown} has no table of {name}: add the line {}",
+                                open.trim()
+                            )
+                        })?;
+                }
+            }
+            std::fs::write(&file, doc).map_err(|e| format!("{shown}: {e}"))?;
+            println!("{shown}");
             Ok(())
         }
         FmuCommand::Xml { dir: xml_dir } => {
