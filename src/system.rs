@@ -10,6 +10,7 @@
 
 use crate::contact::WheelSpring;
 use crate::excitation::irregularity::RailSurface;
+pub use crate::fe::rails::TWO_RAIL_FORCES;
 use crate::fe::rails::TwoRailError;
 use crate::fe::{FePoint, FeSystem, TwoRailSystem};
 use crate::modal::assembly::TrackModel;
@@ -23,10 +24,6 @@ use crate::{SolveError, StepInfo};
 /// Why the modal track refuses given wheel forces.
 pub const MODAL_FORCES: &str = "numerics.discretization = modal: the modal track is driven by wheel \
     kinematics only; force coupling needs numerics.discretization = fe";
-
-/// Why the two-rail passage refuses given wheel forces.
-pub const TWO_RAIL_FORCES: &str = "the two-rail passage solves its wheels as contact springs; \
-    given wheel forces on two rails run in SlabTrackForceTwoRail";
 
 /// The track system.
 // The two variants are boxed: each is a large struct, moved only when built.

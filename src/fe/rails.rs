@@ -65,6 +65,10 @@ const MAX_PASSES: usize = 100_000;
 /// Most iterations of the fallback ([`robust`]) in one solve; it usually needs a handful.
 const FALLBACK_ITERATIONS: usize = 100;
 
+/// Why the two-rail passage refuses given wheel forces.
+pub const TWO_RAIL_FORCES: &str = "the two-rail passage solves its wheels as contact springs; \
+    given wheel forces on two rails run in SlabTrackForceTwoRail";
+
 /// Rail numbers: 0 the left rail, 1 the right rail.
 pub const LEFT: usize = 0;
 /// The right rail.

@@ -125,21 +125,22 @@ pub const TEXT_PARAMETERS: &[(&str, &str)] = &[
 /// Largest scenario file read, bytes (a complete scenario is about 2 kB).
 pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 
-/// The known name nearest to `name`: a parameter whose old struct field path (`track.slabs`)
-/// is `name`, else the smallest edit distance.
-pub(super) fn nearest_name(name: &str) -> &'static str {
-    if let Some(s) = SPECS.iter().find(|s| s.field.replace(' ', "") == name) {
-        return s.name;
-    }
-    SPECS
-        .iter()
-        .map(|s| s.name)
-        .chain(TEXT_PARAMETERS.iter().map(|t| t.0))
-        .min_by_key(|known| strsim::levenshtein(known, name))
-        .expect("the registry is not empty")
-}
-
 impl Scenario {
+    /// The known parameter name (numeric or text) nearest to an unknown `name`, for the
+    /// message that refuses it: the parameter whose old struct field path (`track.slabs`) is
+    /// `name`, else the one at the smallest edit distance.
+    pub fn nearest_name(name: &str) -> &'static str {
+        if let Some(s) = SPECS.iter().find(|s| s.field.replace(' ', "") == name) {
+            return s.name;
+        }
+        SPECS
+            .iter()
+            .map(|s| s.name)
+            .chain(TEXT_PARAMETERS.iter().map(|t| t.0))
+            .min_by_key(|known| strsim::levenshtein(known, name))
+            .expect("the registry is not empty")
+    }
+
     /// Sets the text parameter `name` ([`TEXT_PARAMETERS`]) from `value`, files relative to
     /// `base`; `Ok(false)` when `name` is not one. The message names the parameter and what it
     /// takes.
@@ -289,7 +290,7 @@ impl Scenario {
         }
         let index = Self::index_of(name).ok_or_else(|| ScenarioError::Unknown {
             name: name.to_owned(),
-            suggestion: nearest_name(name),
+            suggestion: Scenario::nearest_name(name),
         })?;
         let x = match value {
             toml::Value::Integer(i) => *i as f64,

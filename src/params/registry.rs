@@ -337,13 +337,6 @@ impl Scenario {
         SPECS.iter().position(|s| s.name == name)
     }
 
-    /// The known parameter name (numeric or text) nearest to an unknown `name`, for the
-    /// message that refuses it: the parameter whose old struct field path is `name`, else the
-    /// one at the smallest edit distance.
-    pub fn nearest_name(name: &str) -> &'static str {
-        super::file::nearest_name(name)
-    }
-
     /// The settlement pattern.
     pub fn pattern(&self) -> Pattern {
         self.settlement.pattern

@@ -237,7 +237,7 @@ impl Model {
         s.validate().map_err(|e| e.to_string())?;
         let mut sys = FeSystem::new(&s.track, &self.settlement, None, &self.numerics, 0);
         sys.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
-        let (x_f, x_m) = crate::receptance::loaded_bay(&sys, &s, &self.settlement, self.flat)?;
+        let (x_f, x_m) = crate::loaded_point::loaded_bay(&sys, &s, &self.settlement, self.flat)?;
         let x = match self.at {
             FitAt::Fastener => x_f,
             FitAt::MidSpan => x_m,

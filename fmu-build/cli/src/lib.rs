@@ -14,6 +14,7 @@ pub mod compatibility;
 pub mod cosim;
 pub mod fmu_package;
 pub mod interrupt;
+pub mod loaded_point;
 pub mod receptance;
 pub mod report;
 pub mod scope;

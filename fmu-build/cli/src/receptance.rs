@@ -19,11 +19,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use slabtrack::fe::{FeSystem, c64};
-use slabtrack::params::{Scenario, Settlement};
 use slabtrack::{Discretization, Pattern, RailTheory};
 use slabtrack_studies::case::{Flags, scenario};
 
 use crate::calibrate::{self, FitAt};
+use crate::loaded_point::{TRANSFER_BAYS, loaded_fastener};
 use crate::report::font_available;
 
 /// Arguments of `slabtrack receptance`.
@@ -108,8 +108,6 @@ pub const EULER_ELEMENTS: usize = 8;
 /// Elements per fastener bay by default for the Timoshenko rail (converged to 1 % up to
 /// 2.5 kHz outside the pinned–pinned peak).
 pub const TIMOSHENKO_ELEMENTS: usize = 32;
-/// The transfer receptances' distances from the loaded fastener, in fastener bays.
-pub const TRANSFER_BAYS: [usize; 3] = [1, 4, 16];
 
 /// The decay rate's measurement positions from the excitation at mid-span, in fastener bays:
 /// the 29 positions of EN 15461 (out to 66 bays).
@@ -180,47 +178,6 @@ pub fn band(fmin: f64, fmax: f64, points: usize) -> Result<Vec<f64>, String> {
             }
         })
         .collect())
-}
-
-/// The loaded fastener's index: nearest the zone's middle (the track's on a flat track), with
-/// the next fastener on the same slab (so the bay's middle is a node, with an even number of
-/// elements per bay) and the farthest transfer point on the track.
-pub fn loaded_fastener(
-    sys: &FeSystem,
-    s: &Scenario,
-    settlement: &Settlement,
-    flat: bool,
-) -> Result<usize, String> {
-    let fx: Vec<f64> = sys
-        .mesh
-        .fastener_node
-        .iter()
-        .map(|&i| sys.mesh.x[i])
-        .collect();
-    let far = TRANSFER_BAYS[TRANSFER_BAYS.len() - 1];
-    let aim = if flat {
-        0.5 * s.track.length()
-    } else {
-        let z = settlement.intervals();
-        0.5 * (z[0].0 + z[0].1)
-    };
-    let per = s.track.fasteners_per_slab;
-    (0..fx.len().saturating_sub(far))
-        .filter(|k| (k + 1) % per != 0)
-        .min_by(|&a, &b| (fx[a] - aim).abs().total_cmp(&(fx[b] - aim).abs()))
-        .ok_or_else(|| format!("the track has fewer than {} fasteners", far + 2))
-}
-
-/// The loaded fastener's position and the middle of the bay beside it, m.
-pub fn loaded_bay(
-    sys: &FeSystem,
-    s: &Scenario,
-    settlement: &Settlement,
-    flat: bool,
-) -> Result<(f64, f64), String> {
-    let k = loaded_fastener(sys, s, settlement, flat)?;
-    let x = |k: usize| sys.mesh.x[sys.mesh.fastener_node[k]];
-    Ok((x(k), 0.5 * (x(k) + x(k + 1))))
 }
 
 /// One curve: its name (the CSV's column stem and the legend's text) and its values.

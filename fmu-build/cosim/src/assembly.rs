@@ -1,4 +1,4 @@
-//! [`Master::build`]: from a system structure to connected components with their exchange
+//! The system's assembly for [`Master::build`](crate::Master::build): from a system structure to connected components with their exchange
 //! buffers, checked as a whole before anything runs.
 //!
 //! The steps: load every component ([`FmuInstance::load`], its connectors checked against its
@@ -8,157 +8,96 @@
 //! master's conventions and the system file's parameters (`conventions`), lay out the buffers
 //! and the recorded columns, and order the components for the exchange (`order`).
 
-use std::sync::Arc;
-
 use slabtrack_fmi_import::{Causality, DataType, FmuInstance, LoadOptions};
 
 use crate::checks::{check_connectors, check_unconnected, variable};
-use crate::interface_solver::InterfaceSolver;
+use crate::exchange::{Link, Node, Resolved, Sensitivity};
 use crate::order::exchange_order;
+use crate::settings::Settings;
 use crate::system_structure::Connection;
-use crate::{
-    Algorithm, CosimError, Master, MasterHooks, Settings, StderrMasterHooks, SystemStructure,
-    conventions,
-};
+use crate::{Algorithm, CosimError, MasterHooks, SystemStructure, conventions};
 
-/// One connection, resolved to buffer slots.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Link {
-    pub(crate) src: usize,
-    pub(crate) src_slot: usize,
-    pub(crate) dst: usize,
-    pub(crate) dst_slot: usize,
-    pub(crate) factor: f64,
-    pub(crate) offset: f64,
+/// The components of a system, connected and laid out: what [`Master::build`] runs.
+///
+/// [`Master::build`]: crate::Master::build
+pub(crate) struct Assembled {
+    pub(crate) nodes: Vec<Node>,
+    pub(crate) links: Vec<Link>,
+    /// The exchange / stepping order.
+    pub(crate) order: Vec<usize>,
+    /// Each connection's floor of the interface tolerance: its input's nominal.
+    pub(crate) floors: Vec<f64>,
+    pub(crate) columns: Vec<String>,
+    pub(crate) connections: Vec<Connection>,
 }
 
-/// Directional-derivative workspace of one component: ∂(connected outputs)/∂(connected inputs).
-#[derive(Debug, Clone)]
-pub(crate) struct Sensitivity {
-    pub(crate) seed: Vec<f64>,
-    pub(crate) column: Vec<f64>,
-    /// Column-major `n_out × n_in`.
-    pub(crate) jac: Vec<f64>,
-}
+/// Loads every component of `system`, checks connections and binds parameters, lays out the
+/// buffers and orders the components.
+pub(crate) fn assemble(
+    system: &SystemStructure,
+    settings: &Settings,
+    hooks: &dyn MasterHooks,
+) -> Result<Assembled, CosimError> {
+    let mut instances = load_components(system, settings, hooks)?;
+    check_capabilities(&instances, settings)?;
+    let connections = crate::terminal_coupling::all_connections(system, &instances)?;
+    let raws = resolve_connections(system, &connections, &instances)?;
+    check_unconnected(
+        &instances,
+        system,
+        &raws.iter().map(|r| (r.dst, r.dst_var)).collect::<Vec<_>>(),
+        hooks,
+    )?;
+    conventions::apply(&mut instances, system, &raws, settings.algorithm)?;
 
-/// One component with its preallocated exchange buffers.
-pub(crate) struct Node {
-    pub(crate) inst: FmuInstance,
-    pub(crate) in_vrs: Vec<u32>,
-    pub(crate) in_vals: Vec<f64>,
-    /// The link feeding each input slot.
-    pub(crate) in_links: Vec<usize>,
-    pub(crate) out_vrs: Vec<u32>,
-    pub(crate) out_vals: Vec<f64>,
-    pub(crate) rec_vrs: Vec<u32>,
-    pub(crate) rec_vals: Vec<f64>,
-    pub(crate) rec_cols: Vec<usize>,
-    /// Non-Real numeric outputs: (variable index, column).
-    pub(crate) rec_other: Vec<(usize, usize)>,
-    /// Some connected output depends directly on some connected input (step mode).
-    pub(crate) feedthrough: bool,
-    /// Has an input fed by a component that comes later in the exchange order.
-    pub(crate) back_edge: bool,
-    pub(crate) sens: Option<Sensitivity>,
-}
-
-/// A connection resolved to (component, variable index) pairs, before the buffers are laid out.
-pub(crate) struct Resolved {
-    pub(crate) src: usize,
-    pub(crate) src_var: usize,
-    pub(crate) dst: usize,
-    pub(crate) dst_var: usize,
-    pub(crate) factor: f64,
-    pub(crate) offset: f64,
-}
-
-impl Master {
-    /// Loads every component of `system`, checks connections and binds parameters, with
-    /// messages and warnings to stderr ([`StderrMasterHooks`]).
-    pub fn build(system: &SystemStructure, settings: Settings) -> Result<Master, CosimError> {
-        Master::build_with(system, settings, Arc::new(StderrMasterHooks))
+    let n = instances.len();
+    let (links, in_vars, out_vars, mut in_links) = lay_out(&raws, n);
+    let (outputs, columns) = recorded_columns(&instances);
+    let mut nodes = Vec::with_capacity(n);
+    for (c, inst) in instances.into_iter().enumerate() {
+        nodes.push(node(
+            c,
+            inst,
+            &outputs,
+            &in_vars[c],
+            &out_vars[c],
+            std::mem::take(&mut in_links[c]),
+        ));
     }
 
-    /// As [`Master::build`], with the host's `hooks` (messages, watchdog, stop requests).
-    pub fn build_with(
-        system: &SystemStructure,
-        settings: Settings,
-        hooks: Arc<dyn MasterHooks>,
-    ) -> Result<Master, CosimError> {
-        let mut instances = load_components(system, &settings, &*hooks)?;
-        check_capabilities(&instances, &settings)?;
-        let connections = crate::terminal_coupling::all_connections(system, &instances)?;
-        let raws = resolve_connections(system, &connections, &instances)?;
-        check_unconnected(
-            &instances,
-            system,
-            &raws.iter().map(|r| (r.dst, r.dst_var)).collect::<Vec<_>>(),
-            &*hooks,
-        )?;
-        conventions::apply(&mut instances, system, &raws, settings.algorithm)?;
+    let order = exchange_order(&nodes, &links, settings.algorithm, hooks)?;
+    let mut position = vec![0; n];
+    for (p, &c) in order.iter().enumerate() {
+        position[c] = p;
+    }
+    for l in &links {
+        if position[l.src] >= position[l.dst] {
+            nodes[l.dst].back_edge = true;
+        }
+    }
 
-        let n = instances.len();
-        let (links, in_vars, out_vars, mut in_links) = lay_out(&raws, n);
-        let (outputs, columns) = recorded_columns(&instances);
-        let mut nodes = Vec::with_capacity(n);
-        for (c, inst) in instances.into_iter().enumerate() {
-            nodes.push(node(
-                c,
-                inst,
-                &outputs,
-                &in_vars[c],
-                &out_vars[c],
-                std::mem::take(&mut in_links[c]),
-            ));
-        }
-
-        let order = exchange_order(&nodes, &links, settings.algorithm, &*hooks)?;
-        let mut position = vec![0; n];
-        for (p, &c) in order.iter().enumerate() {
-            position[c] = p;
-        }
-        for l in &links {
-            if position[l.src] >= position[l.dst] {
-                nodes[l.dst].back_edge = true;
-            }
-        }
-
-        let m = links.len();
-        let floors = links
-            .iter()
-            .map(|l| {
-                let md = nodes[l.dst].inst.model_description();
-                let var = md
-                    .variables
-                    .iter()
-                    .find(|v| v.vr == nodes[l.dst].in_vrs[l.dst_slot]);
-                // Relative to the value, but never finer than the variable's nominal (1 when not
-                // given): a value crossing zero, like a wheel velocity, would otherwise ask for a
-                // relative accuracy below round-off.
-                var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
-            })
-            .collect();
-        let mut u = vec![0.0; m];
-        for (l, link) in links.iter().enumerate() {
-            u[l] = nodes[link.dst].in_vals[link.dst_slot];
-        }
-        let ncols = columns.len();
-        Ok(Master {
-            nodes,
-            links,
-            order,
-            solver: InterfaceSolver::new(floors, m.min(20)),
-            u_prev: u.clone(),
-            g: vec![0.0; m],
-            u,
-            jac: vec![0.0; m * m],
-            row: vec![0.0; ncols],
-            columns,
-            connections,
-            settings,
-            hooks,
+    let floors = links
+        .iter()
+        .map(|l| {
+            let md = nodes[l.dst].inst.model_description();
+            let var = md
+                .variables
+                .iter()
+                .find(|v| v.vr == nodes[l.dst].in_vrs[l.dst_slot]);
+            // Relative to the value, but never finer than the variable's nominal (1 when not
+            // given): a value crossing zero, like a wheel velocity, would otherwise ask for a
+            // relative accuracy below round-off.
+            var.map_or(1.0, |v| v.nominal.abs().max(f64::MIN_POSITIVE))
         })
-    }
+        .collect();
+    Ok(Assembled {
+        nodes,
+        links,
+        order,
+        floors,
+        columns,
+        connections,
+    })
 }
 
 /// Loads every component in the system's order, its declared connectors checked.

@@ -10,7 +10,7 @@
 
 use slabtrack_fmi_import::{Causality, FmuInstance, Value};
 
-use crate::assembly::Resolved;
+use crate::exchange::Resolved;
 use crate::system_structure::{Parameter, ParameterValue};
 use crate::{Algorithm, CosimError, SystemStructure};
 

@@ -24,7 +24,8 @@
 //!   annotation) expanded into variable connections ([`Master::connections`]).
 //! - [`Master::build`] (`assembly`, with `checks`, `conventions` and `order`): loads the
 //!   components with `slabtrack-fmi-import`, checks the system as a whole and lays out the
-//!   exchange buffers.
+//!   exchange buffers (`exchange`: each component's buffers and each connection's slots).
+//!   [`Settings`] (`settings`) are what it is built with.
 //! - [`master`]: [`Master::run`], the initialization and the three algorithms;
 //!   [`interface_solver`]: the fixed-point / Newton / IQN-ILS solver of the coupled
 //!   initialization and of the iterative algorithm.
@@ -114,11 +115,13 @@ mod assembly;
 mod checks;
 mod conventions;
 mod error;
+mod exchange;
 mod hooks;
 pub mod interface_solver;
 pub mod master;
 mod order;
 mod recorder;
+mod settings;
 mod ssd_writer;
 pub mod step_times;
 pub mod system_structure;

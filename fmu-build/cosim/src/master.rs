@@ -11,57 +11,12 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::assembly::{Link, Node};
+use crate::assembly::{self, Assembled};
+use crate::exchange::{Link, Node};
 use crate::interface_solver::InterfaceSolver;
-use crate::system_structure::Connection;
-use crate::{Algorithm, CosimError, MasterHooks, Recorder, StepTimes};
-
-/// Run settings (after the caller's, the system file's and the FMUs' defaults have been merged).
-#[derive(Debug, Clone)]
-pub struct Settings {
-    /// Start time, s.
-    pub start: f64,
-    /// Stop time, s.
-    pub stop: f64,
-    /// Communication step, s.
-    pub step: f64,
-    /// Coupling algorithm.
-    pub algorithm: Algorithm,
-    /// Interface residual tolerance (max relative change of any connected value).
-    pub tolerance: f64,
-    /// Iteration cap for the coupled initialization and for each iterative step.
-    pub max_iterations: usize,
-    /// Instantiate with `loggingOn = true` (otherwise only the FMUs' problem categories are
-    /// enabled).
-    pub logging_on: bool,
-    /// Under `iterative`: the interface iteration of each step starts with a Newton step
-    /// built from the FMUs' directional derivatives after its first evaluation (for FMUs whose
-    /// derivatives are those of the step map, as the force-coupled SlabTrack's compliance
-    /// is); otherwise the multi-secant updates start from a fixed-point step.
-    pub interface_jacobian: bool,
-}
-
-/// The interface residual tolerance of `slabtrack cosim` (`--tolerance`).
-pub const DEFAULT_TOLERANCE: f64 = 1e-8;
-/// The iteration cap of `slabtrack cosim` (`--max-iterations`).
-pub const DEFAULT_MAX_ITERATIONS: usize = 50;
-
-impl Settings {
-    /// A run from `start` to `stop` with communication step `step`, the default tolerance and
-    /// iteration cap, `loggingOn = false`.
-    pub fn new(start: f64, stop: f64, step: f64, algorithm: Algorithm) -> Settings {
-        Settings {
-            start,
-            stop,
-            step,
-            algorithm,
-            tolerance: DEFAULT_TOLERANCE,
-            max_iterations: DEFAULT_MAX_ITERATIONS,
-            logging_on: false,
-            interface_jacobian: false,
-        }
-    }
-}
+pub use crate::settings::{DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, Settings};
+use crate::system_structure::{Connection, SystemStructure};
+use crate::{Algorithm, CosimError, MasterHooks, Recorder, StderrMasterHooks, StepTimes};
 
 /// What a run did.
 #[derive(Debug, Clone)]
@@ -104,6 +59,51 @@ pub struct Master {
     /// The variable connections run: the system's and those its terminal connections expand to.
     pub(crate) connections: Vec<Connection>,
     pub(crate) hooks: Arc<dyn MasterHooks>,
+}
+
+impl Master {
+    /// Loads every component of `system`, checks connections and binds parameters, with
+    /// messages and warnings to stderr ([`StderrMasterHooks`]).
+    pub fn build(system: &SystemStructure, settings: Settings) -> Result<Master, CosimError> {
+        Master::build_with(system, settings, Arc::new(StderrMasterHooks))
+    }
+
+    /// As [`Master::build`], with the host's `hooks` (messages, watchdog, stop requests).
+    pub fn build_with(
+        system: &SystemStructure,
+        settings: Settings,
+        hooks: Arc<dyn MasterHooks>,
+    ) -> Result<Master, CosimError> {
+        let Assembled {
+            nodes,
+            links,
+            order,
+            floors,
+            columns,
+            connections,
+        } = assembly::assemble(system, &settings, &*hooks)?;
+        let m = links.len();
+        let mut u = vec![0.0; m];
+        for (l, link) in links.iter().enumerate() {
+            u[l] = nodes[link.dst].in_vals[link.dst_slot];
+        }
+        let ncols = columns.len();
+        Ok(Master {
+            nodes,
+            links,
+            order,
+            solver: InterfaceSolver::new(floors, m.min(20)),
+            u_prev: u.clone(),
+            g: vec![0.0; m],
+            u,
+            jac: vec![0.0; m * m],
+            row: vec![0.0; ncols],
+            columns,
+            connections,
+            settings,
+            hooks,
+        })
+    }
 }
 
 impl Master {

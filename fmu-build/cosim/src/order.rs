@@ -3,7 +3,7 @@
 
 use slabtrack_fmi_import::Causality;
 
-use crate::assembly::{Link, Node};
+use crate::exchange::{Link, Node};
 use crate::{Algorithm, CosimError, MasterHooks};
 
 /// Topological order of the components for the exchange: an edge A → B when A feeds B and B's

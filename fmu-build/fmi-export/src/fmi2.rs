@@ -1,6 +1,7 @@
 //! The FMI 2.0 co-simulation functions, generic over the [`Model`]; [`crate::export_fmi2!`]
 //! emits them as the library's C symbols. Each body is a few lines: arguments become slices and
-//! strings through [`crate::ffi`], the work is done by [`Instance`].
+//! strings through [`crate::ffi`], each body runs on its instance inside [`crate::handle::call`],
+//! the work is done by [`Instance`].
 //!
 //! Model Exchange functions are exported (importers resolve every symbol) and answer
 //! "illegal call sequence, allowed in states none", i.e. Error.
@@ -27,8 +28,9 @@
 #![allow(non_snake_case)]
 
 use crate::description::FmiVersion;
-use crate::ffi::{self, Logger, call};
+use crate::ffi::{self, Logger};
 use crate::fsm::States;
+use crate::handle::{self, call};
 use crate::instance::{Access, Instance, path_from_uri};
 use crate::model::Model;
 use crate::status::{Failure, Outcome};
@@ -103,7 +105,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         name.as_deref().unwrap_or(""),
         logging_on != 0,
     );
-    ffi::instantiate::<M>("fmi2Instantiate", logger, || {
+    handle::instantiate::<M>("fmi2Instantiate", logger, || {
         if name.as_deref().is_none_or(str::is_empty) {
             return Err(Failure::error("instanceName must be a non-empty string"));
         }
@@ -125,7 +127,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
 /// The [calling contract](self#safety) of the module holds for `c`.
 pub unsafe fn fmi2FreeInstance<M: Model>(c: fmi2Component) {
     // SAFETY: `c` is null or an instance of this library, not used after this call (the contract above).
-    unsafe { ffi::free_instance::<M>(c) }
+    unsafe { handle::free_instance::<M>(c) }
 }
 
 /// `fmi2SetupExperiment`.
@@ -395,7 +397,7 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi2GetFMUstate", States::USABLE, |i| {
-            ffi::store_state::<M>(state, i.save()?)
+            handle::store_state::<M>(state, i.save()?)
         })
     }
 }
@@ -409,7 +411,7 @@ pub unsafe fn fmi2SetFMUstate<M: Model>(c: fmi2Component, state: fmi2FMUstate) -
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi2SetFMUstate", States::USABLE, |i| {
-            i.restore(ffi::state_ref::<M>(state)?)
+            i.restore(handle::state_ref::<M>(state)?)
         })
     }
 }
@@ -426,7 +428,7 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi2FreeFMUstate", States::USABLE, |_| {
-            ffi::free_state::<M>(state)
+            handle::free_state::<M>(state)
         })
     }
 }
@@ -444,7 +446,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi2SerializedFMUstateSize", States::USABLE, |i| {
-            let n = i.serialized(ffi::state_ref::<M>(state)?)?.len();
+            let n = i.serialized(handle::state_ref::<M>(state)?)?.len();
             ffi::write(size, n, "size")?;
             Ok(Outcome::Ok)
         })
@@ -465,7 +467,7 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi2SerializeFMUstate", States::USABLE, |i| {
-            let data = i.serialized(ffi::state_ref::<M>(state)?)?;
+            let data = i.serialized(handle::state_ref::<M>(state)?)?;
             if data.len() != size {
                 return Err(Failure::error(format!(
                     "size = {size}, expected {} (from fmi2SerializedFMUstateSize)",
@@ -494,7 +496,7 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
         call::<M>(c, "fmi2DeSerializeFMUstate", States::USABLE, |i| {
             let snapshot =
                 i.deserialize(ffi::slice(bytes as *const u8, size, "serializedState[]")?)?;
-            ffi::store_state::<M>(state, snapshot)
+            handle::store_state::<M>(state, snapshot)
         })
     }
 }

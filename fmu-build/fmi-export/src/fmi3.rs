@@ -28,8 +28,9 @@
 #![allow(non_snake_case, clippy::too_many_arguments)]
 
 use crate::description::FmiVersion;
-use crate::ffi::{self, Logger, call};
+use crate::ffi::{self, Logger};
 use crate::fsm::States;
+use crate::handle::{self, call};
 use crate::instance::{Access, Instance};
 use crate::model::Model;
 use crate::status::{Failure, Outcome};
@@ -88,7 +89,7 @@ unsafe fn refuse_interface<M: Model>(
         .map(|s| s.into_owned())
         .unwrap_or_default();
     let logger = Logger::fmi3(log, env, &name, logging_on != 0);
-    ffi::instantiate::<M>(function, logger, || {
+    handle::instantiate::<M>(function, logger, || {
         Err(Failure::error(format!(
             "{} is a Co-Simulation FMU only",
             M::info().model_name
@@ -169,7 +170,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
     // SAFETY: `resources` is null or a NUL-terminated string valid for the call (the contract above).
     let resources = unsafe { ffi::str_arg(resources) }.map(|s| PathBuf::from(s.into_owned()));
     let logger = Logger::fmi3(log, env, name.as_deref().unwrap_or(""), logging_on != 0);
-    ffi::instantiate::<M>("fmi3InstantiateCoSimulation", logger, || {
+    handle::instantiate::<M>("fmi3InstantiateCoSimulation", logger, || {
         if name.as_deref().is_none_or(str::is_empty) {
             return Err(Failure::error("instanceName must be a non-empty string"));
         }
@@ -184,7 +185,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
 /// The [calling contract](self#safety) of the module holds for `c`.
 pub unsafe fn fmi3FreeInstance<M: Model>(c: fmi3Instance) {
     // SAFETY: `c` is null or an instance of this library, not used after this call (the contract above).
-    unsafe { ffi::free_instance::<M>(c) }
+    unsafe { handle::free_instance::<M>(c) }
 }
 
 /// `fmi3EnterInitializationMode`.
@@ -700,7 +701,7 @@ pub unsafe fn fmi3GetFMUState<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi3GetFMUState", States::USABLE, |i| {
-            ffi::store_state::<M>(state, i.save()?)
+            handle::store_state::<M>(state, i.save()?)
         })
     }
 }
@@ -714,7 +715,7 @@ pub unsafe fn fmi3SetFMUState<M: Model>(c: fmi3Instance, state: fmi3FMUState) ->
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi3SetFMUState", States::USABLE, |i| {
-            i.restore(ffi::state_ref::<M>(state)?)
+            i.restore(handle::state_ref::<M>(state)?)
         })
     }
 }
@@ -731,7 +732,7 @@ pub unsafe fn fmi3FreeFMUState<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi3FreeFMUState", States::USABLE, |_| {
-            ffi::free_state::<M>(state)
+            handle::free_state::<M>(state)
         })
     }
 }
@@ -749,7 +750,7 @@ pub unsafe fn fmi3SerializedFMUStateSize<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi3SerializedFMUStateSize", States::USABLE, |i| {
-            let n = i.serialized(ffi::state_ref::<M>(state)?)?.len();
+            let n = i.serialized(handle::state_ref::<M>(state)?)?.len();
             ffi::write(size, n, "size")?;
             Ok(Outcome::Ok)
         })
@@ -770,7 +771,7 @@ pub unsafe fn fmi3SerializeFMUState<M: Model>(
     // SAFETY: the arguments keep the contract above, which `call` and `ffi` require.
     unsafe {
         call::<M>(c, "fmi3SerializeFMUState", States::USABLE, |i| {
-            let data = i.serialized(ffi::state_ref::<M>(state)?)?;
+            let data = i.serialized(handle::state_ref::<M>(state)?)?;
             if data.len() != size {
                 return Err(Failure::error(format!(
                     "size = {size}, expected {} (from fmi3SerializedFMUStateSize)",
@@ -798,7 +799,7 @@ pub unsafe fn fmi3DeserializeFMUState<M: Model>(
     unsafe {
         call::<M>(c, "fmi3DeserializeFMUState", States::USABLE, |i| {
             let snapshot = i.deserialize(ffi::slice(bytes, size, "serializedState[]")?)?;
-            ffi::store_state::<M>(state, snapshot)
+            handle::store_state::<M>(state, snapshot)
         })
     }
 }
@@ -955,7 +956,7 @@ macro_rules! export_artifacts {
             buf: *mut u8,
             len: usize,
         ) -> isize {
-            unsafe { $crate::ffi::artifact::<$model>(name, config, buf, len) }
+            unsafe { $crate::handle::artifact::<$model>(name, config, buf, len) }
         }
     };
 }

@@ -112,7 +112,7 @@ pub fn path_from_uri(uri: &str) -> Option<PathBuf> {
     Some(PathBuf::from(String::from_utf8(out).ok()?))
 }
 
-/// The artifacts of `M` that packaging asks the shared library for (see [`crate::ffi::artifact`]).
+/// The artifacts of `M` that packaging asks the shared library for (see [`crate::handle::artifact`]).
 pub fn artifact<M: Model>(name: &str, config: Option<&str>) -> Option<Vec<u8>> {
     let config = match config {
         Some(text) => M::parse_config(text).ok()?,

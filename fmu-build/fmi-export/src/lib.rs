@@ -20,7 +20,8 @@
 //!
 //! - [`types`]: the C types (the `slabtrack-fmi-types` crate). [`ffi`]: every dereference of a
 //!   pointer from the importer (null checks, slices from raw parts, C strings, the importer's
-//!   logger, instance and state pointers) and the panic boundary.
+//!   logger). [`handle`]: our instances and FMU states as the importer's pointers, and the
+//!   panic boundary. From the top down: `fmi2`/`fmi3` → `handle` → `instance` → `ffi`.
 //! - [`fmi2`], [`fmi3`]: the exported bodies, a few lines each, generic over the model; each is an
 //!   `unsafe fn` whose `# Safety` is the FMI calling contract (the modules' docs), and each
 //!   `unsafe` block says why it is sound (`clippy::undocumented_unsafe_blocks`,
@@ -61,6 +62,7 @@ pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod fsm;
+pub mod handle;
 pub mod instance;
 pub mod model;
 pub mod status;

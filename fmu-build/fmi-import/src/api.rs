@@ -11,8 +11,8 @@ use std::path::Path;
 use libloading::Library;
 use slabtrack_fmi_types::*;
 
+use crate::ImportError;
 use crate::model_description::ModelDescription;
-use crate::{ImportError, LoadOptions};
 
 /// The FMI 2.0 functions the importer calls.
 #[derive(Clone, Copy)]
@@ -102,14 +102,15 @@ unsafe fn symbol_if<T: Copy>(
         .transpose()
 }
 
-/// Resolves the FMI 2.0 functions of `lib`.
+/// Resolves the FMI 2.0 functions of `lib` (the FMU-state ones when the FMU has them and
+/// `need_state`).
 pub(crate) fn resolve_fmi2(
     lib: &Library,
     path: &Path,
     md: &ModelDescription,
-    options: &LoadOptions,
+    need_state: bool,
 ) -> Result<Fmi2Api, ImportError> {
-    let state = md.can_get_and_set_state && options.need_state;
+    let state = md.can_get_and_set_state && need_state;
     let derivative = md.provides_directional_derivatives;
     // SAFETY: each name is given the type the standard gives it (the `…TYPE` of its name).
     unsafe {
@@ -142,14 +143,15 @@ pub(crate) fn resolve_fmi2(
     }
 }
 
-/// Resolves the FMI 3.0 functions of `lib`.
+/// Resolves the FMI 3.0 functions of `lib` (the FMU-state ones when the FMU has them and
+/// `need_state`).
 pub(crate) fn resolve_fmi3(
     lib: &Library,
     path: &Path,
     md: &ModelDescription,
-    options: &LoadOptions,
+    need_state: bool,
 ) -> Result<Fmi3Api, ImportError> {
-    let state = md.can_get_and_set_state && options.need_state;
+    let state = md.can_get_and_set_state && need_state;
     let derivative = md.provides_directional_derivatives;
     // SAFETY: each name is given the type the standard gives it (the `…TYPE` of its name).
     unsafe {

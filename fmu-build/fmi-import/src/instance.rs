@@ -200,8 +200,8 @@ impl FmuInstance {
         })?;
         drop(watch);
         let api = match md.fmi_version {
-            FmiVersion::V2 => Api::V2(resolve_fmi2(&lib, path, &md, options)?),
-            FmiVersion::V3 => Api::V3(resolve_fmi3(&lib, path, &md, options)?),
+            FmiVersion::V2 => Api::V2(resolve_fmi2(&lib, path, &md, options.need_state)?),
+            FmiVersion::V3 => Api::V3(resolve_fmi3(&lib, path, &md, options.need_state)?),
         };
         let log = LogEnv::new(name, Arc::clone(&hooks));
         let c_name = CString::new(name).map_err(|_| bad("component name contains NUL".into()))?;

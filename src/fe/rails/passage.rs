@@ -50,7 +50,7 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 use super::super::chain::{B, BlockTridiagonal, Slot, TailDelta, TreeFactor, node_mut};
 use super::super::solve::max_change;
 use super::super::{Effective, FeSystem, HERTZ_FLOOR, WheelWork};
-use super::{MAX_PASSES, TwoRailError, TwoRailTrack};
+use super::{MAX_PASSES, TWO_RAIL_FORCES, TwoRailError, TwoRailTrack};
 use crate::SolveError;
 use crate::StepInfo;
 use crate::contact::{CYCLE_FACTOR, WheelSpring, ZoneRule};
@@ -58,7 +58,6 @@ use crate::excitation::irregularity::RailSurface;
 use crate::newmark::{FACTOR_CACHE, Newmark};
 use crate::params::{Numerics, Settlement, TrackParams, VehicleParams};
 use crate::state::{Beam, SystemState, Wheels};
-use crate::system::TWO_RAIL_FORCES;
 use crate::track::Track;
 use crate::vehicle;
 
