@@ -90,18 +90,22 @@ impl FeSystem {
         for j in 0..nz {
             let (kz, d, s) = (
                 self.zone.weight[j] * eff.kz,
-                self.dz[j],
+                self.work.dz[j],
                 self.zone.surface[j],
             );
-            self.zramp[j] = (kz * (s + tol) - d).max(kz * tol) / tol;
+            self.work.zramp[j] = (kz * (s + tol) - d).max(kz * tol) / tol;
         }
         // The right-hand side before forward substitution, for the energy of the line search.
-        std::mem::swap(&mut self.r, &mut self.rhs_t);
+        std::mem::swap(&mut self.work.r, &mut self.work.rhs_t);
         match eff.nm {
             Some(_) => {
                 let nv = self.nv;
-                self.inertia
-                    .apply(&self.gravity, &self.wm[nv..], &self.wc[nv..], &mut self.r);
+                self.inertia.apply(
+                    &self.gravity,
+                    &self.work.wm[nv..],
+                    &self.work.wc[nv..],
+                    &mut self.work.r,
+                );
                 if let Wheels::Loads(p) = wheels {
                     for (w, &pw) in p.iter().enumerate() {
                         self.add_rail_load(w, pw);
@@ -110,7 +114,7 @@ impl FeSystem {
             }
             None => self.static_rhs(wheels),
         }
-        std::mem::swap(&mut self.r, &mut self.rhs_t);
+        std::mem::swap(&mut self.work.r, &mut self.work.rhs_t);
         // Start: the solution for the last trial set of the iteration before.
         self.trial_springs(eff.kz);
         self.prepare_tail(eff)?;
@@ -118,10 +122,10 @@ impl FeSystem {
             self.wheel_columns(eff, false);
             self.solve_wheels(eff, with_vehicle, false);
         }
-        let mut qk = std::mem::take(&mut self.q_t);
-        let mut qkv = std::mem::replace(&mut self.q_v, Mat::zeros(0, 0));
+        let mut qk = std::mem::take(&mut self.work.q_t);
+        let mut qkv = std::mem::replace(&mut self.work.q_v, Mat::zeros(0, 0));
         self.full_solution(eff, wheels, &mut qk, &mut qkv);
-        let mut fb = std::mem::take(&mut self.fallback);
+        let mut fb = std::mem::take(&mut self.work.fallback);
         self.interface_values(&qk, &qkv, with_vehicle, &mut fb.uz, &mut fb.uw);
         let mut result = Err(SolveError::ContactNotConverged {
             iterations: FALLBACK_ITERATIONS as u32,
@@ -139,12 +143,12 @@ impl FeSystem {
             self.full_solution(eff, wheels, &mut fb.qh, &mut fb.qhv);
             self.interface_values(&fb.qh, &fb.qhv, with_vehicle, &mut fb.uhz, &mut fb.uhw);
             // The Newton step is exact when its displacements keep its own pieces.
-            fb.zk.copy_from_slice(&self.zk);
-            fb.active.copy_from_slice(&self.wheel.active);
+            fb.zk.copy_from_slice(&self.work.zk);
+            fb.active.copy_from_slice(&self.work.wheel.active);
             self.pieces(eff.kz, &fb.uhz, &fb.uhw);
-            let consistent = self.zk == fb.zk && self.wheel.active == fb.active;
-            self.zk.copy_from_slice(&fb.zk);
-            self.wheel.active.copy_from_slice(&fb.active);
+            let consistent = self.work.zk == fb.zk && self.work.wheel.active == fb.active;
+            self.work.zk.copy_from_slice(&fb.zk);
+            self.work.wheel.active.copy_from_slice(&fb.active);
             if consistent {
                 std::mem::swap(&mut qk, &mut fb.qh);
                 std::mem::swap(&mut qkv, &mut fb.qhv);
@@ -183,36 +187,36 @@ impl FeSystem {
         // The forces of the law at the final displacements.
         for j in 0..nz {
             let u = fb.uz[j];
-            self.fz[j] = self.zone_law(eff.kz, j, u);
-            self.set[j] = match self.rule {
+            self.work.fz[j] = self.zone_law(eff.kz, j, u);
+            self.work.set[j] = match self.rule {
                 ZoneRule::Bilateral => true,
-                _ => self.fz[j] > 0.0,
+                _ => self.work.fz[j] > 0.0,
             };
-            self.uz[j] = u;
+            self.work.uz[j] = u;
         }
         if with_wheels {
             for w in 0..nw {
-                let f = (self.wheel.kappa[w] * fb.uw[w] - self.wheel.d[w]).max(0.0);
-                self.wheel.f[w] = f;
-                self.wheel.active[w] = f > 0.0;
-                self.wheel.u[w] = fb.uw[w];
+                let f = (self.work.wheel.kappa[w] * fb.uw[w] - self.work.wheel.d[w]).max(0.0);
+                self.work.wheel.f[w] = f;
+                self.work.wheel.active[w] = f > 0.0;
+                self.work.wheel.u[w] = fb.uw[w];
             }
         }
-        self.q_t = qk;
-        self.q_v = qkv;
-        self.fallback = fb;
+        self.work.q_t = qk;
+        self.work.q_v = qkv;
+        self.work.fallback = fb;
         result
     }
 
     /// The regularised force law of zone point `j` at displacement `u` ([`FeSystem::robust`]),
     /// `kz` the zone's stiffness per metre.
     pub(super) fn zone_law(&self, kz: f64, j: usize, u: f64) -> f64 {
-        let (s, d) = (self.zone.surface[j], self.dz[j]);
+        let (s, d) = (self.zone.surface[j], self.work.dz[j]);
         let kz = kz * self.zone.weight[j];
         match self.rule {
             ZoneRule::Bilateral => kz * u - d,
             ZoneRule::Off => 0.0,
-            ZoneRule::Unilateral => (kz * u - d).min(self.zramp[j] * (u - s)).max(0.0),
+            ZoneRule::Unilateral => (kz * u - d).min(self.work.zramp[j] * (u - s)).max(0.0),
         }
     }
 
@@ -220,28 +224,29 @@ impl FeSystem {
     /// spring and offset (`zk`, `zd`; zero stiffness where it is off), each wheel bearing or not.
     pub(super) fn pieces(&mut self, kz: f64, uz: &[f64], uw: &[f64]) {
         for j in 0..uz.len() {
-            let (u, s, d) = (uz[j], self.zone.surface[j], self.dz[j]);
+            let (u, s, d) = (uz[j], self.zone.surface[j], self.work.dz[j]);
             let kz = kz * self.zone.weight[j];
             let (k, off) = match self.rule {
                 ZoneRule::Bilateral => (kz, d),
                 ZoneRule::Off => (0.0, 0.0),
                 ZoneRule::Unilateral => {
                     let kelvin = kz * u - d;
-                    let ramp = self.zramp[j] * (u - s);
+                    let ramp = self.work.zramp[j] * (u - s);
                     if u <= s || kelvin <= 0.0 {
                         (0.0, 0.0)
                     } else if ramp < kelvin {
-                        (self.zramp[j], self.zramp[j] * s)
+                        (self.work.zramp[j], self.work.zramp[j] * s)
                     } else {
                         (kz, d)
                     }
                 }
             };
-            self.zk[j] = k;
-            self.zd[j] = off;
+            self.work.zk[j] = k;
+            self.work.zd[j] = off;
         }
         for w in 0..uw.len() {
-            self.wheel.active[w] = self.wheel.kappa[w] * uw[w] - self.wheel.d[w] > 0.0;
+            self.work.wheel.active[w] =
+                self.work.wheel.kappa[w] * uw[w] - self.work.wheel.d[w] > 0.0;
         }
     }
 
@@ -259,7 +264,7 @@ impl FeSystem {
         }
         let r = Slot::RailW as usize;
         for (w, u) in uw.iter_mut().enumerate() {
-            let (e, n) = (self.wheel.elem[w], self.wheel.shape[w]);
+            let (e, n) = (self.work.wheel.elem[w], self.work.wheel.shape[w]);
             let (a, b) = (node(qt, e), node(qt, e + 1));
             let rail = n[0] * a[r] + n[1] * a[r + 1] + n[2] * b[r] + n[3] * b[r + 1];
             *u = if let (true, Some(v)) = (with_vehicle, &self.vehicle) {
@@ -283,16 +288,16 @@ impl FeSystem {
     ) -> f64 {
         let nv = self.nv;
         // Δq and A Δq on the track.
-        for ((d, a), b) in self.scratch.iter_mut().zip(&fb.qh).zip(qk) {
+        for ((d, a), b) in self.work.scratch.iter_mut().zip(&fb.qh).zip(qk) {
             *d = a - b;
         }
-        self.adq.fill(0.0);
-        eff.a.mul_add(&self.scratch, &mut self.adq);
+        self.work.adq.fill(0.0);
+        eff.a.mul_add(&self.work.scratch, &mut self.work.adq);
         let mut c1 = 0.0;
         let mut c2 = 0.0;
-        for i in 0..self.scratch.len() {
-            c1 += qk[i] * self.adq[i] - self.rhs_t[i] * self.scratch[i];
-            c2 += 0.5 * self.scratch[i] * self.adq[i];
+        for i in 0..self.work.scratch.len() {
+            c1 += qk[i] * self.work.adq[i] - self.work.rhs_t[i] * self.work.scratch[i];
+            c2 += 0.5 * self.work.scratch[i] * self.work.adq[i];
         }
         if matches!(wheels, Wheels::Vehicle) && nv > 0 {
             let nm = eff.nm.expect("a vehicle takes part in time steps only");
@@ -303,7 +308,7 @@ impl FeSystem {
                     let dj = fb.qhv[(j, 0)] - qkv[(j, 0)];
                     adv += (self.kv[(i, j)] + nm.a1 * self.cv[(i, j)]) * dj;
                 }
-                c1 += qkv[(i, 0)] * adv - self.rhs_v[i] * di;
+                c1 += qkv[(i, 0)] * adv - self.work.rhs_v[i] * di;
                 c2 += 0.5 * di * adv;
             }
         }
@@ -318,7 +323,7 @@ impl FeSystem {
                 for w in 0..fb.uw.len() {
                     let du = fb.uhw[w] - fb.uw[w];
                     let u = fb.uw[w] + t * du;
-                    g += (self.wheel.kappa[w] * u - self.wheel.d[w]).max(0.0) * du;
+                    g += (self.work.wheel.kappa[w] * u - self.work.wheel.d[w]).max(0.0) * du;
                 }
             }
             g

@@ -55,6 +55,7 @@ mod solve;
 mod statics;
 mod step;
 mod track;
+mod workspace;
 mod zone;
 
 pub use assembly::{Layers, Part};
@@ -67,10 +68,10 @@ use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Mat, Par, Side};
 
 use assembly::{Assembly, assemble};
-use chain::{B, BlockTridiagonal, Path, Slot, TailDelta, TreeFactor, node};
-use fallback::Fallback;
+use chain::{B, BlockTridiagonal, Slot, TailDelta, TreeFactor, node};
 use inertia::MassDamping;
 use mesh::Mesh;
+use workspace::Workspace;
 
 use crate::SolveError;
 use crate::contact::{WheelSpring, ZoneRule};
@@ -155,44 +156,10 @@ pub struct FeSystem {
     factors: Vec<Effective>,
     statics: Option<Effective>,
     mass_factor: Option<TreeFactor>,
-    // Workspaces, sized once.
-    r: Vec<f64>,
-    scratch: Vec<f64>,
-    tail_rhs: Vec<f64>,
-    wm: Vec<f64>,
-    wc: Vec<f64>,
-    rv: Mat<f64>,
-    q_old: Vec<f64>,
-    paths: Vec<Path>,
-    wheel: WheelWork,
-    dz: Vec<f64>,
-    uz: Vec<f64>,
-    uz_prev: Vec<f64>,
-    fz: Vec<f64>,
-    set: Vec<bool>,
-    new_set: Vec<bool>,
-    set_before: Vec<bool>,
-    wheel_before: Vec<bool>,
-    /// Zone springs and offsets of the present trial (stiffness 0 where a point is off).
-    zk: Vec<f64>,
-    zd: Vec<f64>,
-    /// Ramp stiffness of each zone point ([`FeSystem::robust`]).
-    zramp: Vec<f64>,
-    /// The solution of the last solve: track (node-major) and vehicle.
-    q_t: Vec<f64>,
-    q_v: Mat<f64>,
-    /// The right-hand side before forward substitution: track and vehicle.
-    rhs_t: Vec<f64>,
-    rhs_v: Vec<f64>,
-    adq: Vec<f64>,
-    fallback: Fallback,
-    /// Whether the last solve's track solution is in `r` (else in `q_t`).
-    solution_in_r: bool,
+    /// The scratch of a solve and a step, sized once ([`Workspace`]).
+    work: Workspace,
     /// A further static load on the unknowns (the start's moving-frame correction).
     pub(crate) extra_load: Option<Vec<f64>>,
-    /// The step size `wm`, `wc` hold the history terms of the state for (NaN when the state
-    /// changed otherwise than by a step).
-    history_dt: f64,
 }
 
 /// Per-wheel data of a solve and the small dense interface problem.
@@ -344,35 +311,8 @@ impl FeSystem {
                 wheel_force: vec![0.0; nw],
                 lead_in: None,
             },
-            r: vec![0.0; nodes * B],
-            scratch: vec![0.0; nodes * B],
-            tail_rhs: vec![0.0; nodes * B],
-            wm: vec![0.0; n],
-            wc: vec![0.0; n],
-            rv: Mat::zeros(nv, 1),
-            q_old: vec![0.0; n],
-            paths: (0..nw).map(|_| Path::with_capacity(nodes)).collect(),
-            wheel: WheelWork::new(nw),
-            dz: vec![0.0; nz],
-            uz: vec![0.0; nz],
-            uz_prev: vec![0.0; nz],
-            fz: vec![0.0; nz],
-            set: vec![false; nz],
-            new_set: vec![false; nz],
-            set_before: vec![false; nz],
-            wheel_before: vec![false; nw],
-            zk: vec![0.0; nz],
-            zd: vec![0.0; nz],
-            zramp: vec![0.0; nz],
-            q_t: vec![0.0; nodes * B],
-            q_v: Mat::zeros(nv, 1),
-            rhs_t: vec![0.0; nodes * B],
-            rhs_v: vec![0.0; nv],
-            adq: vec![0.0; nodes * B],
-            solution_in_r: true,
-            history_dt: f64::NAN,
+            work: Workspace::new(nodes, nz, nw, nv),
             extra_load: None,
-            fallback: Fallback::new(nz, nw, nodes * B, nv),
             mesh,
             zone,
             vehicle,
@@ -512,16 +452,16 @@ impl FeSystem {
             let (e, xi) = self.mesh.locate(xw);
             let l = self.mesh.length(e);
             let c = rail.interior_compliance(l, xi);
-            self.wheel.elem[w] = e;
-            self.wheel.shape[w] = self.rail_shapes(e, xi);
-            self.wheel.interior[w] = c;
-            self.wheel.kappa[w] = if self.spring.is_linear() {
+            self.work.wheel.elem[w] = e;
+            self.work.wheel.shape[w] = self.rail_shapes(e, xi);
+            self.work.wheel.interior[w] = c;
+            self.work.wheel.kappa[w] = if self.spring.is_linear() {
                 1.0 / (1.0 / kh + c)
             } else {
                 self.spring
                     .tangent(self.state.wheel_force[w], c, HERTZ_FLOOR)
             };
-            self.wheel.eta[w] = self.surface.value(xw);
+            self.work.wheel.eta[w] = self.surface.value(xw);
         }
     }
 
@@ -532,7 +472,7 @@ impl FeSystem {
         }
         self.state.clone_from(state);
         self.surface.start_at(state.lead_in);
-        self.history_dt = f64::NAN;
+        self.work.history_dt = f64::NAN;
         true
     }
 

@@ -555,8 +555,8 @@ fn coupled_iterate(
         let wj = t.sym.zone.weight[j];
         let (hs, ha) = if dynamic {
             (
-                t.sym.zone.value(j, &t.sym.wc[nvs..]),
-                t.anti.zone.value(j, &t.anti.wc[nva..]),
+                t.sym.zone.value(j, &t.sym.work.wc[nvs..]),
+                t.anti.zone.value(j, &t.anti.work.wc[nva..]),
             )
         } else {
             (0.0, 0.0)
@@ -590,7 +590,7 @@ fn coupled_iterate(
         gauss_seidel(t, es, ea, it)?;
         for j in 0..nz {
             let big_k = t.sym.zone.weight[j] * es.kz;
-            let (w, phi) = (t.sym.uz[j], t.phi[j]);
+            let (w, phi) = (t.sym.work.uz[j], t.phi[j]);
             for i in 0..n {
                 let k = j * n + i;
                 let u = w + t.beta[i] * phi;
@@ -605,8 +605,8 @@ fn coupled_iterate(
             }
         }
         if it > 1 {
-            residual =
-                max_change(&t.sym.uz, &t.sym.uz_prev).max(max_change(&t.phi, &t.anti.uz_prev));
+            residual = max_change(&t.sym.work.uz, &t.sym.work.uz_prev)
+                .max(max_change(&t.phi, &t.anti.work.uz_prev));
         }
         let same = t.new_active == t.edge_active;
         let cycling = it > 2 && t.new_active == t.before_active;
@@ -619,8 +619,8 @@ fn coupled_iterate(
         }
         t.before_active.copy_from_slice(&t.edge_active);
         t.edge_active.copy_from_slice(&t.new_active);
-        t.sym.uz_prev.copy_from_slice(&t.sym.uz);
-        t.anti.uz_prev.copy_from_slice(&t.phi);
+        t.sym.work.uz_prev.copy_from_slice(&t.sym.work.uz);
+        t.anti.work.uz_prev.copy_from_slice(&t.phi);
     }
     if !settled {
         it += robust(t, es, ea, dynamic)? as usize;
@@ -643,7 +643,7 @@ fn pieces(t: &mut TwoRailTrack, kz: f64) {
     let tol = t.sym.numerics.tolerance;
     for j in 0..t.sym.zone.x.len() {
         let big_k = t.sym.zone.weight[j] * kz;
-        let (w, phi) = (t.sym.uz[j], t.phi[j]);
+        let (w, phi) = (t.sym.work.uz[j], t.phi[j]);
         for i in 0..n {
             let k = j * n + i;
             let (kk, d, s) = (big_k * t.omega[i], t.edge_offset[k], t.edge_surface[k]);
@@ -688,14 +688,14 @@ fn robust(
     let tol = t.sym.numerics.tolerance;
     // Each chain's right-hand side before forward substitution, into its `rhs_t`.
     for (chain, loads) in [(&mut t.sym, &t.sym_loads), (&mut t.anti, &t.anti_loads)] {
-        std::mem::swap(&mut chain.r, &mut chain.rhs_t);
+        std::mem::swap(&mut chain.work.r, &mut chain.work.rhs_t);
         if dynamic {
             let nv = chain.nv;
             chain.inertia.apply(
                 &chain.gravity,
-                &chain.wm[nv..],
-                &chain.wc[nv..],
-                &mut chain.r,
+                &chain.work.wm[nv..],
+                &chain.work.wc[nv..],
+                &mut chain.work.r,
             );
             for (w, &pw) in loads.iter().enumerate() {
                 chain.add_rail_load(w, pw);
@@ -703,7 +703,7 @@ fn robust(
         } else {
             chain.static_rhs(Wheels::Loads(loads));
         }
-        std::mem::swap(&mut chain.r, &mut chain.rhs_t);
+        std::mem::swap(&mut chain.work.r, &mut chain.work.rhs_t);
     }
     // Start: the solution of the last trial set.
     full(t, es, ea, true);
@@ -725,7 +725,7 @@ fn robust(
                 slope[s] += t
                     .work
                     .iter()
-                    .zip(&chain.rhs_t)
+                    .zip(&chain.work.rhs_t)
                     .zip(qh.iter().zip(qk))
                     .map(|((aq, r), (h, k))| (aq - r) * (h - k))
                     .sum::<f64>();
@@ -782,20 +782,20 @@ fn robust(
         // The pieces at the full step's own displacements: the same pieces solve it exactly.
         let exact = tau == 1.0 && {
             t.edge_before.copy_from_slice(&t.edge_active);
-            t.sym.uz.copy_from_slice(&t.uh);
+            t.sym.work.uz.copy_from_slice(&t.uh);
             t.phi.copy_from_slice(&t.phih);
             pieces(t, es.kz);
             t.edge_active == t.edge_before
         };
         zone_values(t, true);
-        t.sym.uz.copy_from_slice(&t.uk);
+        t.sym.work.uz.copy_from_slice(&t.uk);
         t.phi.copy_from_slice(&t.phik);
         if exact || moved <= tol {
             pieces(t, es.kz);
-            t.sym.q_t.copy_from_slice(&t.qk_s);
-            t.anti.q_t.copy_from_slice(&t.qk_a);
-            t.sym.solution_in_r = false;
-            t.anti.solution_in_r = false;
+            t.sym.work.q_t.copy_from_slice(&t.qk_s);
+            t.anti.work.q_t.copy_from_slice(&t.qk_a);
+            t.sym.work.solution_in_r = false;
+            t.anti.work.solution_in_r = false;
             return Ok(k as u32);
         }
     }
@@ -826,7 +826,7 @@ fn zone_values(t: &mut TwoRailTrack, start: bool) {
         if start {
             t.uk[j] = t.sym.zone.value(j, &t.qk_s);
             t.phik[j] = t.anti.zone.value(j, &t.qk_a);
-            t.sym.uz[j] = t.uk[j];
+            t.sym.work.uz[j] = t.uk[j];
             t.phi[j] = t.phik[j];
         } else {
             t.uh[j] = t.sym.zone.value(j, &t.qh_s);
@@ -859,8 +859,8 @@ impl TwoRailTrack {
                 ka += pa;
                 kc += pc;
             }
-            self.sym.zk[j] = ks;
-            self.anti.zk[j] = ka;
+            self.sym.work.zk[j] = ks;
+            self.anti.work.zk[j] = ka;
             self.coupling[j] = kc;
             self.sym_offset[j] = ds;
             self.anti_offset[j] = da;
@@ -874,7 +874,7 @@ impl TwoRailTrack {
     fn zone_forces(&mut self) {
         let n = self.beta.len();
         for j in 0..self.sym.zone.x.len() {
-            let (w, phi) = (self.sym.uz[j], self.phi[j]);
+            let (w, phi) = (self.sym.work.uz[j], self.phi[j]);
             let (mut fs, mut fa, mut any) = (0.0, 0.0, false);
             for i in 0..n {
                 let k = j * n + i;
@@ -884,10 +884,10 @@ impl TwoRailTrack {
                 fa += self.beta[i] * f;
                 any |= self.edge_active[k];
             }
-            self.sym.fz[j] = fs;
-            self.anti.fz[j] = fa;
-            self.sym.set[j] = any;
-            self.anti.set[j] = any;
+            self.sym.work.fz[j] = fs;
+            self.anti.work.fz[j] = fa;
+            self.sym.work.set[j] = any;
+            self.anti.work.set[j] = any;
         }
     }
 }
@@ -910,18 +910,18 @@ fn gauss_seidel(
     loop {
         passes += 1;
         for j in 0..nz {
-            t.sym.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
+            t.sym.work.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
         }
         t.sym.prepare_tail(es)?;
         t.sym.tail_displacements(es, false);
         for j in 0..nz {
-            t.anti.zd[j] = t.anti_offset[j] - t.coupling[j] * t.sym.uz[j];
+            t.anti.work.zd[j] = t.anti_offset[j] - t.coupling[j] * t.sym.work.uz[j];
         }
         t.anti.prepare_tail(ea)?;
         t.anti.tail_displacements(ea, false);
-        let change = max_change(&t.anti.uz, &t.phi).max(max_change(&t.sym.uz, &t.w_prev));
-        t.phi.copy_from_slice(&t.anti.uz);
-        t.w_prev.copy_from_slice(&t.sym.uz);
+        let change = max_change(&t.anti.work.uz, &t.phi).max(max_change(&t.sym.work.uz, &t.w_prev));
+        t.phi.copy_from_slice(&t.anti.work.uz);
+        t.w_prev.copy_from_slice(&t.sym.work.uz);
         if !coupled || (passes > 1 && change <= 0.01 * tol) {
             break;
         }

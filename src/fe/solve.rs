@@ -29,10 +29,10 @@ impl FeSystem {
         let tail = eff.tree.tail_position();
         let r = Slot::RailW as usize;
         for w in (0..self.nw).step_by(step) {
-            if tail_only && !self.paths[w].reaches(tail) {
+            if tail_only && !self.work.paths[w].reaches(tail) {
                 continue;
             }
-            let (e, n) = (self.wheel.elem[w], self.wheel.shape[w]);
+            let (e, n) = (self.work.wheel.elem[w], self.work.wheel.shape[w]);
             let mut bi = [0.0; B];
             let mut bj = [0.0; B];
             bi[r] = -n[0];
@@ -45,7 +45,7 @@ impl FeSystem {
                 (e + 1, bj, bi)
             };
             eff.tree
-                .column(child, &b0, &b1, PATH_TOLERANCE, &mut self.paths[w]);
+                .column(child, &b0, &b1, PATH_TOLERANCE, &mut self.work.paths[w]);
         }
     }
 
@@ -55,14 +55,18 @@ impl FeSystem {
         let nz = self.zone.x.len();
         let refactor = self.factor_tail(eff)?;
         let (t0, t1) = eff.tree.tail();
-        self.r[t0 * B..(t1 + 1) * B].copy_from_slice(&self.tail_rhs[t0 * B..(t1 + 1) * B]);
+        self.work.r[t0 * B..(t1 + 1) * B]
+            .copy_from_slice(&self.work.tail_rhs[t0 * B..(t1 + 1) * B]);
         for j in 0..nz {
-            if self.zk[j] > 0.0 {
-                self.zone.add(j, self.zd[j], &mut self.r);
+            if self.work.zk[j] > 0.0 {
+                self.zone.add(j, self.work.zd[j], &mut self.work.r);
             }
         }
-        eff.tree
-            .forward(&mut self.r, eff.tree.tail_position(), self.mesh.nodes());
+        eff.tree.forward(
+            &mut self.work.r,
+            eff.tree.tail_position(),
+            self.mesh.nodes(),
+        );
         Ok(refactor)
     }
 
@@ -70,35 +74,35 @@ impl FeSystem {
     /// weight times `kz` (the subgrade's per metre), 0 where a point is off.
     pub(super) fn trial_springs(&mut self, kz: f64) {
         for j in 0..self.zone.x.len() {
-            self.zk[j] = if self.set[j] {
+            self.work.zk[j] = if self.work.set[j] {
                 self.zone.weight[j] * kz
             } else {
                 0.0
             };
-            self.zd[j] = self.dz[j];
+            self.work.zd[j] = self.work.dz[j];
         }
     }
 
     /// The tail factored for the zone springs `zk`; whether it had to be refactored.
     pub(super) fn factor_tail(&mut self, eff: &mut Effective) -> Result<bool, SolveError> {
         let nz = self.zone.x.len();
-        let refactor = eff.kappa != self.zk;
+        let refactor = eff.kappa != self.work.zk;
         if refactor {
             eff.delta.clear();
             for j in 0..nz {
-                if self.zk[j] > 0.0 {
+                if self.work.zk[j] > 0.0 {
                     let (e, n) = (self.zone.elem[j], &self.zone.shape[j]);
                     eff.delta.add_point(
                         e,
                         Slot::BaseW as usize,
                         [n[0], n[1]],
                         [n[2], n[3]],
-                        self.zk[j],
+                        self.work.zk[j],
                     );
                 }
             }
             eff.tree.refactor_tail(&eff.a, &eff.delta)?;
-            eff.kappa.copy_from_slice(&self.zk);
+            eff.kappa.copy_from_slice(&self.work.zk);
         }
         Ok(refactor)
     }
@@ -107,18 +111,18 @@ impl FeSystem {
     pub(super) fn tail_displacements(&mut self, eff: &Effective, with_wheels: bool) {
         let (t0, t1) = eff.tree.tail();
         let tail = eff.tree.tail_position();
-        self.scratch[t0 * B..(t1 + 1) * B].copy_from_slice(&self.r[t0 * B..(t1 + 1) * B]);
+        self.work.scratch[t0 * B..(t1 + 1) * B].copy_from_slice(&self.work.r[t0 * B..(t1 + 1) * B]);
         if with_wheels {
             for w in 0..self.nw {
-                if self.wheel.f[w] != 0.0 && self.paths[w].reaches(tail) {
-                    self.paths[w].sub_from(self.wheel.f[w], &mut self.scratch, tail);
+                if self.work.wheel.f[w] != 0.0 && self.work.paths[w].reaches(tail) {
+                    self.work.paths[w].sub_from(self.work.wheel.f[w], &mut self.work.scratch, tail);
                 }
             }
         }
         eff.tree
-            .backward(&mut self.scratch, tail, self.mesh.nodes());
+            .backward(&mut self.work.scratch, tail, self.mesh.nodes());
         for j in 0..self.zone.x.len() {
-            self.uz[j] = self.zone.value(j, &self.scratch);
+            self.work.uz[j] = self.zone.value(j, &self.work.scratch);
         }
     }
 
@@ -127,24 +131,24 @@ impl FeSystem {
     pub(super) fn solution_in_place(&mut self, eff: &Effective, wheels: Wheels<'_>) {
         if !matches!(wheels, Wheels::Loads(_)) {
             for w in 0..self.nw {
-                let f = self.wheel.f[w];
+                let f = self.work.wheel.f[w];
                 if f != 0.0 {
-                    self.paths[w].sub_from(f, &mut self.r, 0);
+                    self.work.paths[w].sub_from(f, &mut self.work.r, 0);
                 }
             }
         }
-        eff.tree.backward(&mut self.r, 0, self.mesh.nodes());
+        eff.tree.backward(&mut self.work.r, 0, self.mesh.nodes());
         if matches!(wheels, Wheels::Vehicle) && self.nv > 0 {
-            self.q_v.copy_from(&self.rv);
+            self.work.q_v.copy_from(&self.work.rv);
             for w in 0..self.nw {
-                let f = self.wheel.f[w];
+                let f = self.work.wheel.f[w];
                 for i in 0..self.nv {
-                    self.q_v[(i, 0)] -= f * eff.yvw[(i, w)];
+                    self.work.q_v[(i, 0)] -= f * eff.yvw[(i, w)];
                 }
             }
-            solve_upper_triangular_in_place(eff.lv.transpose(), self.q_v.as_mut(), Par::Seq);
+            solve_upper_triangular_in_place(eff.lv.transpose(), self.work.q_v.as_mut(), Par::Seq);
         }
-        self.solution_in_r = true;
+        self.work.solution_in_r = true;
     }
 
     /// The whole solution for the present forces: `out_t` = L⁻ᵀ (z₀ − Σ f_w y_w) on the track,
@@ -156,20 +160,20 @@ impl FeSystem {
         out_t: &mut [f64],
         out_v: &mut Mat<f64>,
     ) {
-        out_t.copy_from_slice(&self.r);
+        out_t.copy_from_slice(&self.work.r);
         if !matches!(wheels, Wheels::Loads(_)) {
             for w in 0..self.nw {
-                let f = self.wheel.f[w];
+                let f = self.work.wheel.f[w];
                 if f != 0.0 {
-                    self.paths[w].sub_from(f, out_t, 0);
+                    self.work.paths[w].sub_from(f, out_t, 0);
                 }
             }
         }
         eff.tree.backward(out_t, 0, self.mesh.nodes());
         if matches!(wheels, Wheels::Vehicle) && self.nv > 0 {
-            out_v.copy_from(&self.rv);
+            out_v.copy_from(&self.work.rv);
             for w in 0..self.nw {
-                let f = self.wheel.f[w];
+                let f = self.work.wheel.f[w];
                 for i in 0..self.nv {
                     out_v[(i, 0)] -= f * eff.yvw[(i, w)];
                 }
@@ -200,13 +204,16 @@ impl FeSystem {
         let with_wheels = !matches!(wheels, Wheels::Loads(_));
         let with_vehicle = matches!(wheels, Wheels::Vehicle);
         match self.rule {
-            ZoneRule::Bilateral => self.set.fill(true),
-            ZoneRule::Off => self.set.fill(false),
-            ZoneRule::Unilateral if cold => self.set.fill(false),
-            ZoneRule::Unilateral => self.set.copy_from_slice(&self.state.zone_active),
+            ZoneRule::Bilateral => self.work.set.fill(true),
+            ZoneRule::Off => self.work.set.fill(false),
+            ZoneRule::Unilateral if cold => self.work.set.fill(false),
+            ZoneRule::Unilateral => self.work.set.copy_from_slice(&self.state.zone_active),
         }
         if with_wheels {
-            self.wheel.active.copy_from_slice(&self.state.wheel_active);
+            self.work
+                .wheel
+                .active
+                .copy_from_slice(&self.state.wheel_active);
         }
         let tol = self.numerics.tolerance;
         let mut residual = 0.0;
@@ -226,27 +233,29 @@ impl FeSystem {
             }
             self.tail_displacements(eff, with_wheels);
             if it > 1 {
-                residual = max_change(&self.uz, &self.uz_prev)
-                    .max(max_change(&self.wheel.u, &self.wheel.u_prev));
+                residual = max_change(&self.work.uz, &self.work.uz_prev)
+                    .max(max_change(&self.work.wheel.u, &self.work.wheel.u_prev));
             }
             for j in 0..nz {
-                self.new_set[j] = match self.rule {
+                self.work.new_set[j] = match self.rule {
                     ZoneRule::Bilateral => true,
                     ZoneRule::Off => false,
                     ZoneRule::Unilateral => {
-                        self.uz[j] - self.zone.surface[j] > 0.0
-                            && self.zone.weight[j] * eff.kz * self.uz[j] - self.dz[j] > 0.0
+                        self.work.uz[j] - self.zone.surface[j] > 0.0
+                            && self.zone.weight[j] * eff.kz * self.work.uz[j] - self.work.dz[j]
+                                > 0.0
                     }
                 };
             }
-            let same = self.new_set == self.set;
-            let cycling =
-                it > 2 && self.new_set == self.set_before && self.wheel.active == self.wheel_before;
+            let same = self.work.new_set == self.work.set;
+            let cycling = it > 2
+                && self.work.new_set == self.work.set_before
+                && self.work.wheel.active == self.work.wheel_before;
             if same || (it > 1 && residual < tol) || (cycling && residual < CYCLE_FACTOR * tol) {
                 self.solution_in_place(eff, wheels);
                 for j in 0..nz {
-                    self.fz[j] = if self.set[j] {
-                        self.zone.weight[j] * eff.kz * self.uz[j] - self.dz[j]
+                    self.work.fz[j] = if self.work.set[j] {
+                        self.zone.weight[j] * eff.kz * self.work.uz[j] - self.work.dz[j]
                     } else {
                         0.0
                     };
@@ -256,14 +265,16 @@ impl FeSystem {
             if cycling {
                 break;
             }
-            self.set_before.copy_from_slice(&self.set);
-            self.wheel_before.copy_from_slice(&self.wheel.active);
-            self.set.copy_from_slice(&self.new_set);
-            self.uz_prev.copy_from_slice(&self.uz);
-            self.wheel.u_prev.copy_from_slice(&self.wheel.u);
+            self.work.set_before.copy_from_slice(&self.work.set);
+            self.work
+                .wheel_before
+                .copy_from_slice(&self.work.wheel.active);
+            self.work.set.copy_from_slice(&self.work.new_set);
+            self.work.uz_prev.copy_from_slice(&self.work.uz);
+            self.work.wheel.u_prev.copy_from_slice(&self.work.wheel.u);
         }
         let more = self.robust(eff, wheels)?;
-        self.solution_in_r = false;
+        self.work.solution_in_r = false;
         Ok((it as u32 + more, self.numerics.tolerance, true))
     }
 
@@ -284,7 +295,7 @@ impl FeSystem {
             return Ok(());
         }
         self.wheel_interface(eff, with_vehicle);
-        self.wheel.law(&self.spring, &self.state.wheel_force)
+        self.work.wheel.law(&self.spring, &self.state.wheel_force)
     }
 
     /// The wheel forces for the present columns and offsets: u₀, G over all wheels, then the
@@ -298,18 +309,18 @@ impl FeSystem {
     /// The wheels' free displacements u₀ and their coupling G for the present columns.
     fn wheel_interface(&mut self, eff: &Effective, with_vehicle: bool) {
         let nw = self.nw;
-        let ww = &mut self.wheel;
+        let ww = &mut self.work.wheel;
         for a in 0..nw {
-            let mut u = self.paths[a].dot(&self.r);
+            let mut u = self.work.paths[a].dot(&self.work.r);
             if with_vehicle {
                 u += (0..self.nv)
-                    .map(|i| eff.yvw[(i, a)] * self.rv[(i, 0)])
+                    .map(|i| eff.yvw[(i, a)] * self.work.rv[(i, 0)])
                     .sum::<f64>();
             }
             ww.u0[a] = u;
             for b in 0..=a {
-                let mut g = if self.paths[a].overlaps(&self.paths[b]) {
-                    self.paths[a].dot_path(&self.paths[b])
+                let mut g = if self.work.paths[a].overlaps(&self.work.paths[b]) {
+                    self.work.paths[a].dot_path(&self.work.paths[b])
                 } else {
                     0.0
                 };
@@ -324,7 +335,7 @@ impl FeSystem {
 
     /// The small dense problem of [`FeSystem::solve_wheels`] for the present u₀ and G.
     fn wheel_forces(&mut self, update_set: bool) {
-        self.wheel.forces(update_set);
+        self.work.wheel.forces(update_set);
     }
 }
 

@@ -79,22 +79,23 @@ impl FeSystem {
     /// The static right-hand side, the zone offsets and the forward substitution up to the
     /// zone: everything before the contact iteration.
     pub(super) fn statics_begin(&mut self, eff: &mut Effective, wheels: Wheels<'_>) {
-        self.history_dt = f64::NAN;
+        self.work.history_dt = f64::NAN;
         let nz = self.zone.x.len();
         // r = g (+ the wheel loads); zone offsets d = w k_g s.
         self.static_rhs(wheels);
         let kg = self.layers.subgrade_k;
         for j in 0..nz {
-            self.dz[j] = self.zone.weight[j] * kg * self.zone.surface[j];
+            self.work.dz[j] = self.zone.weight[j] * kg * self.zone.surface[j];
         }
         if let Wheels::Pressed(_) = wheels {
             self.wheel_offsets(wheels);
             self.state.wheel_active.fill(true);
         }
         let tail = eff.tree.tail_position();
-        eff.tree.forward(&mut self.r, 0, tail);
+        eff.tree.forward(&mut self.work.r, 0, tail);
         let (t0, t1) = eff.tree.tail();
-        self.tail_rhs[t0 * B..(t1 + 1) * B].copy_from_slice(&self.r[t0 * B..(t1 + 1) * B]);
+        self.work.tail_rhs[t0 * B..(t1 + 1) * B]
+            .copy_from_slice(&self.work.r[t0 * B..(t1 + 1) * B]);
     }
 
     /// The end of a static solve after its contact iteration: the solution into the state
@@ -109,17 +110,17 @@ impl FeSystem {
         fallback: bool,
     ) -> Result<StepInfo, SolveError> {
         let nv = self.nv;
-        let sol = if self.solution_in_r {
-            &self.r
+        let sol = if self.work.solution_in_r {
+            &self.work.r
         } else {
-            &self.q_t
+            &self.work.q_t
         };
         let s = &mut self.state;
         s.q[nv..].copy_from_slice(sol);
         s.v.fill(0.0);
         s.a.fill(0.0);
-        s.zone_active.copy_from_slice(&self.set);
-        s.zone_force.copy_from_slice(&self.fz);
+        s.zone_active.copy_from_slice(&self.work.set);
+        s.zone_force.copy_from_slice(&self.work.fz);
         match wheels {
             Wheels::Loads(p) => {
                 s.wheel_force.copy_from_slice(p);
@@ -131,15 +132,15 @@ impl FeSystem {
                 }
             }
             Wheels::Pressed(_) => {
-                s.wheel_force.copy_from_slice(&self.wheel.f);
-                s.wheel_active.copy_from_slice(&self.wheel.active);
+                s.wheel_force.copy_from_slice(&self.work.wheel.f);
+                s.wheel_active.copy_from_slice(&self.work.wheel.active);
             }
             Wheels::Vehicle => unreachable!("statics take the vehicle's loads"),
         }
         Ok(StepInfo {
             iterations,
             residual,
-            contact_points: self.set.iter().filter(|&&a| a).count(),
+            contact_points: self.work.set.iter().filter(|&&a| a).count(),
             substeps: 0,
             fallbacks: fallback as u32,
         })
@@ -147,9 +148,9 @@ impl FeSystem {
 
     /// The static right-hand side into `r`: gravity, and the wheel loads when they are given.
     pub(super) fn static_rhs(&mut self, wheels: Wheels<'_>) {
-        self.r.copy_from_slice(&self.gravity);
+        self.work.r.copy_from_slice(&self.gravity);
         if let Some(extra) = &self.extra_load {
-            for (r, e) in self.r.iter_mut().zip(&extra[self.nv..]) {
+            for (r, e) in self.work.r.iter_mut().zip(&extra[self.nv..]) {
                 *r += e;
             }
         }
@@ -163,7 +164,7 @@ impl FeSystem {
     /// The wheels' offsets d in f = κ u − d (u the wheel's displacement less the rail's): the
     /// irregularity's κ η, less κ z for a prescribed wheel displacement z.
     pub(super) fn wheel_offsets(&mut self, wheels: Wheels<'_>) {
-        let ww = &mut self.wheel;
+        let ww = &mut self.work.wheel;
         for w in 0..self.nw {
             ww.e[w] = ww.eta[w];
             if let Wheels::Pressed(z) = wheels {
@@ -175,12 +176,12 @@ impl FeSystem {
 
     /// r += p N_r(x_w) on the rail: a downward load p at wheel `w`.
     pub(super) fn add_rail_load(&mut self, w: usize, p: f64) {
-        let (e, n) = (self.wheel.elem[w], self.wheel.shape[w]);
+        let (e, n) = (self.work.wheel.elem[w], self.work.wheel.shape[w]);
         let s = Slot::RailW as usize;
-        let a = node_mut(&mut self.r, e);
+        let a = node_mut(&mut self.work.r, e);
         a[s] += p * n[0];
         a[s + 1] += p * n[1];
-        let b = node_mut(&mut self.r, e + 1);
+        let b = node_mut(&mut self.work.r, e + 1);
         b[s] += p * n[2];
         b[s + 1] += p * n[3];
     }
@@ -193,8 +194,9 @@ impl FeSystem {
         let v = self.vehicle.as_ref().expect("a vehicle to seat");
         let mut fixed = vec![f64::NAN; nv];
         for (w, &xw) in x.iter().enumerate() {
-            let rail =
-                self.rail_displacement(xw) + self.wheel.interior[w] * p[w] + self.wheel.eta[w];
+            let rail = self.rail_displacement(xw)
+                + self.work.wheel.interior[w] * p[w]
+                + self.work.wheel.eta[w];
             let target = rail + self.spring.compression(p[w]);
             match vehicle::wheel_dofs(v, w) {
                 [(d, _), (_, 0.0)] => fixed[d] = target,
@@ -252,7 +254,7 @@ impl FeSystem {
         x: &[f64],
         z: Option<&[f64]>,
     ) -> Result<(), SolveError> {
-        self.history_dt = f64::NAN;
+        self.work.history_dt = f64::NAN;
         let (nv, n) = (self.nv, self.n());
         if self.mass_factor.is_none() {
             let nodes = self.mesh.nodes();
@@ -276,15 +278,15 @@ impl FeSystem {
                 }
                 (None, None) => panic!("wheel displacements are prescribed without a vehicle"),
             };
-            let u = self.rail_displacement(xw) + self.wheel.eta[w];
+            let u = self.rail_displacement(xw) + self.work.wheel.eta[w];
             let f = if self.spring.is_linear() {
-                (self.wheel.kappa[w] * (zw - u)).max(0.0)
+                (self.work.wheel.kappa[w] * (zw - u)).max(0.0)
             } else {
-                self.spring.force(zw - u, self.wheel.interior[w])
+                self.spring.force(zw - u, self.work.wheel.interior[w])
             };
             let _ = kh;
             wheel_f[w] = f;
-            let (e, nsh) = (self.wheel.elem[w], self.wheel.shape[w]);
+            let (e, nsh) = (self.work.wheel.elem[w], self.work.wheel.shape[w]);
             let s = Slot::RailW as usize;
             node_mut(&mut r, e)[s] += f * nsh[0];
             node_mut(&mut r, e)[s + 1] += f * nsh[1];
@@ -345,7 +347,7 @@ impl FeSystem {
         };
         // The tail for the state's zone set.
         for j in 0..self.zone.x.len() {
-            self.zk[j] = if self.state.zone_active[j] {
+            self.work.zk[j] = if self.state.zone_active[j] {
                 self.zone.weight[j] * eff.kz
             } else {
                 0.0
@@ -357,14 +359,14 @@ impl FeSystem {
             self.wheel_columns(&eff, false);
             let active: Vec<usize> = (0..nw).filter(|&w| self.state.wheel_active[w]).collect();
             let m = active.len();
-            let g = |a: usize, b: usize| self.paths[a].dot_path(&self.paths[b]);
+            let g = |a: usize, b: usize| self.work.paths[a].dot_path(&self.work.paths[b]);
             // S = diag(1/κ) + G on the bearing wheels; ∂f/∂z = S⁻¹.
             let mut s = vec![0.0; m * m];
             for (a, &wa) in active.iter().enumerate() {
                 for (b, &wb) in active.iter().enumerate() {
                     s[a * m + b] = g(wa, wb)
                         + if a == b {
-                            1.0 / self.wheel.kappa[wa]
+                            1.0 / self.work.wheel.kappa[wa]
                         } else {
                             0.0
                         };

@@ -66,22 +66,26 @@ impl FeSystem {
     ) -> Wheels<'a> {
         let nm = eff.nm.expect("a time step has its Newmark constants");
         let (nv, nz) = (self.nv, self.zone.x.len());
-        if self.history_dt != nm.dt {
+        if self.work.history_dt != nm.dt {
             let s = &self.state;
             for ((((q, v), a), wm), wc) in
                 s.q.iter()
                     .zip(&s.v)
                     .zip(&s.a)
-                    .zip(self.wm.iter_mut())
-                    .zip(self.wc.iter_mut())
+                    .zip(self.work.wm.iter_mut())
+                    .zip(self.work.wc.iter_mut())
             {
                 *wm = nm.a0 * q + nm.a2 * v + nm.a3 * a;
                 *wc = nm.a1 * q + nm.a4 * v + nm.a5 * a;
             }
         }
         // Track right-hand side r = g + M wm + C wc, forward substitution up to the tail.
-        self.inertia
-            .apply(&self.gravity, &self.wm[nv..], &self.wc[nv..], &mut self.r);
+        self.inertia.apply(
+            &self.gravity,
+            &self.work.wm[nv..],
+            &self.work.wc[nv..],
+            &mut self.work.r,
+        );
         if let Some(p) = loads {
             self.locate_wheels(x);
             for (w, &pw) in p.iter().enumerate() {
@@ -89,35 +93,36 @@ impl FeSystem {
             }
         }
         let tail = eff.tree.tail_position();
-        eff.tree.forward(&mut self.r, 0, tail);
+        eff.tree.forward(&mut self.work.r, 0, tail);
         let (t0, t1) = eff.tree.tail();
-        self.tail_rhs[t0 * B..(t1 + 1) * B].copy_from_slice(&self.r[t0 * B..(t1 + 1) * B]);
+        self.work.tail_rhs[t0 * B..(t1 + 1) * B]
+            .copy_from_slice(&self.work.r[t0 * B..(t1 + 1) * B]);
         // Zone offsets d_j = w [k_g s_j + c_g b_jᵀ wc].
         let p = &self.layers;
         for j in 0..nz {
-            self.dz[j] = self.zone.weight[j]
+            self.work.dz[j] = self.zone.weight[j]
                 * (p.subgrade_k * self.zone.surface[j]
-                    + p.subgrade_c * self.zone.value(j, &self.wc[nv..]));
+                    + p.subgrade_c * self.zone.value(j, &self.work.wc[nv..]));
         }
         // Vehicle: r_v = g + M wm + C wc, z_v = L_v⁻¹ r_v.
         let wheels = if let Some(p) = loads {
             Wheels::Loads(p)
         } else if self.nv > 0 && z.is_none() {
             for i in 0..nv {
-                self.rv[(i, 0)] = self.gv[i] + self.mv[i] * self.wm[i];
+                self.work.rv[(i, 0)] = self.gv[i] + self.mv[i] * self.work.wm[i];
             }
             matmul(
-                self.rv.as_mut(),
+                self.work.rv.as_mut(),
                 Accum::Add,
                 self.cv.as_ref(),
-                MatRef::from_column_major_slice(&self.wc[..nv], nv, 1),
+                MatRef::from_column_major_slice(&self.work.wc[..nv], nv, 1),
                 1.0,
                 Par::Seq,
             );
             for i in 0..nv {
-                self.rhs_v[i] = self.rv[(i, 0)];
+                self.work.rhs_v[i] = self.work.rv[(i, 0)];
             }
-            solve_lower_triangular_in_place(eff.lv.as_ref(), self.rv.as_mut(), Par::Seq);
+            solve_lower_triangular_in_place(eff.lv.as_ref(), self.work.rv.as_mut(), Par::Seq);
             Wheels::Vehicle
         } else {
             let z = z.expect("wheel displacements are prescribed without a vehicle");
@@ -143,27 +148,27 @@ impl FeSystem {
         let nm = eff.nm.expect("a time step has its Newmark constants");
         let nv = self.nv;
         let s = &mut self.state;
-        std::mem::swap(&mut self.q_old, &mut s.q);
-        s.q[nv..].copy_from_slice(if self.solution_in_r {
-            &self.r
+        std::mem::swap(&mut self.work.q_old, &mut s.q);
+        s.q[nv..].copy_from_slice(if self.work.solution_in_r {
+            &self.work.r
         } else {
-            &self.q_t
+            &self.work.q_t
         });
         for i in 0..nv {
             s.q[i] = match wheels {
-                Wheels::Vehicle => self.q_v[(i, 0)],
-                _ => self.q_old[i],
+                Wheels::Vehicle => self.work.q_v[(i, 0)],
+                _ => self.work.q_old[i],
             };
         }
         // The Newmark update and, in the same pass, the history terms of the next step (for
         // the same step size; another one recomputes them).
         for (((((qn, qo), v), a), wm), wc) in
             s.q.iter()
-                .zip(&self.q_old)
+                .zip(&self.work.q_old)
                 .zip(s.v.iter_mut())
                 .zip(s.a.iter_mut())
-                .zip(self.wm.iter_mut())
-                .zip(self.wc.iter_mut())
+                .zip(self.work.wm.iter_mut())
+                .zip(self.work.wc.iter_mut())
         {
             let a_new = nm.a0 * (qn - qo) - nm.a2 * *v - nm.a3 * *a;
             *v += nm.a6 * *a + nm.a7 * a_new;
@@ -171,10 +176,10 @@ impl FeSystem {
             *wm = nm.a0 * qn + nm.a2 * *v + nm.a3 * a_new;
             *wc = nm.a1 * qn + nm.a4 * *v + nm.a5 * a_new;
         }
-        self.history_dt = nm.dt;
+        self.work.history_dt = nm.dt;
         s.time += nm.dt;
-        s.zone_active.copy_from_slice(&self.set);
-        s.zone_force.copy_from_slice(&self.fz);
+        s.zone_active.copy_from_slice(&self.work.set);
+        s.zone_force.copy_from_slice(&self.work.fz);
         match wheels {
             Wheels::Loads(p) => {
                 s.wheel_force.copy_from_slice(p);
@@ -183,8 +188,8 @@ impl FeSystem {
                 }
             }
             _ => {
-                s.wheel_active.copy_from_slice(&self.wheel.active);
-                s.wheel_force.copy_from_slice(&self.wheel.f);
+                s.wheel_active.copy_from_slice(&self.work.wheel.active);
+                s.wheel_force.copy_from_slice(&self.work.wheel.f);
             }
         }
         StepInfo {
@@ -234,7 +239,7 @@ impl FeSystem {
             },
         };
         for j in 0..self.zone.x.len() {
-            self.zk[j] = match fraction {
+            self.work.zk[j] = match fraction {
                 Some(f) => self.zone.weight[j] * eff.kz * f[j],
                 None if self.state.zone_active[j] => self.zone.weight[j] * eff.kz,
                 None => 0.0,
@@ -245,15 +250,15 @@ impl FeSystem {
             self.wheel_columns(&eff, false);
             for i in 0..nw {
                 for j in 0..=i {
-                    let g = if self.paths[i].overlaps(&self.paths[j]) {
-                        self.paths[i].dot_path(&self.paths[j])
+                    let g = if self.work.paths[i].overlaps(&self.work.paths[j]) {
+                        self.work.paths[i].dot_path(&self.work.paths[j])
                     } else {
                         0.0
                     };
                     out[i * nw + j] = g;
                     out[j * nw + i] = g;
                 }
-                out[i * nw + i] += self.wheel.interior[i];
+                out[i * nw + i] += self.work.wheel.interior[i];
             }
         });
         if slot {

@@ -289,7 +289,7 @@ impl TwoRailSystem {
         let (nv, nt) = (self.nv, self.nt);
         let st = &self.state;
         for chain in [&mut self.track.sym, &mut self.track.anti] {
-            chain.history_dt = f64::NAN;
+            chain.work.history_dt = f64::NAN;
         }
         let (s, a) = (&mut self.track.sym.state, &mut self.track.anti.state);
         for (src, (ss, aa)) in [
@@ -359,10 +359,10 @@ impl TwoRailSystem {
             assert_eq!(p[0], p[1], "a wheelset's two wheels stand at one x");
         }
         for (w, &xw) in x.iter().enumerate() {
-            let c = sym.wheel.interior[w];
+            let c = sym.work.wheel.interior[w];
             let j = &mut self.joint;
-            j.elem[w] = sym.wheel.elem[w];
-            j.shape[w] = sym.wheel.shape[w];
+            j.elem[w] = sym.work.wheel.elem[w];
+            j.shape[w] = sym.work.wheel.shape[w];
             j.interior[w] = c;
             j.kappa[w] = if self.spring.is_linear() {
                 1.0 / (1.0 / kh + c)
@@ -491,17 +491,17 @@ impl TwoRailSystem {
         let np = nw / 2;
         for p in 0..np {
             let a = 2 * p;
-            self.us[p] = sym.paths[a].dot(&sym.r);
-            self.ua[p] = anti.paths[a].dot(&anti.r);
+            self.us[p] = sym.work.paths[a].dot(&sym.work.r);
+            self.ua[p] = anti.work.paths[a].dot(&anti.work.r);
             for q in 0..=p {
                 let b = 2 * q;
-                let gs = if sym.paths[a].overlaps(&sym.paths[b]) {
-                    sym.paths[a].dot_path(&sym.paths[b])
+                let gs = if sym.work.paths[a].overlaps(&sym.work.paths[b]) {
+                    sym.work.paths[a].dot_path(&sym.work.paths[b])
                 } else {
                     0.0
                 };
-                let ga = if anti.paths[a].overlaps(&anti.paths[b]) {
-                    anti.paths[a].dot_path(&anti.paths[b])
+                let ga = if anti.work.paths[a].overlaps(&anti.work.paths[b]) {
+                    anti.work.paths[a].dot_path(&anti.work.paths[b])
                 } else {
                     0.0
                 };
@@ -543,10 +543,10 @@ impl TwoRailSystem {
         }
         for p in 0..self.nw / 2 {
             let (fl, fr) = (self.joint.f[2 * p], self.joint.f[2 * p + 1]);
-            self.track.sym.wheel.f[2 * p] = 0.5 * (fl + fr);
-            self.track.sym.wheel.f[2 * p + 1] = 0.0;
-            self.track.anti.wheel.f[2 * p] = 0.5 * (fl - fr);
-            self.track.anti.wheel.f[2 * p + 1] = 0.0;
+            self.track.sym.work.wheel.f[2 * p] = 0.5 * (fl + fr);
+            self.track.sym.work.wheel.f[2 * p + 1] = 0.0;
+            self.track.anti.work.wheel.f[2 * p] = 0.5 * (fl - fr);
+            self.track.anti.work.wheel.f[2 * p + 1] = 0.0;
         }
         Ok(())
     }
@@ -585,8 +585,8 @@ impl TwoRailSystem {
             let wj = t.sym.zone.weight[j];
             let (hs, ha) = if dynamic {
                 (
-                    t.sym.zone.value(j, &t.sym.wc[t.sym.nv..]),
-                    t.anti.zone.value(j, &t.anti.wc[t.anti.nv..]),
+                    t.sym.zone.value(j, &t.sym.work.wc[t.sym.nv..]),
+                    t.anti.zone.value(j, &t.anti.work.wc[t.anti.nv..]),
                 )
             } else {
                 (0.0, 0.0)
@@ -626,8 +626,8 @@ impl TwoRailSystem {
                 passes += 1;
                 let t = &mut self.track;
                 for j in 0..nz {
-                    t.sym.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
-                    t.anti.zd[j] = t.anti_offset[j] - t.coupling[j] * t.w_prev[j];
+                    t.sym.work.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
+                    t.anti.work.zd[j] = t.anti_offset[j] - t.coupling[j] * t.w_prev[j];
                 }
                 let rs = t.sym.prepare_tail(es)?;
                 let ra = t.anti.prepare_tail(ea)?;
@@ -643,9 +643,10 @@ impl TwoRailSystem {
                 let t = &mut self.track;
                 t.sym.tail_displacements(es, true);
                 t.anti.tail_displacements(ea, true);
-                let change = max_change(&t.anti.uz, &t.phi).max(max_change(&t.sym.uz, &t.w_prev));
-                t.phi.copy_from_slice(&t.anti.uz);
-                t.w_prev.copy_from_slice(&t.sym.uz);
+                let change =
+                    max_change(&t.anti.work.uz, &t.phi).max(max_change(&t.sym.work.uz, &t.w_prev));
+                t.phi.copy_from_slice(&t.anti.work.uz);
+                t.w_prev.copy_from_slice(&t.sym.work.uz);
                 if !coupled || (passes > 1 && change <= 0.01 * tol) {
                     break;
                 }
@@ -660,7 +661,7 @@ impl TwoRailSystem {
             t.passes += passes;
             for j in 0..nz {
                 let big_k = t.sym.zone.weight[j] * es.kz;
-                let (w, phi) = (t.sym.uz[j], t.phi[j]);
+                let (w, phi) = (t.sym.work.uz[j], t.phi[j]);
                 for i in 0..n {
                     let k = j * n + i;
                     let u = w + t.beta[i] * phi;
@@ -676,8 +677,8 @@ impl TwoRailSystem {
             }
             let jw = &self.joint;
             if it > 1 {
-                residual = max_change(&t.sym.uz, &t.sym.uz_prev)
-                    .max(max_change(&t.phi, &t.anti.uz_prev))
+                residual = max_change(&t.sym.work.uz, &t.sym.work.uz_prev)
+                    .max(max_change(&t.phi, &t.anti.work.uz_prev))
                     .max(max_change(&jw.u, &jw.u_prev));
             }
             let same = t.new_active == t.edge_active;
@@ -692,8 +693,8 @@ impl TwoRailSystem {
             }
             t.before_active.copy_from_slice(&t.edge_active);
             t.edge_active.copy_from_slice(&t.new_active);
-            t.sym.uz_prev.copy_from_slice(&t.sym.uz);
-            t.anti.uz_prev.copy_from_slice(&t.phi);
+            t.sym.work.uz_prev.copy_from_slice(&t.sym.work.uz);
+            t.anti.work.uz_prev.copy_from_slice(&t.phi);
             self.wheel_before.copy_from_slice(&self.joint.active);
             self.joint.u_prev.copy_from_slice(&self.joint.u);
         }
@@ -892,7 +893,7 @@ impl TwoRailSystem {
                     vehicle::wheel_value(vehicle::wheel_dofs(self.car(), w), |i| self.state.q[i])
                 }
             };
-            let c = self.track.sym.wheel.interior[w];
+            let c = self.track.sym.work.wheel.interior[w];
             let u = self.track.rail_displacement(self.rail[w], xw)
                 + self.surface.height(self.rail[w], xw);
             wheel_f[w] = if self.spring.is_linear() {
@@ -931,7 +932,7 @@ impl TwoRailSystem {
             .into_iter()
             .enumerate()
         {
-            chain.history_dt = f64::NAN;
+            chain.work.history_dt = f64::NAN;
             if chain.mass_factor.is_none() {
                 let nodes = chain.mesh.nodes();
                 let mut f = TreeFactor::new(nodes, 0, 0);
@@ -945,7 +946,7 @@ impl TwoRailSystem {
             chain.locate_wheels(x);
             for (w, &f) in wheel_f.iter().enumerate() {
                 let share = if c == 0 { 0.5 * f } else { 0.5 * sign[w] * f };
-                let (e, nsh) = (chain.wheel.elem[w], chain.wheel.shape[w]);
+                let (e, nsh) = (chain.work.wheel.elem[w], chain.work.wheel.shape[w]);
                 let s = Slot::RailW as usize;
                 node_mut(&mut r, e)[s] += share * nsh[0];
                 node_mut(&mut r, e)[s + 1] += share * nsh[1];
