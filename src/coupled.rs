@@ -124,12 +124,15 @@ impl Coupled {
     }
 
     /// The coupled static equilibrium at t = 0, in steady motion at the running speed
-    /// ([`System::start_moving`]).
+    /// ([`System::start_moving`]), with the step's effective matrix factored
+    /// ([`System::prepare`]): the first step costs what any other does.
     pub fn equilibrate(&mut self) -> Result<StepInfo, SolveError> {
         self.wheel_positions(0.0);
         self.system.state_mut().time = 0.0;
         let speed = self.scenario.vehicle.speed;
-        self.system.start_moving(&self.x, None, speed)
+        let info = self.system.start_moving(&self.x, None, speed)?;
+        self.system.prepare(self.scenario.numerics.dt)?;
+        Ok(info)
     }
 
     /// One time step of Δt.

@@ -366,6 +366,12 @@ impl System {
         self.track_mut().step(dt, x, z)
     }
 
+    /// Factors the effective matrix of a step of `dt` now, so that the first step of that size
+    /// does no more work than any other ([`Track::prepare`]).
+    pub fn prepare(&mut self, dt: f64) -> Result<(), SolveError> {
+        self.track_mut().prepare(dt)
+    }
+
     /// One Newmark step of `dt` under the wheel forces `loads` (N, compression positive) held
     /// over it, the wheels at `x` at its end (a track without a vehicle; finite elements only).
     pub fn step_loads(

@@ -72,6 +72,11 @@ pub trait Track {
     /// displacements `z` at its end when the system has no vehicle).
     fn step(&mut self, dt: f64, x: &[f64], z: Option<&[f64]>) -> Result<StepInfo, SolveError>;
 
+    /// Forms and factors the effective matrix of a step of `dt` now rather than in the first
+    /// step of that size (the same matrix and factor that step would form): a caller stepping
+    /// in real time takes the factorization out of its step loop.
+    fn prepare(&mut self, dt: f64) -> Result<(), SolveError>;
+
     /// ∂u_r(x_i)/∂z_j (row-major n × n) in the static state with the bearing wheels as springs.
     fn static_rail_sensitivity(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError>;
 

@@ -81,6 +81,10 @@ impl Track for FeSystem {
         FeSystem::step(self, dt, x, z)
     }
 
+    fn prepare(&mut self, dt: f64) -> Result<(), SolveError> {
+        self.factor_index(dt).map(|_| ())
+    }
+
     fn static_rail_sensitivity(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
         FeSystem::static_rail_sensitivity(self, x, out)
     }

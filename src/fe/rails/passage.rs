@@ -1085,6 +1085,12 @@ impl Track for TwoRailSystem {
         TwoRailSystem::step(self, dt, x, z)
     }
 
+    fn prepare(&mut self, dt: f64) -> Result<(), SolveError> {
+        self.vehicle_factor(dt)?;
+        self.track.sym.factor_index(dt)?;
+        self.track.anti.factor_index(dt).map(|_| ())
+    }
+
     fn static_rail_sensitivity(&mut self, _x: &[f64], _out: &mut [f64]) -> Result<(), SolveError> {
         Err(SolveError::Unsupported(TWO_RAIL_FORCES))
     }
