@@ -112,6 +112,41 @@ impl Master {
         &self.columns
     }
 
+    /// Records from now on only the outputs whose column names `keep` accepts, besides `time`
+    /// and `cosim.iterations` ([`Master::columns`] then lists the columns kept). Outputs not
+    /// recorded are not read at all, so an FMU that computes an output only when it is read
+    /// (SlabTrack's structure) spares that work. Call it before [`Master::run`].
+    pub fn record_only(&mut self, keep: impl Fn(&str) -> bool) {
+        let last = self.columns.len() - 1;
+        let mut to = vec![None; self.columns.len()];
+        let mut columns = vec![self.columns[0].clone()];
+        for (col, name) in self.columns.iter().enumerate().take(last).skip(1) {
+            if keep(name) {
+                to[col] = Some(columns.len());
+                columns.push(name.clone());
+            }
+        }
+        columns.push(self.columns[last].clone());
+        for node in &mut self.nodes {
+            let (vrs, cols): (Vec<u32>, Vec<usize>) = node
+                .rec_vrs
+                .iter()
+                .zip(&node.rec_cols)
+                .filter_map(|(&vr, &col)| to[col].map(|c| (vr, c)))
+                .unzip();
+            node.rec_vals = vec![0.0; vrs.len()];
+            node.rec_vrs = vrs;
+            node.rec_cols = cols;
+            node.rec_other = node
+                .rec_other
+                .iter()
+                .filter_map(|&(var, col)| to[col].map(|c| (var, c)))
+                .collect();
+        }
+        self.row = vec![0.0; columns.len()];
+        self.columns = columns;
+    }
+
     /// The variable connections the master runs: the system's, then those its terminal
     /// connections expanded to.
     pub fn connections(&self) -> &[Connection] {
@@ -479,7 +514,9 @@ impl Master {
     ) -> Result<(), CosimError> {
         self.row[0] = t;
         for node in &mut self.nodes {
-            node.inst.get_real(&node.rec_vrs, &mut node.rec_vals)?;
+            if !node.rec_vrs.is_empty() {
+                node.inst.get_real(&node.rec_vrs, &mut node.rec_vals)?;
+            }
             for (k, &col) in node.rec_cols.iter().enumerate() {
                 self.row[col] = node.rec_vals[k];
             }

@@ -124,6 +124,17 @@ pub struct CosimArgs {
     /// with an error naming it and the time (results written) [default: wait]
     #[arg(long, value_name = "SECONDS")]
     pub step_timeout: Option<f64>,
+    /// Record only these outputs (comma-separated column names, `*` standing for any
+    /// characters: `wheel[*].F,carbody.*`; a name after `-` is left out: `-track.*`), besides
+    /// time and cosim.iterations; outputs not recorded are not computed by an FMU that computes
+    /// them only when read, such as SlabTrack's structure outputs [default: every output]
+    #[arg(
+        long,
+        value_name = "NAMES",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub record: Vec<String>,
     /// Also write the system as run (its connections, terminal connections expanded, its
     /// parameters, the step, stop time and algorithm) as an SSP 2.0 .ssd to this file
     #[arg(long, value_name = "FILE")]
@@ -304,6 +315,65 @@ fn settlement_zone(system: &SystemStructure) -> Vec<(f64, f64)> {
     zone
 }
 
+/// Whether the column `name` matches `pattern`, in which `*` stands for any run of characters
+/// (none included) and every other character for itself.
+fn matches(pattern: &str, name: &str) -> bool {
+    let mut parts = pattern.split('*');
+    let first = parts.next().unwrap_or("");
+    let Some(mut rest) = name.strip_prefix(first) else {
+        return false;
+    };
+    let mut parts: Vec<&str> = parts.collect();
+    let Some(last) = parts.pop() else {
+        return rest.is_empty();
+    };
+    for part in parts {
+        match rest.find(part) {
+            Some(i) => rest = &rest[i + part.len()..],
+            None => return false,
+        }
+    }
+    rest.len() >= last.len() && rest.ends_with(last)
+}
+
+/// Whether `--record`'s `patterns` keep the column `name`: it matches one of the patterns not
+/// starting with `-` (every name does when all start with it) and none of those that do.
+fn recorded(patterns: &[String], name: &str) -> bool {
+    let mut included = None;
+    for p in patterns.iter().map(|p| p.trim()) {
+        if let Some(out) = p.strip_prefix('-') {
+            if matches(out, name) {
+                return false;
+            }
+        } else {
+            included = Some(included.unwrap_or(false) || matches(p, name));
+        }
+    }
+    included.unwrap_or(true)
+}
+
+/// `--record`: the master records only the outputs `patterns` keep ([`recorded`]); each
+/// pattern must match an output of the system.
+fn record_only(master: &mut Master, patterns: &[String]) -> Result<(), CosimError> {
+    let columns = master.columns();
+    let outputs = &columns[1..columns.len() - 1];
+    for p in patterns {
+        let p = p.trim();
+        let name = p.strip_prefix('-').unwrap_or(p);
+        if !outputs.iter().any(|c| matches(name, c)) {
+            let some: Vec<&str> = outputs.iter().take(4).map(String::as_str).collect();
+            return Err(CosimError::Settings(format!(
+                "--record {p}: no output of the system has that name (its {} outputs are named \
+                 like {}; `*` stands for any characters)",
+                outputs.len(),
+                some.join(", ")
+            )));
+        }
+    }
+    master.record_only(|c| recorded(patterns, c));
+    Ok(())
+}
+
 /// Runs a co-simulation as the CLI describes.
 pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
     let path = args.system.clone().unwrap_or_else(default_system);
@@ -372,6 +442,13 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
             .into());
         }
     };
+    if args.record.iter().any(|p| p.trim().is_empty()) {
+        return Err(CosimError::Settings(format!(
+            "--record {}: an empty name; give output names or patterns separated by commas",
+            args.record.join(",")
+        ))
+        .into());
+    }
     crate::report::check_out_dir(&args.out)?;
     if let Some(file) = &args.write_ssd {
         check_ssd_target(file)?;
@@ -434,6 +511,9 @@ fn run_with(
     let console = Console::default();
     let hooks = Arc::new(CliHooks::new(Arc::clone(sup), console.clone()));
     let mut master = Master::build_with(system, settings, hooks)?;
+    if !args.record.is_empty() {
+        record_only(&mut master, &args.record)?;
+    }
     if let Some(file) = &args.write_ssd {
         let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
         let text = master.system_description(system, dir.unwrap_or(Path::new(".")));
@@ -515,4 +595,39 @@ fn run_with(
         args.out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{matches, recorded};
+
+    #[test]
+    fn record_patterns_match_whole_names() {
+        assert!(matches("wheel[1].F", "wheel[1].F"));
+        assert!(!matches("wheel[1].F", "wheel[1].Fx"));
+        assert!(!matches("wheel[1]", "wheel[1].F"));
+        assert!(matches("wheel[*].F", "wheel[12].F"));
+        assert!(!matches("wheel[*].F", "wheel[1].rail_z"));
+        assert!(matches("track.*", "track.rail_stress_max_x"));
+        assert!(!matches("track.*", "zone.max_gap"));
+        assert!(matches("*", "carbody.z"));
+        assert!(matches("*_max", "track.base_stress_max"));
+        assert!(!matches("*_max", "track.base_stress_max_x"));
+        assert!(matches("a*b*c", "abc"));
+        assert!(matches("a*b*c", "axxbyybc"));
+        assert!(!matches("a*b*c", "acb"));
+        // The suffix is not taken from what a middle part already used.
+        assert!(!matches("ab*b", "ab"));
+    }
+
+    #[test]
+    fn record_keeps_the_included_names_less_the_excluded() {
+        let p = |s: &str| s.split(',').map(str::to_owned).collect::<Vec<_>>();
+        assert!(recorded(&p("-track.*"), "wheel[1].F"));
+        assert!(!recorded(&p("-track.*"), "track.base_stress_max"));
+        assert!(recorded(&p("wheel[*].F,zone.*"), "zone.max_gap"));
+        assert!(!recorded(&p("wheel[*].F,zone.*"), "carbody.a"));
+        assert!(!recorded(&p("zone.*,-zone.void_*"), "zone.void_gap"));
+        assert!(recorded(&p("zone.*,-zone.void_*"), "zone.max_gap"));
+    }
 }
