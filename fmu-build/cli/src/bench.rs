@@ -15,6 +15,9 @@
 //! - The co-simulation of the default case at a communication step of Δt against the
 //!   monolithic run (the master's overhead), and the eight-car train's against its monolithic
 //!   run: the ratios of their wall times.
+//! - The main job of the README (`slabtrack cosim`, `examples/default.ssd` at its own step)
+//!   against real time, recording every output and without SlabTrack's structure outputs
+//!   (`--record`).
 //! - The distribution of the wall time per step (median, 99th percentile, maximum; the step
 //!   with its row written, summary.json's `step_wall_*`) of the monolithic default case, the
 //!   train and the co-simulations, against the step: the margin a real-time
@@ -263,6 +266,25 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             cosim_step / loop_step
         );
         println!("  wall time per step: {}", cosim_steps.describe(dt));
+        // The README's main job: examples/default.ssd at its own step, every output recorded,
+        // and the same without SlabTrack's structure outputs (whose recovery is then skipped).
+        let (main, _, _, _, summary) =
+            measure(&exe, &["cosim"], &out.join("cosim-main"), args.repeat)?;
+        let lean_arg = format!("--record={LEAN}");
+        let (lean, _, _, _, _) = measure(
+            &exe,
+            &["cosim", &lean_arg],
+            &out.join("cosim-lean"),
+            args.repeat,
+        )?;
+        let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
+        let h = summary["step"].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "the main job (`slabtrack cosim`: examples/default.ssd, Gauss-Seidel at {h} s): {main:.3} s wall \
+             (whole process), real-time factor {:.2}; `--record={LEAN}`: {lean:.3} s, real-time factor {:.2}",
+            sim / main,
+            sim / lean
+        );
         if !args.no_train {
             let fmus = train_fmus(&exe)?;
             let system = examples_dir()?.join("train8.ssd");
@@ -286,6 +308,10 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// `slabtrack cosim --record`'s outputs left out of the main job's lean run: SlabTrack's
+/// structure outputs.
+const LEAN: &str = "-track.*,-zone.void_*";
 
 /// The scenario switches of the monolithic passage on two rails: the roll car on the two-rail
 /// track.
