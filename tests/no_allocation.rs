@@ -1,6 +1,7 @@
 //! The time step allocates nothing: the monolithic step and the track's advance (what the
 //! SlabTrack FMU's doStep runs) are counted by a global allocator after a warm-up step (the first
-//! step of a step size factors the matrix, which allocates once).
+//! step of a step size factors the matrix, which allocates once, unless the system factored it
+//! ahead, as `Coupled` does at the start).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -40,6 +41,18 @@ static ALLOCATOR: Counting = Counting;
 
 fn allocations() -> usize {
     COUNT.with(Cell::get)
+}
+
+/// The first monolithic step allocates nothing either: it used to factor the step's effective
+/// matrix (allocating it) and so cost four steps; `Coupled` now factors it at the start.
+#[test]
+fn the_first_step_of_a_passage_does_not_allocate() {
+    let s = Scenario::default();
+    let mut coupled = Coupled::new(&s).expect("default scenario");
+    coupled.equilibrate().expect("static start");
+    let before = allocations();
+    coupled.step().expect("first step");
+    assert_eq!(allocations() - before, 0, "allocations in the first step");
 }
 
 /// 200 monolithic steps of the default (partial) case, 200 track advances with prescribed
