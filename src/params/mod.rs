@@ -1181,6 +1181,9 @@ pub struct AssessmentLimits {
     pub carbody_acceleration: f64,
     /// Largest vertical Sperling ride index.
     pub sperling: f64,
+    /// The record the Sperling index is computed on, s: 0 the acceleration weighted in the time
+    /// domain and its peak, T > 0 the spectrum of the run's record zero-padded to T.
+    pub sperling_record: f64,
     /// Largest stress at the base–subgrade interface in the zone, Pa; 0: not assessed.
     pub subgrade_stress: f64,
     /// Largest extreme-fibre bending stress of the rail, Pa; 0: not assessed.
@@ -1205,6 +1208,7 @@ impl Default for AssessmentLimits {
             wheel_load_reduction: 0.6,
             carbody_acceleration: 1.3,
             sperling: 2.5,
+            sperling_record: 0.0,
             subgrade_stress: 0.0,
             rail_stress: 351e6,
             fastener_tension: 9e3,

@@ -283,6 +283,8 @@ registry! {
         "Limit of the peak vertical carbody acceleration. Default 1.3 (0.13 g, TB 10621-2014: docs/assessment.md)." => assessment.carbody_acceleration;
     "assessment.sperling", Real, "1", 0.5, 10.0, false, false,
         "Limit of the vertical Sperling ride index. Default 2.5 (the grade excellent of GB 5599: docs/assessment.md)." => assessment.sperling;
+    "assessment.sperling_record", Real, "s", 0.0, 3600.0, false, false,
+        "The record the Sperling index is computed on. 0: the carbody acceleration weighted in the time domain by (F(f)/f)^(1/3), the index 0.896 a_w^0.3 of its largest value, independent of the record's length; T > 0: the spectrum of GB 5599's form on the run's record zero-padded to T s (the record as it stands when longer). Default 0 (docs/assessment.md)." => assessment.sperling_record;
     "assessment.subgrade_stress", Real, "Pa", 0.0, 1e8, false, false,
         "Limit of the peak stress at the base-subgrade interface in the zone; 0: not assessed. Default 0." => assessment.subgrade_stress;
     "assessment.rail_stress", Real, "Pa", 0.0, 2e9, false, false,

@@ -4,7 +4,8 @@ timeseries.csv, and the allowable-settlement map against `slabtrack solve` (docs
 The indices are recomputed here from the columns and the scenario's parameters alone: P0 from
 the vehicle's masses, ΔP/P from the wheel forces, the carbody peak, the interface stress at the
 probe from the base's displacement and velocity through the Kelvin law and the pattern's rule,
-and the Sperling index by numpy's FFT. The summary comes from the same rows, so agreement is to
+and the Sperling index (the time-domain weighted peak, and the spectrum of a record padded to a
+fixed length) by numpy's FFT. The summary comes from the same rows, so agreement is to
 round-off: 1e-9 relative (the CSV holds each number in its shortest round-trip form; the only
 differences are in the order of summation of two FFTs, ~1e-13).
 """
@@ -51,18 +52,34 @@ def solve(slabtrack_bin, out, pattern, wavelength, depth, speed, *extra):
         return json.load(f), read_timeseries(out / "timeseries.csv")
 
 
-def sperling(a, dt):
-    """W = (Σ W_i^10)^(1/10), W_i = 0.896 (A_i³ F(f_i)/f_i)^(1/10), A_i in cm/s², over the
-    spectrum's lines in [0.5, 40] Hz below the Nyquist frequency."""
+def sperling_weight(f):
+    return np.where(f < 5.9, 0.325 * f**2, np.where(f < 20.0, 400.0 / f**2, 1.0))
+
+
+def sperling(a, dt, record=0.0):
+    """With `record` = T > 0, the spectrum of the record zero-padded to T s (its mean removed
+    first): W = (Σ W_i^10)^(1/10), W_i = 0.896 (A_i³ F(f_i)/f_i)^(1/10), A_i in cm/s², over the
+    lines in [0.5, 40] Hz below the Nyquist frequency. With 0, the weighted peak: the record
+    followed by 60 s of zeros (to a power of two), weighted by (F(f)/f)^(1/3) up to 40 Hz,
+    transformed back, W = 0.896 (max |a_w| in cm/s², over the record)^0.3."""
+    if record > 0.0:
+        n = max(len(a), int(round(record / dt)))
+        x = np.fft.fft(a - a.mean(), n)
+        f = np.arange(n) / (n * dt)
+        keep = (np.arange(n) >= 1) & (np.arange(n) < (n + 1) // 2) & (f >= 0.5) & (f <= 40.0)
+        amp = 2.0 * np.abs(x[keep]) / n * 100.0
+        f = f[keep]
+        w = 0.896 * (amp**3 * sperling_weight(f) / f) ** 0.1
+        return float(np.sum(w**10) ** 0.1)
     n = len(a)
-    x = np.fft.fft(a - a.mean())
-    f = np.arange(n) / (n * dt)
-    keep = (np.arange(n) >= 1) & (np.arange(n) < (n + 1) // 2) & (f >= 0.5) & (f <= 40.0)
-    amp = 2.0 * np.abs(x[keep]) / n * 100.0
-    f = f[keep]
-    weight = np.where(f < 5.9, 0.325 * f**2, np.where(f < 20.0, 400.0 / f**2, 1.0))
-    w = 0.896 * (amp**3 * weight / f) ** 0.1
-    return float(np.sum(w**10) ** 0.1)
+    size = 1 << int(n + math.ceil(60.0 / dt) - 1).bit_length()
+    x = np.fft.rfft(a, size)
+    f = np.arange(len(x)) / (size * dt)
+    weight = np.zeros_like(f)
+    band = (f > 0) & (f <= 40.0)
+    weight[band] = np.cbrt(sperling_weight(f[band]) / f[band])
+    peak = np.abs(np.fft.irfft(x * weight, size)[:n]).max()
+    return float(0.896 * (100.0 * peak) ** 0.3)
 
 
 def probe_stress(pattern, base_z, base_v, wavelength, depth):
@@ -107,6 +124,10 @@ def test_indices_recomputed_from_the_time_series(slabtrack_bin, tmp_path, patter
     t = ts["time"]
     dt = (t[-1] - t[0]) / (len(t) - 1)
     assert close(summary["sperling_vertical"], sperling(ts["carbody.a"], dt), 1e-9)
+    if pattern == "contact" and wavelength == 10.0:
+        padded, _ = solve(slabtrack_bin, tmp_path / "padded", pattern, wavelength, depth, speed,
+                          "--set", "assessment.sperling_record=5")
+        assert close(padded["sperling_vertical"], sperling(ts["carbody.a"], dt, 5.0), 1e-9)
 
     for part in ["rail", "slab", "base"]:
         assert close(summary[f"{part}_displacement_max_m"], float(ts[f"zone.{part}_z_max"].max()))
@@ -199,6 +220,37 @@ def test_allowable_depths_are_consistent_with_solve(slabtrack_bin, small_map, tm
                           10.0, 1.05 * depth, 350.0)
         assert e["governing"] in beyond["assessment"]["exceeded"], (e, beyond["assessment"])
         print(f"{e['pattern']}: {e['depth_mm']:.3f} mm, governed by {e['governing']}")
+
+
+def test_sperling_allowable_depth_converges_with_the_run_out(slabtrack_bin, tmp_path):
+    """The allowable depth that the Sperling index governs (L = 20 m, contact, 300 km/h, the
+    vehicle's criteria) moves by less than 2 % with the run-out from 10 to 200 m on the
+    weighted peak (the index of docs/assessment.md), where the spectrum of the record as it
+    stands moves it by more than 20 % (W falls as T^(-0.2) with the record's length T, and
+    the depth goes as W^(1/0.3)). Each map locates its depth to 0.2 % (`--resolution 0.002`)
+    on a grid of 12 depths from 5 to 100 mm."""
+    def depth(run_out, *extra):
+        out = tmp_path / f"r{run_out}{len(extra)}"
+        proc = subprocess.run([slabtrack_bin, "allowable", "--wavelength", "20", "--speed", "300",
+                               "--pattern", "contact", "--criteria", "vehicle",
+                               "--depth", "5e-3..100e-3", "--points", "12",
+                               "--resolution", "0.002", "--set", f"run.run_out={run_out}",
+                               *extra, "--out", out], cwd=ROOT, capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        (e,) = json.loads((out / "allowable.json").read_text())["entries"]
+        assert e["status"] == "found", e
+        return e["depth_mm"], e["governing"]
+
+    peak = {r: depth(r) for r in (10, 30, 100, 200)}
+    print("weighted peak:", peak)
+    assert all(g == "sperling_vertical" for _, g in peak.values()), peak
+    ref = peak[200][0]
+    for r, (d, _) in peak.items():
+        assert abs(d / ref - 1) < 0.02, (r, d, ref)
+    # The record as it stands (any sperling_record shorter than the run).
+    spectrum = {r: depth(r, "--set", "assessment.sperling_record=0.01") for r in (10, 200)}
+    print("record as it stands:", spectrum)
+    assert spectrum[200][0] / spectrum[10][0] - 1 > 0.2, spectrum
 
 
 def test_allowable_files(small_map):

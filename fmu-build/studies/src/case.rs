@@ -178,7 +178,8 @@ pub fn assessed_passage(
     let mut model = Coupled::new(s).map_err(|e| e.to_string())?;
     model.without_envelope();
     let mut m = Summary::default();
-    let mut indices = Indices::new(&model.columns(), Some(s.vehicle.static_wheel_load()));
+    let mut indices = Indices::new(&model.columns(), Some(s.vehicle.static_wheel_load()))
+        .with_sperling_record(s.assessment.sperling_record);
     let mut stopped = None;
     let mut broke = false;
     model

@@ -7,7 +7,7 @@
 //! |---|---|---|
 //! | `wheel_load_reduction` (per wheel), `wheel_load_reduction_max` | `wheel[k].F` | ΔP/P = (P₀ − P_min)/P₀, P₀ the static wheel load (or, when the run does not say it, the wheel's force in the first row, its static start) |
 //! | `carbody_acc_max_ms2` | `carbody.a`, `carbody[k].a` | max of the absolute value |
-//! | `sperling_vertical` | the same | W = (Σ W_i¹⁰)^(1/10), W_i = 0.896 (A_i³ F(f_i)/f_i)^(1/10) over the spectrum's lines in [0.5, 40] Hz, A_i in cm/s²; the largest over the cars |
+//! | `sperling_vertical` | the same | W = 0.896 â_w^0.3, â_w (cm/s²) the largest \|a_w\| over the run of the acceleration weighted by (F(f)/f)^(1/3) below 40 Hz, the Sperling index of the steady oscillation with that weighted amplitude ([`sperling_weighted_peak`]); with `assessment.sperling_record` = T > 0 the spectrum's W = (Σ W_i¹⁰)^(1/10), W_i = 0.896 (A_i³ F(f_i)/f_i)^(1/10) over its lines in [0.5, 40] Hz, of the record zero-padded to T ([`sperling_padded`]); the largest over the cars |
 //! | `subgrade_stress_max_Pa` | `zone.subgrade_stress_max` | max |
 //! | `subgrade_stress_probe_max_Pa` | `probe.subgrade.stress` | max |
 //! | `rail_displacement_max_m`, `slab_displacement_max_m`, `base_displacement_max_m` | `zone.rail_z_max`, `zone.slab_z_max`, `zone.base_z_max` | max (downward) |
@@ -27,6 +27,12 @@ pub const SERIES_CAP: usize = 1 << 20;
 
 /// Frequency band of the Sperling index, Hz (GB 5599, UIC 513).
 pub const SPERLING_BAND_HZ: (f64, f64) = (0.5, 40.0);
+
+/// Zeros appended to a record before the weighted peak's transform, s. The weighting's impulse
+/// response reaches over seconds (its weight has a cusp at 0 Hz), and the circular transform
+/// wraps it round: with 60 s the index of the default passage moves by less than 2e-4 when the
+/// padding is doubled.
+pub const SPERLING_PAD_S: f64 = 60.0;
 
 /// The indices assessed against a limit, in the order they are reported: the vehicle's
 /// ([`VEHICLE`]), then the structure's ([`STRUCTURE`]).
@@ -146,35 +152,114 @@ pub fn sperling_component(a: f64, f: f64) -> f64 {
     0.896 * (a_cm.powi(3) * sperling_weight(f) / f).powf(0.1)
 }
 
-/// The vertical Sperling index of an acceleration series sampled every `dt` seconds: the mean
-/// removed, the amplitude of each line of its discrete Fourier spectrum (2|X_k|/N) inside
-/// [`SPERLING_BAND_HZ`] weighted by [`sperling_component`], combined as (Σ W_i¹⁰)^(1/10).
-/// `None` when no line falls in the band (a record shorter than 1/40 s, or fewer than 3 values).
+/// The vertical Sperling index of an acceleration series sampled every `dt` seconds, the record
+/// as it stands: the mean removed, the amplitude of each line of its discrete Fourier spectrum
+/// (2|X_k|/N) inside [`SPERLING_BAND_HZ`] weighted by [`sperling_component`], combined as
+/// (Σ W_i¹⁰)^(1/10). `None` when no line falls in the band (a record shorter than 1/40 s, or
+/// fewer than 3 values).
 pub fn sperling(series: &[f64], dt: f64) -> Option<f64> {
+    sperling_padded(series, dt, series.len())
+}
+
+/// [`sperling`] of the record zero-padded to `len` values (the record as it stands when it is
+/// longer): the mean of the record is removed, then zeros appended, so the lines are
+/// 1/(len Δt) apart and each amplitude is 2|X_k|/len — the spectrum of a record of fixed length
+/// in which the run is all the motion there is.
+pub fn sperling_padded(series: &[f64], dt: f64, len: usize) -> Option<f64> {
     let n = series.len();
     if n < 3 || dt.is_nan() || dt <= 0.0 {
         return None;
     }
+    let len = len.max(n);
     let mean = series.iter().sum::<f64>() / n as f64;
     let mut x: Vec<Complex<f64>> = series
         .iter()
         .map(|&a| Complex::new(a - mean, 0.0))
+        .chain(std::iter::repeat_n(Complex::new(0.0, 0.0), len - n))
         .collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut x);
-    let df = 1.0 / (n as f64 * dt);
+    FftPlanner::new().plan_fft_forward(len).process(&mut x);
+    let df = 1.0 / (len as f64 * dt);
     let mut sum = 0.0;
     let mut lines = 0;
     // Lines below the Nyquist frequency only, each standing for its conjugate too.
-    for (k, xk) in x.iter().enumerate().take(n.div_ceil(2)).skip(1) {
+    for (k, xk) in x.iter().enumerate().take(len.div_ceil(2)).skip(1) {
         let f = k as f64 * df;
         if f < SPERLING_BAND_HZ.0 || f > SPERLING_BAND_HZ.1 {
             continue;
         }
-        let a = 2.0 * xk.norm() / n as f64;
+        let a = 2.0 * xk.norm() / len as f64;
         sum += sperling_component(a, f).powi(10);
         lines += 1;
     }
     (lines > 0).then(|| sum.powf(0.1))
+}
+
+/// The amplitude weighting of the time-domain Sperling index: (F(f)/f)^(1/3) up to
+/// [`SPERLING_BAND_HZ`]'s 40 Hz, 0 above, so that a sinusoid of amplitude A at f, weighted,
+/// has the amplitude A_w with 0.896 A_w^0.3 = [`sperling_component`]`(A, f)`. Below 5.9 Hz it
+/// is (0.325 f)^(1/3), which falls to zero at 0 Hz by itself: no lower cut-off, whose sharp
+/// edge would ring for seconds and tie the peak to the record's end.
+pub fn sperling_amplitude_weight(f: f64) -> f64 {
+    if f <= 0.0 || f > SPERLING_BAND_HZ.1 {
+        0.0
+    } else {
+        (sperling_weight(f) / f).cbrt()
+    }
+}
+
+/// The vertical Sperling index of a transient, independent of the record's length: the
+/// acceleration (zero before the record and after it: the run starts at rest and the car runs
+/// on smooth track after it) weighted by [`sperling_amplitude_weight`] in the frequency domain
+/// and transformed back, W = 0.896 â_w^0.3 with â_w (cm/s²) the largest |a_w| over the
+/// record — the Sperling index of the steady oscillation whose weighted amplitude equals the
+/// run's largest. For a steady sinusoid it is the standard's index; for several it is at most
+/// the sum of their weighted amplitudes where the spectral index combines their W¹⁰. `None` for
+/// fewer than 3 values.
+pub fn sperling_weighted_peak(series: &[f64], dt: f64) -> Option<f64> {
+    let n = series.len();
+    if n < 3 || dt.is_nan() || dt <= 0.0 {
+        return None;
+    }
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a positive number of samples, far below usize::MAX"
+    )]
+    let pad = (SPERLING_PAD_S / dt).ceil() as usize;
+    let len = (n + pad).next_power_of_two();
+    let mut x: Vec<Complex<f64>> = series
+        .iter()
+        .map(|&a| Complex::new(a, 0.0))
+        .chain(std::iter::repeat_n(Complex::new(0.0, 0.0), len - n))
+        .collect();
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(len).process(&mut x);
+    let df = 1.0 / (len as f64 * dt);
+    for (k, xk) in x.iter_mut().enumerate() {
+        // Line k and its conjugate len − k carry the same frequency.
+        let f = k.min(len - k) as f64 * df;
+        *xk *= sperling_amplitude_weight(f) / len as f64;
+    }
+    planner.plan_fft_inverse(len).process(&mut x);
+    let peak = x[..n].iter().fold(0.0_f64, |m, z| m.max(z.re.abs()));
+    Some(0.896 * (100.0 * peak).powf(0.3))
+}
+
+/// The Sperling index on the record `assessment.sperling_record` defines: `record_s` = 0 the
+/// weighted peak ([`sperling_weighted_peak`]); `record_s` > 0 the spectrum of the record
+/// zero-padded to `record_s` seconds ([`sperling_padded`]).
+pub fn sperling_of_record(series: &[f64], dt: f64, record_s: f64) -> Option<f64> {
+    if record_s > 0.0 {
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a positive number of samples, far below usize::MAX"
+        )]
+        let len = (record_s / dt).round() as usize;
+        sperling_padded(series, dt, len)
+    } else {
+        sperling_weighted_peak(series, dt)
+    }
 }
 
 /// A series kept within [`SERIES_CAP`] values by averaging in pairs.
@@ -225,6 +310,9 @@ pub struct Limits {
     pub carbody_acceleration: f64,
     /// Sperling index.
     pub sperling: f64,
+    /// The record the Sperling index is computed on, s (`assessment.sperling_record`): 0 the
+    /// weighted peak, T > 0 the spectrum of the record zero-padded to T.
+    pub sperling_record: f64,
     /// Interface stress, Pa; `None`: not assessed.
     pub subgrade_stress: Option<f64>,
     /// The structure's limits after the interface stress, in [`STRUCTURE`]'s order (Pa, N);
@@ -241,6 +329,7 @@ impl From<&AssessmentLimits> for Limits {
             wheel_load_reduction: a.wheel_load_reduction,
             carbody_acceleration: a.carbody_acceleration,
             sperling: a.sperling,
+            sperling_record: a.sperling_record,
             subgrade_stress: set(a.subgrade_stress),
             structure: [
                 a.rail_stress,
@@ -487,6 +576,7 @@ pub struct Indices {
     rows: usize,
     first_time: f64,
     last_time: f64,
+    sperling_record: f64,
 }
 
 impl Indices {
@@ -529,7 +619,15 @@ impl Indices {
             rows: 0,
             first_time: 0.0,
             last_time: 0.0,
+            sperling_record: 0.0,
         }
+    }
+
+    /// The Sperling index on the record `record_s` defines ([`sperling_of_record`]; the
+    /// default, 0, is the weighted peak); before the first row.
+    pub fn with_sperling_record(mut self, record_s: f64) -> Self {
+        self.sperling_record = record_s;
+        self
     }
 
     /// Takes one row.
@@ -615,7 +713,7 @@ impl Indices {
         let sperling_vertical = self
             .series
             .iter()
-            .filter_map(|s| sperling(&s.data, dt * s.stride as f64))
+            .filter_map(|s| sperling_of_record(&s.data, dt * s.stride as f64, self.sperling_record))
             .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
         let [stress, probe, rail, slab, base, s0, s1, s2, s3, s4, s5] = self.maxima.map(|(_, m)| m);
         Values {
@@ -755,6 +853,77 @@ mod tests {
                 "z = {z_cm} cm, f = {f} Hz: {w} against {displacement_form}"
             );
         }
+    }
+
+    /// A steady sinusoid of amplitude A at f, weighted in the time domain, peaks at
+    /// A (F(f)/f)^(1/3), so the weighted peak's index is the standard's single component
+    /// 0.896 (A³ F/f)^(1/10) in each of the weighting's three ranges. The sinusoid runs 20 s
+    /// between 2 s cosine ramps (a record that starts and ends at rest, as a passage does);
+    /// the ramps spread its line over ±0.5 Hz, across which the weight varies: 1.6e-4 of W at
+    /// 1 Hz, below 3e-5 at the others (the same computation in numpy), so the tolerance is 1e-3.
+    #[test]
+    fn sperling_weighted_peak_of_a_sinusoid_is_the_component() {
+        let dt = 1e-3;
+        let (ramp, steady) = (2.0, 20.0);
+        let n = ((2.0 * ramp + steady) / dt) as usize;
+        for (f0, amplitude) in [(1.0, 0.3), (4.0, 0.5), (10.0, 0.05), (30.0, 1.2)] {
+            let a: Vec<f64> = (0..n)
+                .map(|i| {
+                    let t = i as f64 * dt;
+                    let edge = (t.min(2.0 * ramp + steady - t) / ramp).min(1.0);
+                    let window = 0.5 - 0.5 * (PI * edge).cos();
+                    window * amplitude * (2.0 * PI * f0 * t).sin()
+                })
+                .collect();
+            let w = sperling_weighted_peak(&a, dt).unwrap();
+            let component = sperling_component(amplitude, f0);
+            assert!(
+                (w / component - 1.0).abs() < 1e-3,
+                "f0 = {f0} Hz: {w} against {component}"
+            );
+        }
+        assert!(sperling_amplitude_weight(0.0) == 0.0 && sperling_amplitude_weight(50.0) == 0.0);
+    }
+
+    /// The reason for the weighted peak: a transient (a decaying 1.2 Hz bounce with a 6 Hz
+    /// ripple) followed by rest gives the same weighted peak whatever the length of the rest
+    /// recorded after it (to round-off, 1e-9), while the spectrum of the record as it stands
+    /// falls as its length grows (about T^(−0.2)); the spectrum padded to a fixed 40 s record
+    /// moves only through the record's mean, removed before the padding (the transient's mean
+    /// over 8 s or over 32 s, a change of the index of 1.5e-3: tolerance 2e-3).
+    #[test]
+    fn sperling_weighted_peak_does_not_depend_on_the_record_length() {
+        let dt = 1e-3;
+        let transient = |t: f64| {
+            (-1.5 * t).exp() * (0.4 * (2.0 * PI * 1.2 * t).sin() + 0.1 * (2.0 * PI * 6.0 * t).sin())
+        };
+        let record = |seconds: f64| -> Vec<f64> {
+            (0..(seconds / dt) as usize)
+                .map(|i| {
+                    let t = i as f64 * dt;
+                    // The transient rings down over 8 s (e^-12), then rest.
+                    if t < 8.0 { transient(t) } else { 0.0 }
+                })
+                .collect()
+        };
+        let (short, long) = (record(8.0), record(32.0));
+        let peak = (
+            sperling_weighted_peak(&short, dt).unwrap(),
+            sperling_weighted_peak(&long, dt).unwrap(),
+        );
+        assert!((peak.0 / peak.1 - 1.0).abs() < 1e-9, "{peak:?}");
+        let spectrum = (sperling(&short, dt).unwrap(), sperling(&long, dt).unwrap());
+        let ratio = spectrum.1 / spectrum.0;
+        assert!(
+            (ratio / 4.0_f64.powf(-0.2) - 1.0).abs() < 0.05,
+            "{spectrum:?}: ratio {ratio}"
+        );
+        let padded = (
+            sperling_of_record(&short, dt, 40.0).unwrap(),
+            sperling_of_record(&long, dt, 40.0).unwrap(),
+        );
+        assert!((padded.0 / padded.1 - 1.0).abs() < 2e-3, "{padded:?}");
+        assert_eq!(sperling_of_record(&long, dt, 1.0), sperling(&long, dt));
     }
 
     /// The weighting is continuous to its two-digit rounding at 5.9 Hz (0.325·5.9² = 11.31

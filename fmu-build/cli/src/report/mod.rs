@@ -168,7 +168,8 @@ impl ReportWriter {
     /// wheel's force in the first row); before the first row.
     pub fn with_assessment(mut self, limits: Limits, static_wheel_load: Option<f64>) -> Self {
         assert_eq!(self.rows, 0, "with_assessment: before the first row");
-        self.indices = Indices::new(&self.columns, static_wheel_load);
+        self.indices = Indices::new(&self.columns, static_wheel_load)
+            .with_sperling_record(limits.sperling_record);
         self.limits = limits;
         self
     }
