@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: formatting, lints, Rust tests, FMU packaging, Python tests under fmpy.
+# The whole test suite: formatting, lints, Rust tests, FMU packaging, the Python package, Python
+# tests under fmpy.
 # Builds everything once, in the release profile the FMUs ship in.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,4 +39,15 @@ if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+
+echo "== python package"
+# The wheel of the Python package `slabtrack`: maturin packages the extension module the
+# workspace build above made (.cargo/config.toml gives both builds one PyO3 configuration), so
+# it compiles nothing.
+rm -rf target/wheels
+.venv/bin/maturin build --release --manifest-path python/slabtrack-py/Cargo.toml \
+    --interpreter .venv/bin/python --out target/wheels
+.venv/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps \
+    target/wheels/slabtrack-*.whl
+
 .venv/bin/python -m pytest tests/python

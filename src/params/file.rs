@@ -369,7 +369,13 @@ impl Scenario {
     /// fitted to what it gives, and the caller fits the track once the scenario is complete.
     pub fn read_file(path: &std::path::Path) -> Result<ScenarioFile, ScenarioError> {
         let text = Self::read_text(path)?;
-        let (scenario, names) = Self::parse_toml(&text, path.parent().unwrap_or(Path::new(".")))?;
+        Self::read_toml(&text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Reads a scenario from TOML text as [`Scenario::read_file`] reads a file's, profile
+    /// files relative to `base`.
+    pub fn read_toml(text: &str, base: &Path) -> Result<ScenarioFile, ScenarioError> {
+        let (scenario, names) = Self::parse_toml(text, base)?;
         let file = ScenarioFile { scenario, names };
         let mut check = file.scenario.clone();
         if file.leaves_track_length() {

@@ -1,19 +1,19 @@
-"""The allowable map on a dask LocalCluster (2 single-threaded worker processes) gives the local
-`slabtrack allowable` map's cases, indices and depths, loses no case when a worker is killed,
-and reports a case that cannot run instead of dropping it.
+"""The allowable map on a dask LocalCluster (2 single-threaded worker processes, every case a
+task through the Python package `slabtrack`) writes the local `slabtrack allowable` map's
+files, loses no case when a worker is killed, and reports a case that cannot run instead of
+dropping it.
 
 The map is small (L = 10 m at 350 km/h, both patterns, 12 grid depths from 0.5 to 300 mm,
 resolution 5 %) and the passages short (the vehicle starts 7.5 m before the zone and stops 1 m
 past it, Δt = 2e-4 s): the machinery is under test, not the figures. Both sides run the same
-program on the same numbers, so the indices must agree to round-off (1e-12 relative). The dask
-map runs every passage to its end (`slabtrack solve`), so the local map it is compared with does
-too (`--whole-passages`); by default the local map ends a failing passage at its break, which
-gives the same map (`test_failing_passages_cut_short_give_the_same_map`).
+library on the same numbers, so every number of cases.csv, allowable.csv and allowable.json must
+agree to round-off (1e-12 relative), the wall times aside. By default a failing passage ends
+at its break, which gives the map of whole passages
+(`test_failing_passages_cut_short_give_the_same_map`).
 """
 
 import csv
 import json
-import math
 import os
 import pathlib
 import signal
@@ -29,16 +29,19 @@ sys.path.insert(0, str(ROOT / "python"))
 
 from distributed import Client, LocalCluster  # noqa: E402
 
-from slabtrack_dask import allowable as al  # noqa: E402
-from slabtrack_dask.core import depth_grid  # noqa: E402
+import slabtrack_dask  # noqa: E402
+from maps import assert_same_csv, assert_same_json  # noqa: E402
 
 SETS = ["vehicle.x0=47.5", "run.run_out=1", "numerics.dt=2e-4"]
 DEPTH, POINTS, RESOLUTION = "0.5e-3..300e-3", 12, 0.05
-INDICES = list(al.ASSESSED) + ["subgrade_stress_probe_max_Pa", "rail_displacement_max_m"]
+INDICES = ["wheel_load_reduction_max", "carbody_acc_max_ms2", "sperling_vertical",
+           "subgrade_stress_max_Pa", "rail_stress_max_Pa", "fastener_tension_max_N",
+           "slab_stress_max_Pa", "base_stress_max_Pa", "mortar_pressure_max_Pa",
+           "mortar_tension_max_Pa", "subgrade_stress_probe_max_Pa", "rail_displacement_max_m"]
 
 
-def local_map(slabtrack_bin, out, sets=SETS, wavelength="10", extra=("--whole-passages",)):
-    cmd = [slabtrack_bin, "allowable", "--wavelength", wavelength, "--speed", "350",
+def local_map(slabtrack_bin, out, sets=SETS, extra=()):
+    cmd = [slabtrack_bin, "allowable", "--wavelength", "10", "--speed", "350",
            "--depth", DEPTH, "--points", str(POINTS), "--resolution", str(RESOLUTION),
            "--threads", "2", *extra]
     for s in sets:
@@ -52,7 +55,8 @@ def local_map(slabtrack_bin, out, sets=SETS, wavelength="10", extra=("--whole-pa
 
 @pytest.fixture(scope="module")
 def local(slabtrack_bin, tmp_path_factory):
-    return local_map(slabtrack_bin, tmp_path_factory.mktemp("allowable-local"))
+    out = tmp_path_factory.mktemp("allowable-local")
+    return out, local_map(slabtrack_bin, out)
 
 
 @pytest.fixture(scope="module")
@@ -65,58 +69,35 @@ def client():
     cluster.close()
 
 
-def run_dask(client, slabtrack_bin, sets=SETS, wavelengths=(10.0,), seeds=()):
-    return al.allowable_map(client, str(slabtrack_bin),
-                            al.plan_series(list(wavelengths), [350.0], ["partial", "contact"]),
-                            depth_grid(DEPTH, POINTS), resolution=RESOLUTION, sets=sets,
-                            seeds=seeds)
+def request(sets=SETS, **more):
+    return {"wavelength": "10", "speed": 350, "depth": DEPTH, "points": POINTS,
+            "resolution": RESOLUTION, "set": sets, **more}
 
 
-def key(row):
-    return row["pattern"], row["kind"], float(row["wavelength_m"]), float(row["depth_m"])
+def assert_same(local_dir, out):
+    for f in ("cases.csv", "allowable.csv"):
+        assert_same_csv(local_dir / f, out / f)
+    assert_same_json(json.loads((local_dir / "allowable.json").read_text()),
+                     json.loads((out / "allowable.json").read_text()))
 
 
-def assert_same(local, m):
-    cases, doc = local
-    ref = {key(r): r for r in cases}
-    got = {key(r): r for r in al.case_rows(m)}
-    assert set(got) == set(ref)
-    assert len(m.cases) == len(cases)
-    for k, r in ref.items():
-        g = got[k]
-        for col in ("error", "pass", "governing", "exceeded"):
-            assert g[col] == r[col], (k, col)
-        for col in INDICES:
-            a, b = r[col], g[col]
-            assert (a == "") == (b == ""), (k, col, a, b)
-            if a:
-                assert math.isclose(float(a), float(b), rel_tol=1e-12), (k, col, a, b)
-    mine = al.entries_json(m)
-    assert len(mine) == len(doc["entries"])
-    for re, ge in zip(doc["entries"], mine):
-        for f in ("pattern", "status", "governing", "bracket_mm", "grid_monotone", "rounds"):
-            assert ge[f] == re[f], f
-        assert ge["depth_mm"] == re["depth_mm"]
-
-
-def test_the_dask_map_equals_the_local_one(local, client, slabtrack_bin, tmp_path):
-    cases, doc = local
+def test_the_dask_map_writes_the_local_maps_files(local, client, tmp_path):
+    local_dir, (cases, doc) = local
     assert {e["status"] for e in doc["entries"]} == {"found"}, doc["entries"]
-    m = run_dask(client, slabtrack_bin)
-    assert_same(local, m)
-    columns = al.case_columns(str(slabtrack_bin))
-    al.write(m, str(tmp_path), columns)
-    with open(tmp_path / "cases.csv", newline="") as f:
-        assert next(csv.reader(f)) == list(cases[0])
-    with pytest.raises(ValueError, match="new_column"):
-        al.write(m, str(tmp_path / "drift"), columns + ["new_column"])
+    plan = slabtrack_dask.allowable(client, request())
+    plan.write(tmp_path)
+    assert_same(local_dir, tmp_path)
+    result = plan.result()
+    assert [e["status"] for e in result["entries"]] == [e["status"] for e in doc["entries"]]
+    assert len(result["cases"]) == len(cases)
 
 
-def test_a_worker_killed_mid_map_loses_no_case(local, client, slabtrack_bin):
+def test_a_worker_killed_mid_map_loses_no_case(local, client, tmp_path):
+    local_dir, _ = local
     result = {}
 
     def target():
-        result["map"] = run_dask(client, slabtrack_bin)
+        result["plan"] = slabtrack_dask.allowable(client, request())
 
     before = client.run(os.getpid)
     thread = threading.Thread(target=target)
@@ -136,7 +117,8 @@ def test_a_worker_killed_mid_map_loses_no_case(local, client, slabtrack_bin):
     assert not thread.is_alive()
     client.wait_for_workers(2, timeout=60)
     assert before[victim] not in client.run(os.getpid).values()
-    assert_same(local, result["map"])
+    result["plan"].write(tmp_path)
+    assert_same(local_dir, tmp_path)
 
 
 def test_a_case_that_cannot_run_is_reported(client, slabtrack_bin, tmp_path):
@@ -156,21 +138,23 @@ def test_a_case_that_cannot_run_is_reported(client, slabtrack_bin, tmp_path):
     partial = next(e for e in doc["entries"] if e["pattern"] == "partial")
     assert len(partial["failed_cases"]) == POINTS
     assert doc["failed_cases"] == sum(bool(r["error"]) for r in cases)
-    m = run_dask(client, slabtrack_bin, sets=sets)
-    assert_same((cases, doc), m)
+    plan = slabtrack_dask.allowable(client, request(sets))
+    plan.write(tmp_path / "dask")
+    assert_same(tmp_path / "local", tmp_path / "dask")
 
 
 def test_the_dask_map_over_seeds_equals_the_local_one(client, slabtrack_bin, tmp_path):
-    """On the Chinese spectrum with two rails per case (seeds 1 and 2, the 95th percentile):
-    the dask map's per-case reduction (`over_seeds`) gives the local map's indices, verdicts
-    and depths (the percentile is the same linear one on the same numbers)."""
+    """On the Chinese spectrum with two rails per case (seeds 1 and 2, the 95th percentile)."""
     sets = SETS + ["irregularity.spectrum=cn-hsr"]
-    local = local_map(slabtrack_bin, tmp_path / "local", sets=sets,
-                      extra=["--seeds", "2", "--whole-passages"])
-    assert all(e["seeds"] == [1, 2] for e in local[1]["entries"])
-    m = run_dask(client, slabtrack_bin, sets=sets, seeds=[1, 2])
-    assert_same(local, m)
-    assert all(e["seeds"] == [1, 2] for e in al.entries_json(m))
+    _, doc = local_map(slabtrack_bin, tmp_path / "local", sets=sets, extra=["--seeds", "2"])
+    assert all(e["seeds"] == [1, 2] for e in doc["entries"])
+    plan = slabtrack_dask.allowable(client, request(sets, seeds=2))
+    plan.write(tmp_path / "dask")
+    assert_same(tmp_path / "local", tmp_path / "dask")
+
+
+def key(row):
+    return row["pattern"], row["kind"], float(row["wavelength_m"]), float(row["depth_m"])
 
 
 def test_failing_passages_cut_short_give_the_same_map(local, slabtrack_bin, tmp_path):
@@ -178,8 +162,8 @@ def test_failing_passages_cut_short_give_the_same_map(local, slabtrack_bin, tmp_
     the map of whole passages: every entry (status, depth, bracket, governing index), every
     case's verdict, and every passing case's indices to the last digit; a failing case runs
     fewer steps, and the failing case at each bracket's deep end its whole passage."""
-    cases, doc = local
-    cut_cases, cut_doc = local_map(slabtrack_bin, tmp_path / "cut", extra=())
+    _, (cut_cases, cut_doc) = local
+    cases, doc = local_map(slabtrack_bin, tmp_path / "whole", extra=("--whole-passages",))
     assert cut_doc["entries"] == doc["entries"]
     whole = {key(r): r for r in cases}
     cut = {key(r): r for r in cut_cases}

@@ -348,6 +348,7 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         seed: None,
         settlement: args.settlement.as_deref(),
         set: &args.set,
+        set_option: None,
     };
     let s = scenario(args.scenario.as_ref(), args.pattern, &flags)?;
     if s.numerics.discretization != Discretization::Fe {

@@ -7,7 +7,7 @@
 //! `--speed`, not found case by case). On Ctrl-C / SIGTERM the passages in hand stop, the cases
 //! not yet run are recorded as interrupted, and the outputs are written with what was computed.
 
-mod output;
+pub mod output;
 mod plot;
 
 use std::path::PathBuf;

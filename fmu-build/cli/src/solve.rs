@@ -72,6 +72,7 @@ pub fn run(args: &SolveArgs, interrupt: &Interrupt) -> Result<(), String> {
         seed: args.seed.as_deref(),
         settlement: args.settlement.as_deref(),
         set: &args.set,
+        set_option: None,
     };
     let s = scenario(args.scenario.as_ref(), args.pattern, &flags)?;
     crate::report::check_out_dir(&args.out).map_err(|e| e.to_string())?;

@@ -30,7 +30,7 @@ use crate::case::{self, Stop};
 use crate::indices::{Criteria, Limits, Values, Verdict};
 use crate::schedule::Scheduler;
 use crate::scope;
-use crate::search::{self, Located, SearchStatus};
+use crate::search::{self, Located, SearchStatus, Section};
 
 /// One curve point of the map: a wavelength, a speed and a pattern.
 #[derive(Clone, Debug)]
@@ -487,38 +487,273 @@ pub fn grid_bracket(
     ((lo, Some(ok[first].0)), again.is_none(), again)
 }
 
-/// The grid stage's cases (one per series and grid depth, in that order) and when it started.
-pub struct Grid {
-    /// The grid cases.
-    pub cases: Vec<Case>,
+/// One task of a map: a case to run ([`Runner::task`]). Tasks are plain values, so that a
+/// scheduler may send them elsewhere (a cluster's worker) and run them in any order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Task {
+    /// Index into the series.
+    pub series: usize,
+    /// Depth H, m.
+    pub depth: f64,
+    /// A grid case (else a search case).
+    pub grid: bool,
+    /// Every passage to its end: the failing end of a bracket run again for its governing
+    /// index ([`Runner::run_whole`]).
+    pub whole: bool,
+}
+
+impl Runner<'_> {
+    /// The passage(s) of one task.
+    pub fn task(&self, t: &Task) -> Result<Outcome, String> {
+        let series = &self.plan.series[t.series];
+        if t.whole {
+            self.run_whole(series, t.depth)
+        } else {
+            self.run(series, t.depth)
+        }
+    }
+}
+
+/// One search of a map: the entry it locates, its k-section and the cases it ran.
+#[derive(Clone, Debug)]
+struct Chain {
+    entry: usize,
+    section: Section,
+    found: Vec<Case>,
+}
+
+/// Where a map stands.
+#[derive(Clone, Debug)]
+enum Stage {
+    /// The grid cases are pending.
+    Grid,
+    /// The rounds of the searches; `owners[i]` is the chain of the batch's task `i`.
+    Search { owners: Vec<usize> },
+    /// The failing ends of the brackets cut short, run again whole (indices into `cases`).
+    Whole(Vec<usize>),
+    /// Nothing left to run.
+    Done,
+}
+
+/// A map as a plan the caller feeds: [`Study::pending`] gives the tasks to run next (the grid,
+/// then the searches' rounds, all searches at once, then the cases run again whole), and
+/// [`Study::feed`] takes their outcomes in the order of the batch, until nothing is pending;
+/// [`Study::map`] then gives the map. The tasks of a batch are independent, so any scheduler
+/// — [`Scheduler::map`] here ([`grid`], [`search()`]), a cluster elsewhere — runs the same map.
+#[derive(Clone, Debug)]
+pub struct Study {
+    stage: Stage,
+    batch: Vec<Task>,
+    cases: Vec<Case>,
+    entries: Vec<Entry>,
+    chains: Vec<Chain>,
+    sections: usize,
+    /// The search cases the rounds need at most, for the progress.
+    search_total: usize,
+    search_done: usize,
     start: Instant,
 }
 
-/// Runs the grid cases of the runner's plan on `scheduler`; `progress` is told the share done.
-pub fn grid(
-    runner: &Runner<'_>,
-    scheduler: &impl Scheduler,
-    progress: &(dyn Fn(f64) + Sync),
-) -> Grid {
-    let plan = runner.plan;
-    let start = Instant::now();
-    let jobs: Vec<(usize, f64)> = (0..plan.series.len())
-        .flat_map(|s| plan.depths.iter().map(move |&d| (s, d)))
-        .collect();
-    let done = AtomicUsize::new(0);
-    let total = jobs.len().max(1);
-    let cases = scheduler.map(&jobs, &|&(si, d)| {
-        let run = runner.run(&plan.series[si], d);
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress(n as f64 / total as f64);
-        Case {
-            series: si,
-            depth: d,
-            grid: true,
-            run,
+impl Study {
+    /// The map of `plan`: its grid cases pending.
+    pub fn new(plan: &Plan) -> Study {
+        let batch = (0..plan.series.len())
+            .flat_map(|s| {
+                plan.depths.iter().map(move |&depth| Task {
+                    series: s,
+                    depth,
+                    grid: true,
+                    whole: false,
+                })
+            })
+            .collect();
+        Study {
+            stage: Stage::Grid,
+            batch,
+            cases: Vec::new(),
+            entries: Vec::new(),
+            chains: Vec::new(),
+            sections: 1,
+            search_total: 0,
+            search_done: 0,
+            start: Instant::now(),
         }
-    });
-    Grid { cases, start }
+    }
+
+    /// The tasks to run next; `None` once the map is complete.
+    pub fn pending(&self) -> Option<&[Task]> {
+        (!matches!(self.stage, Stage::Done)).then_some(&self.batch[..])
+    }
+
+    /// Whether the grid is still pending.
+    pub fn in_grid(&self) -> bool {
+        matches!(self.stage, Stage::Grid)
+    }
+
+    /// The share of the searches' cases run so far.
+    pub fn search_progress(&self) -> f64 {
+        self.search_done as f64 / self.search_total.max(1) as f64
+    }
+
+    /// Takes the outcomes of the tasks of [`Study::pending`], in their order.
+    pub fn feed(&mut self, plan: &Plan, outcomes: Vec<Result<Outcome, String>>) {
+        assert_eq!(
+            outcomes.len(),
+            self.batch.len(),
+            "Study::feed: one outcome per task"
+        );
+        match std::mem::replace(&mut self.stage, Stage::Done) {
+            Stage::Done => panic!("Study::feed: the map is complete"),
+            Stage::Grid => {
+                self.cases = self
+                    .batch
+                    .iter()
+                    .zip(outcomes)
+                    .map(|(t, run)| Case {
+                        series: t.series,
+                        depth: t.depth,
+                        grid: true,
+                        run,
+                    })
+                    .collect();
+                self.entries = entries(plan, &self.cases);
+                let bracketed: Vec<usize> = (0..self.entries.len())
+                    .filter(|&i| self.entries[i].status == Status::Found)
+                    .collect();
+                self.sections = scope::sections(plan.threads, bracketed.len());
+                let k = self.sections;
+                self.chains = bracketed
+                    .into_iter()
+                    .filter_map(|entry| match self.entries[entry].grid_bracket {
+                        (Some(lo), Some(hi)) => Some(Chain {
+                            entry,
+                            section: Section::new(lo, hi, plan.resolution, k),
+                            found: Vec::new(),
+                        }),
+                        _ => None,
+                    })
+                    .collect();
+                self.search_total = self
+                    .chains
+                    .iter()
+                    .map(|c| {
+                        let l = c.section.located();
+                        search::rounds_needed(l.lo, l.hi, plan.resolution, k)
+                    })
+                    .sum::<usize>()
+                    * k;
+                self.next_round();
+            }
+            Stage::Search { owners } => {
+                self.search_done += outcomes.len();
+                let mut answers: Vec<Vec<Option<bool>>> = vec![Vec::new(); self.chains.len()];
+                for ((t, run), &c) in self.batch.iter().zip(outcomes).zip(&owners) {
+                    let case = Case {
+                        series: t.series,
+                        depth: t.depth,
+                        grid: false,
+                        run,
+                    };
+                    answers[c].push(case.fails());
+                    self.chains[c].found.push(case);
+                }
+                for (chain, a) in self.chains.iter_mut().zip(answers) {
+                    if !a.is_empty() {
+                        chain.section.feed(&a);
+                    }
+                }
+                self.next_round();
+            }
+            Stage::Whole(at) => {
+                for (k, run) in at.into_iter().zip(outcomes) {
+                    self.cases[k].run = run;
+                }
+                self.batch.clear();
+            }
+        }
+    }
+
+    /// The next round of every search still running, or, once all have ended, the cases to
+    /// run again whole.
+    fn next_round(&mut self) {
+        let mut owners = Vec::new();
+        self.batch.clear();
+        for (c, chain) in self.chains.iter().enumerate() {
+            let series = self.entries[chain.entry].series;
+            for &depth in chain.section.pending().unwrap_or(&[]) {
+                self.batch.push(Task {
+                    series,
+                    depth,
+                    grid: false,
+                    whole: false,
+                });
+                owners.push(c);
+            }
+        }
+        if !self.batch.is_empty() {
+            self.stage = Stage::Search { owners };
+            return;
+        }
+        for chain in std::mem::take(&mut self.chains) {
+            let located = chain.section.located();
+            let e = &mut self.entries[chain.entry];
+            if located.status == SearchStatus::Failed {
+                e.status = Status::Failed;
+            }
+            e.located = Some(located);
+            self.cases.extend(chain.found);
+        }
+        // The failing end of each bracket names the governing index, the one furthest beyond
+        // its limit over the whole passage: a case cut short there runs again to its end.
+        let cases = &self.cases;
+        let whole: Vec<usize> = self
+            .entries
+            .iter()
+            .filter(|e| matches!(e.status, Status::Found | Status::BelowGrid))
+            .filter_map(|e| {
+                let hi = e.bracket().1?;
+                cases
+                    .iter()
+                    .position(|c| c.series == e.series && c.depth == hi)
+                    .filter(|&k| cases[k].run.as_ref().is_ok_and(|o| o.cut_short))
+            })
+            .collect();
+        self.batch = whole
+            .iter()
+            .map(|&k| Task {
+                series: cases[k].series,
+                depth: cases[k].depth,
+                grid: cases[k].grid,
+                whole: true,
+            })
+            .collect();
+        self.stage = if whole.is_empty() {
+            Stage::Done
+        } else {
+            Stage::Whole(whole)
+        };
+    }
+
+    /// The map, once nothing is pending.
+    pub fn map(self, plan: &Plan) -> Map {
+        assert!(
+            matches!(self.stage, Stage::Done),
+            "Study::map: tasks are pending"
+        );
+        Map {
+            series: plan.series.clone(),
+            depths: plan.depths.clone(),
+            cases: self.cases,
+            entries: self.entries,
+            limits: plan.limits.clone(),
+            resolution: plan.resolution,
+            sections: self.sections,
+            threads: plan.threads,
+            seeds: plan.seeds.clone(),
+            percentile: plan.percentile,
+            wall_s: self.start.elapsed().as_secs_f64(),
+        }
+    }
 }
 
 /// The entry of every series from its grid cases (the searches not yet run).
@@ -547,8 +782,33 @@ pub fn entries(plan: &Plan, cases: &[Case]) -> Vec<Entry> {
         .collect()
 }
 
+/// The map after its grid stage ([`grid`]), the searches to come.
+pub struct Grid {
+    study: Study,
+}
+
+/// Runs the grid cases of the runner's plan on `scheduler`; `progress` is told the share done.
+pub fn grid(
+    runner: &Runner<'_>,
+    scheduler: &impl Scheduler,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Grid {
+    let mut study = Study::new(runner.plan);
+    let jobs = study.pending().unwrap_or(&[]).to_vec();
+    let done = AtomicUsize::new(0);
+    let total = jobs.len().max(1);
+    let outcomes = scheduler.map(&jobs, &|t| {
+        let run = runner.task(t);
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n as f64 / total as f64);
+        run
+    });
+    study.feed(runner.plan, outcomes);
+    Grid { study }
+}
+
 /// Brackets the allowable depth of every series on the grid, then locates each bracketed one
-/// by the k-section search (the searches in parallel, the k depths of a round too), on
+/// by the k-section search (the searches' rounds together, the k depths of a round too), on
 /// `scheduler`; `progress` is told the share of the searches done.
 pub fn search(
     runner: &Runner<'_>,
@@ -556,83 +816,14 @@ pub fn search(
     scheduler: &impl Scheduler,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Map {
-    let plan = runner.plan;
-    let Grid { mut cases, start } = grid;
-    let mut entries = entries(plan, &cases);
-    let chains: Vec<usize> = (0..entries.len())
-        .filter(|&i| entries[i].status == Status::Found)
-        .collect();
-    let sections = scope::sections(plan.threads, chains.len());
-    let total: usize = chains
-        .iter()
-        .map(|&i| match entries[i].grid_bracket {
-            (Some(lo), Some(hi)) => search::rounds_needed(lo, hi, plan.resolution, sections),
-            _ => 0,
-        })
-        .sum::<usize>()
-        * sections;
-    let done = AtomicUsize::new(0);
-    let searched: Vec<(usize, Located, Vec<Case>)> = scheduler.map(&chains, &|&i| {
-        let e = &entries[i];
-        let (Some(lo), Some(hi)) = e.grid_bracket else {
-            unreachable!("searched entries are bracketed")
-        };
-        let series = &plan.series[e.series];
-        let mut found = Vec::new();
-        let located = search::locate(lo, hi, plan.resolution, sections, |points| {
-            let round: Vec<Case> = scheduler.map(points, &|&d| Case {
-                series: e.series,
-                depth: d,
-                grid: false,
-                run: runner.run(series, d),
-            });
-            let n = done.fetch_add(round.len(), Ordering::Relaxed) + round.len();
-            progress(n as f64 / total.max(1) as f64);
-            let flags = round.iter().map(Case::fails).collect();
-            found.extend(round);
-            flags
-        });
-        (i, located, found)
-    });
-    for (i, located, found) in searched {
-        if located.status == SearchStatus::Failed {
-            entries[i].status = Status::Failed;
-        }
-        entries[i].located = Some(located);
-        cases.extend(found);
+    let Grid { mut study } = grid;
+    while let Some(tasks) = study.pending() {
+        let tasks = tasks.to_vec();
+        let outcomes = scheduler.map(&tasks, &|t| runner.task(t));
+        study.feed(runner.plan, outcomes);
+        progress(study.search_progress().min(1.0));
     }
-    // The failing end of each bracket names the governing index, the one furthest beyond its
-    // limit over the whole passage: a case cut short there runs again to its end.
-    let whole: Vec<usize> = entries
-        .iter()
-        .filter(|e| matches!(e.status, Status::Found | Status::BelowGrid))
-        .filter_map(|e| {
-            let hi = e.bracket().1?;
-            cases
-                .iter()
-                .position(|c| c.series == e.series && c.depth == hi)
-                .filter(|&k| cases[k].run.as_ref().is_ok_and(|o| o.cut_short))
-        })
-        .collect();
-    let rerun = scheduler.map(&whole, &|&k| {
-        runner.run_whole(&plan.series[cases[k].series], cases[k].depth)
-    });
-    for (k, run) in whole.into_iter().zip(rerun) {
-        cases[k].run = run;
-    }
-    Map {
-        series: plan.series.clone(),
-        depths: plan.depths.clone(),
-        cases,
-        entries,
-        limits: plan.limits.clone(),
-        resolution: plan.resolution,
-        sections,
-        threads: plan.threads,
-        seeds: plan.seeds.clone(),
-        percentile: plan.percentile,
-        wall_s: start.elapsed().as_secs_f64(),
-    }
+    study.map(runner.plan)
 }
 
 /// The columns of the allowable map's `cases.csv` (`slabtrack allowable --columns`).

@@ -8,7 +8,7 @@
 //! [`Scenario::validate_passage`].
 
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use slabtrack::{Coupled, ParamError, Pattern, Scenario, Summary};
 
@@ -35,6 +35,8 @@ pub struct Flags<'a> {
     pub settlement: Option<&'a std::path::Path>,
     /// The `--set` items (a parameter they name is written as `--set` wrote it).
     pub set: &'a [String],
+    /// How the messages name the `set` items' option: `--set` when `None`.
+    pub set_option: Option<&'a str>,
 }
 
 impl Flags<'_> {
@@ -65,6 +67,86 @@ impl Flags<'_> {
     }
 }
 
+/// Where a case's scenario comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum Source<'a> {
+    /// The default case ([`Scenario::default`]).
+    Default,
+    /// A scenario file (TOML).
+    File(&'a Path),
+    /// TOML text, profile files relative to `base`.
+    Toml {
+        /// The text.
+        text: &'a str,
+        /// The folder profile files are relative to.
+        base: &'a Path,
+    },
+}
+
+impl<'a> From<Option<&'a PathBuf>> for Source<'a> {
+    fn from(file: Option<&'a PathBuf>) -> Self {
+        file.map_or(Source::Default, |p| Source::File(p))
+    }
+}
+
+/// Why a case's scenario was refused; its text is the message the command line prints.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CaseError {
+    /// The scenario file or text could not be read (malformed TOML, a value of the wrong
+    /// kind, an unreadable file).
+    Scenario(String),
+    /// A parameter refused: unknown, out of its range, or breaking a condition with others.
+    Parameter {
+        /// The parameter's dotted name as written.
+        name: String,
+        /// The message, naming the value as written and the valid range.
+        message: String,
+    },
+    /// An option refused (a malformed `--set` item, `--seed`, …).
+    Input(String),
+}
+
+impl std::fmt::Display for CaseError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CaseError::Scenario(m) | CaseError::Input(m) => f.write_str(m),
+            CaseError::Parameter { message, .. } => f.write_str(message),
+        }
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+impl From<CaseError> for String {
+    fn from(e: CaseError) -> String {
+        e.to_string()
+    }
+}
+
+impl CaseError {
+    fn of_scenario(e: slabtrack::ScenarioError) -> CaseError {
+        use slabtrack::ScenarioError as E;
+        let message = e.to_string();
+        match e {
+            E::Unknown { name, .. } | E::Kind { name, .. } => {
+                CaseError::Parameter { name, message }
+            }
+            E::Param(p) => CaseError::Parameter {
+                name: p.name.to_string(),
+                message,
+            },
+            _ => CaseError::Scenario(message),
+        }
+    }
+
+    fn param(e: &ParamError, message: String) -> CaseError {
+        CaseError::Parameter {
+            name: e.name.to_string(),
+            message,
+        }
+    }
+}
+
 /// Builds the scenario from a file and the command-line overrides, each `--set` value checked
 /// on its own (a number, a whole number for an integer parameter, within its range); the
 /// conditions that tie parameters together are left to [`Scenario::validate_passage`]. Where
@@ -75,9 +157,23 @@ pub fn build(
     pattern: Option<Pattern>,
     flags: &Flags<'_>,
 ) -> Result<Scenario, String> {
-    let (mut s, mut fit_track) = match file {
-        Some(path) => {
-            let file = Scenario::read_file(path).map_err(|e| e.to_string())?;
+    Ok(build_from(file.into(), pattern, flags)?)
+}
+
+/// [`build`] from any [`Source`], its refusals typed.
+pub fn build_from(
+    source: Source<'_>,
+    pattern: Option<Pattern>,
+    flags: &Flags<'_>,
+) -> Result<Scenario, CaseError> {
+    let read = match source {
+        Source::Default => None,
+        Source::File(path) => Some(Scenario::read_file(path)),
+        Source::Toml { text, base } => Some(Scenario::read_toml(text, base)),
+    };
+    let (mut s, mut fit_track) = match read {
+        Some(file) => {
+            let file = file.map_err(CaseError::of_scenario)?;
             let fit = file.leaves_track_length();
             (file.scenario, fit)
         }
@@ -110,43 +206,55 @@ pub fn build(
     let here = std::path::Path::new(".");
     if let Some(i) = flags.irregularity {
         s.set_text(slabtrack::params::SPECTRUM, i, here)
-            .map_err(|e| format!("--irregularity {i}: {e}"))?;
+            .map_err(|e| CaseError::Parameter {
+                name: slabtrack::params::SPECTRUM.into(),
+                message: format!("--irregularity {i}: {e}"),
+            })?;
     }
     if let Some(seed) = flags.seed {
         let index = Scenario::index_of("irregularity.seed").expect("a registered parameter");
         let v: f64 = seed
             .trim()
             .parse()
-            .map_err(|_| format!("--seed {seed}: not a whole number"))?;
+            .map_err(|_| CaseError::Input(format!("--seed {seed}: not a whole number")))?;
         s.set_checked(index, v)
-            .map_err(|e| format!("--seed {seed}: {e}"))?;
+            .map_err(|e| CaseError::param(&e, format!("--seed {seed}: {e}")))?;
     }
     if let Some(file) = flags.settlement {
         let shown = file.display().to_string();
         s.set_text(slabtrack::params::SETTLEMENT_FILE, &shown, here)
-            .map_err(|e| format!("--settlement {shown}: {e}"))?;
+            .map_err(|e| CaseError::Parameter {
+                name: slabtrack::params::SETTLEMENT_FILE.into(),
+                message: format!("--settlement {shown}: {e}"),
+            })?;
     }
+    let option = flags.set_option.unwrap_or("--set");
     for item in flags.set {
         let (name, value) = item
             .split_once('=')
-            .ok_or_else(|| format!("--set {item}: expected NAME=VALUE"))?;
+            .ok_or_else(|| CaseError::Input(format!("{option} {item}: expected NAME=VALUE")))?;
+        let refused = |message: String| CaseError::Parameter {
+            name: name.to_string(),
+            message,
+        };
         if s.set_text(name, value, here)
-            .map_err(|e| format!("--set {item}: {e}"))?
+            .map_err(|e| refused(format!("{option} {item}: {e}")))?
         {
             continue;
         }
         let index = Scenario::index_of(name).ok_or_else(|| {
-            format!(
-                "--set {item}: no parameter named '{name}' (did you mean `{}`? `slabtrack params` \
+            refused(format!(
+                "{option} {item}: no parameter named '{name}' (did you mean `{}`? `slabtrack params` \
                  lists every parameter with its unit, default and range, as docs/parameters.md does)",
                 Scenario::nearest_name(name)
-            )
+            ))
         })?;
         let v: f64 = value
             .trim()
             .parse()
-            .map_err(|_| format!("--set {item}: '{value}' is not a number"))?;
-        s.set_checked(index, v).map_err(|e| e.to_string())?;
+            .map_err(|_| refused(format!("{option} {item}: '{value}' is not a number")))?;
+        s.set_checked(index, v)
+            .map_err(|e| CaseError::param(&e, e.to_string()))?;
     }
     if fit_track {
         s.fit_track();
@@ -160,8 +268,18 @@ pub fn scenario(
     pattern: Option<Pattern>,
     flags: &Flags<'_>,
 ) -> Result<Scenario, String> {
-    let s = build(file, pattern, flags)?;
-    s.validate_passage().map_err(|e| flags.name(&e))?;
+    Ok(scenario_from(file.into(), pattern, flags)?)
+}
+
+/// [`scenario`] from any [`Source`], its refusals typed.
+pub fn scenario_from(
+    source: Source<'_>,
+    pattern: Option<Pattern>,
+    flags: &Flags<'_>,
+) -> Result<Scenario, CaseError> {
+    let s = build_from(source, pattern, flags)?;
+    s.validate_passage()
+        .map_err(|e| CaseError::param(&e, flags.name(&e)))?;
     Ok(s)
 }
 

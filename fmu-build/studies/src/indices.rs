@@ -307,7 +307,7 @@ pub fn percentile_of(v: &mut [f64], p: f64) -> Option<f64> {
 }
 
 /// The indices of a run.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Values {
     /// ΔP/P of each wheel.
     pub wheel_load_reduction: Vec<f64>,

@@ -191,7 +191,7 @@ pub struct Series {
 }
 
 /// Figures of one passage.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PatternRun {
     /// Largest wheel–rail force, N.
     pub wheel_force_max: f64,
@@ -643,11 +643,200 @@ fn parse_factors(text: &str) -> Result<Vec<f64>, String> {
     Ok(out)
 }
 
-/// The grid stage's cases (one per series and grid depth, in that order) and when it started.
-pub struct Grid {
-    /// The grid cases.
-    pub cases: Vec<Case>,
+/// One task of a sweep: a case to run ([`Runner::task`]). Tasks are plain values, so that a
+/// scheduler may send them elsewhere (a cluster's worker) and run them in any order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Task {
+    /// Index into the series.
+    pub series: usize,
+    /// Depth H, m.
+    pub depth: f64,
+    /// A grid case (all patterns) or a search case (the partial pattern).
+    pub kind: Kind,
+}
+
+impl Runner<'_> {
+    /// The passages of one task of `plan`.
+    pub fn task(&self, plan: &Plan, t: &Task) -> Case {
+        let series = &plan.series[t.series];
+        match t.kind {
+            Kind::Grid => self.grid_case(t.series, series, t.depth, plan.overestimate),
+            Kind::Search(_) => Case {
+                series: t.series,
+                depth: t.depth,
+                kind: t.kind,
+                partial: self.run(series, t.depth, Pattern::Partial),
+                contact: None,
+                gapped: None,
+            },
+        }
+    }
+}
+
+/// One search of a sweep: the boundary it locates, its k-section and the cases it ran.
+#[derive(Clone, Debug)]
+struct Chain {
+    boundary: usize,
+    section: search::Section,
+    found: Vec<Case>,
+}
+
+/// A sweep as a plan the caller feeds: [`Study::pending`] gives the tasks to run next (the
+/// grid, then the searches' rounds, all searches at once), and [`Study::feed`] takes their
+/// cases in the order of the batch, until nothing is pending; [`Study::sweep`] then gives the
+/// sweep. The tasks of a batch are independent, so any scheduler — [`Scheduler::map`] here
+/// ([`grid`], [`search()`]), a cluster elsewhere — runs the same sweep.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// The searches' rounds are pending (else the grid, or nothing once `batch` is empty).
+    searching: bool,
+    batch: Vec<Task>,
+    /// The chain of each task of the batch, in the search stage.
+    owners: Vec<usize>,
+    cases: Vec<Case>,
+    boundaries: Vec<BoundaryResult>,
+    chains: Vec<Chain>,
+    sections: usize,
+    /// The search cases the rounds need at most, for the progress.
+    search_total: usize,
+    search_done: usize,
     start: Instant,
+}
+
+impl Study {
+    /// The sweep of `plan`: its grid cases pending.
+    pub fn new(plan: &Plan) -> Study {
+        let batch = (0..plan.series.len())
+            .flat_map(|s| {
+                plan.depths.iter().map(move |&depth| Task {
+                    series: s,
+                    depth,
+                    kind: Kind::Grid,
+                })
+            })
+            .collect();
+        Study {
+            searching: false,
+            batch,
+            owners: Vec::new(),
+            cases: Vec::new(),
+            boundaries: Vec::new(),
+            chains: Vec::new(),
+            sections: 1,
+            search_total: 0,
+            search_done: 0,
+            start: Instant::now(),
+        }
+    }
+
+    /// The tasks to run next; `None` once the sweep is complete.
+    pub fn pending(&self) -> Option<&[Task]> {
+        (!self.batch.is_empty()).then_some(&self.batch[..])
+    }
+
+    /// The share of the searches' cases run so far.
+    pub fn search_progress(&self) -> f64 {
+        self.search_done as f64 / self.search_total.max(1) as f64
+    }
+
+    /// Takes the cases of the tasks of [`Study::pending`], in their order.
+    pub fn feed(&mut self, plan: &Plan, cases: Vec<Case>) {
+        assert_eq!(
+            cases.len(),
+            self.batch.len(),
+            "Study::feed: one case per task"
+        );
+        assert!(!self.batch.is_empty(), "Study::feed: the sweep is complete");
+        if !self.searching {
+            self.cases = cases;
+            self.boundaries = brackets(plan, &self.cases);
+            let bracketed: Vec<usize> = (0..self.boundaries.len())
+                .filter(|&i| matches!(self.boundaries[i].bracket, Bracket::Between { .. }))
+                .collect();
+            self.sections = sections(plan.threads, bracketed.len());
+            let k = self.sections;
+            self.chains = bracketed
+                .into_iter()
+                .filter_map(|boundary| match self.boundaries[boundary].bracket {
+                    Bracket::Between { lo, hi } => Some(Chain {
+                        boundary,
+                        section: search::Section::new(lo, hi, plan.resolution, k),
+                        found: Vec::new(),
+                    }),
+                    _ => None,
+                })
+                .collect();
+            self.search_total = self
+                .chains
+                .iter()
+                .map(|c| {
+                    let l = c.section.located();
+                    search::rounds_needed(l.lo, l.hi, plan.resolution, k) * k
+                })
+                .sum();
+            self.searching = true;
+        } else {
+            self.search_done += cases.len();
+            let mut answers: Vec<Vec<Option<bool>>> = vec![Vec::new(); self.chains.len()];
+            for (case, &c) in cases.into_iter().zip(&self.owners) {
+                let b = self.boundaries[self.chains[c].boundary].boundary;
+                answers[c].push(case.scope().map(|s| b.beyond(s)));
+                self.chains[c].found.push(case);
+            }
+            for (chain, a) in self.chains.iter_mut().zip(answers) {
+                if !a.is_empty() {
+                    chain.section.feed(&a);
+                }
+            }
+        }
+        self.next_round();
+    }
+
+    /// The next round of every search still running; once all have ended, their results.
+    fn next_round(&mut self) {
+        self.batch.clear();
+        self.owners.clear();
+        for (c, chain) in self.chains.iter().enumerate() {
+            let b = &self.boundaries[chain.boundary];
+            for &depth in chain.section.pending().unwrap_or(&[]) {
+                self.batch.push(Task {
+                    series: b.series,
+                    depth,
+                    kind: Kind::Search(b.boundary),
+                });
+                self.owners.push(c);
+            }
+        }
+        if self.batch.is_empty() {
+            for chain in std::mem::take(&mut self.chains) {
+                self.boundaries[chain.boundary].located = Some(chain.section.located());
+                self.cases.extend(chain.found);
+            }
+        }
+    }
+
+    /// The sweep, once nothing is pending.
+    pub fn sweep(self, plan: &Plan) -> Sweep {
+        assert!(
+            self.searching && self.batch.is_empty(),
+            "Study::sweep: tasks are pending"
+        );
+        Sweep {
+            series: plan.series.clone(),
+            depths: plan.depths.clone(),
+            cases: self.cases,
+            boundaries: self.boundaries,
+            resolution: plan.resolution,
+            sections: self.sections,
+            threads: plan.threads,
+            wall_s: self.start.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// The sweep after its grid stage ([`grid`]), the searches to come.
+pub struct Grid {
+    study: Study,
 }
 
 /// Runs the grid cases of `plan` on `scheduler`; `progress` is told the share done.
@@ -657,20 +846,19 @@ pub fn grid(
     scheduler: &impl Scheduler,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Grid {
-    let start = Instant::now();
-    let jobs: Vec<(usize, f64)> = (0..plan.series.len())
-        .flat_map(|s| plan.depths.iter().map(move |&d| (s, d)))
-        .collect();
+    let mut study = Study::new(plan);
+    let jobs = study.pending().unwrap_or(&[]).to_vec();
     let per_case = if plan.overestimate { 2 } else { 1 };
     let done = AtomicUsize::new(0);
     let total = (jobs.len() * per_case).max(1);
-    let cases = scheduler.map(&jobs, &|&(s, d)| {
-        let case = runner.grid_case(s, &plan.series[s], d, plan.overestimate);
+    let cases = scheduler.map(&jobs, &|t| {
+        let case = runner.task(plan, t);
         let n = done.fetch_add(case.passages(), Ordering::Relaxed) + case.passages();
         progress(n as f64 / total as f64);
         case
     });
-    Grid { cases, start }
+    study.feed(plan, cases);
+    Grid { study }
 }
 
 /// The brackets of both boundaries of every series on the grid (the searches not yet run).
@@ -700,7 +888,7 @@ pub fn sections(threads: usize, searches: usize) -> usize {
 }
 
 /// Brackets both boundaries of every series on the grid, then locates each bracketed one by
-/// the k-section search (the searches in parallel, the k depths of a round too), on
+/// the k-section search (the searches' rounds together, the k depths of a round too), on
 /// `scheduler`; `progress` is told the share of the searches done.
 pub fn search(
     plan: &Plan,
@@ -709,63 +897,14 @@ pub fn search(
     scheduler: &impl Scheduler,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Sweep {
-    let Grid { mut cases, start } = grid;
-    let mut boundaries = brackets(plan, &cases);
-    let chains: Vec<usize> = (0..boundaries.len())
-        .filter(|&i| matches!(boundaries[i].bracket, Bracket::Between { .. }))
-        .collect();
-    let sections = sections(plan.threads, chains.len());
-    let total: usize = chains
-        .iter()
-        .map(|&i| match boundaries[i].bracket {
-            Bracket::Between { lo, hi } => {
-                search::rounds_needed(lo, hi, plan.resolution, sections) * sections
-            }
-            _ => 0,
-        })
-        .sum();
-    let done = AtomicUsize::new(0);
-    let searched: Vec<(usize, Located, Vec<Case>)> = scheduler.map(&chains, &|&i| {
-        let br = &boundaries[i];
-        let Bracket::Between { lo, hi } = br.bracket else {
-            unreachable!("chains are bracketed")
-        };
-        let series = &plan.series[br.series];
-        let mut found = Vec::new();
-        let located = search::locate(lo, hi, plan.resolution, sections, |points| {
-            let round: Vec<Case> = scheduler.map(points, &|&d| Case {
-                series: br.series,
-                depth: d,
-                kind: Kind::Search(br.boundary),
-                partial: runner.run(series, d, Pattern::Partial),
-                contact: None,
-                gapped: None,
-            });
-            let n = done.fetch_add(round.len(), Ordering::Relaxed) + round.len();
-            progress(n as f64 / total.max(1) as f64);
-            let flags = round
-                .iter()
-                .map(|c| c.scope().map(|s| br.boundary.beyond(s)))
-                .collect();
-            found.extend(round);
-            flags
-        });
-        (i, located, found)
-    });
-    for (i, located, found) in searched {
-        boundaries[i].located = Some(located);
-        cases.extend(found);
+    let Grid { mut study } = grid;
+    while let Some(tasks) = study.pending() {
+        let tasks = tasks.to_vec();
+        let cases = scheduler.map(&tasks, &|t| runner.task(plan, t));
+        study.feed(plan, cases);
+        progress(study.search_progress().min(1.0));
     }
-    Sweep {
-        series: plan.series.clone(),
-        depths: plan.depths.clone(),
-        cases,
-        boundaries,
-        resolution: plan.resolution,
-        sections,
-        threads: plan.threads,
-        wall_s: start.elapsed().as_secs_f64(),
-    }
+    study.sweep(plan)
 }
 
 /// The columns of the scope study's `cases.csv` (`slabtrack scope --columns`).

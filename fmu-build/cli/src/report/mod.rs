@@ -38,8 +38,8 @@ use plot::PlotBuffer;
 pub use plot::{PLOT_BUCKETS, font_available};
 pub use progress::Progress;
 use slabtrack::outputs::{self, names};
-use slabtrack::summary::{Figures, Summary};
-use slabtrack_studies::indices::{Indices, Limits};
+use slabtrack_studies::indices::Limits;
+use slabtrack_studies::report::RowSummary;
 
 /// How often the CSV is flushed to disk at the latest.
 const FLUSH_EVERY: Duration = Duration::from_secs(1);
@@ -80,9 +80,7 @@ pub struct ReportWriter {
     rows: usize,
     first_time: f64,
     last_time: f64,
-    figures: Figures,
-    indices: Indices,
-    limits: Limits,
+    summary: RowSummary,
     /// Plot panels: wheel forces, carbody acceleration, zone contact ratio (indices into
     /// `plot.cols`).
     panels: [Vec<usize>; 3],
@@ -141,9 +139,7 @@ impl ReportWriter {
         Ok(ReportWriter {
             dir: dir.to_owned(),
             csv_path,
-            figures: Figures::new(&columns),
-            indices: Indices::new(&columns, None),
-            limits: Limits::default(),
+            summary: RowSummary::new(&columns, Limits::default(), None),
             panels,
             plot: PlotBuffer::new(plot_cols, &columns),
             columns,
@@ -168,8 +164,7 @@ impl ReportWriter {
     /// wheel's force in the first row); before the first row.
     pub fn with_assessment(mut self, limits: Limits, static_wheel_load: Option<f64>) -> Self {
         assert_eq!(self.rows, 0, "with_assessment: before the first row");
-        self.indices = Indices::new(&self.columns, static_wheel_load);
-        self.limits = limits;
+        self.summary = RowSummary::new(&self.columns, limits, static_wheel_load);
         self
     }
 
@@ -197,8 +192,7 @@ impl ReportWriter {
         }
         self.last_time = row[0];
         self.rows += 1;
-        self.figures.push(row);
-        self.indices.push(row);
+        self.summary.push(row);
         self.plot.push(row);
         Ok(())
     }
@@ -227,29 +221,7 @@ impl ReportWriter {
 
     /// The figures and indices of the rows so far (see the module docs).
     pub fn summary(&self) -> Map<String, Value> {
-        let mut figures = Summary::default();
-        self.figures.fill(&mut figures);
-        let all = match serde_json::to_value(&figures) {
-            Ok(Value::Object(map)) => map,
-            _ => Map::new(),
-        };
-        let mut s: Map<String, Value> = Figures::KEYS
-            .iter()
-            .copied()
-            .chain(slabtrack::outputs::structure_keys())
-            .map(|k| (k.to_string(), all.get(k).cloned().unwrap_or(Value::Null)))
-            .collect();
-        // The per-rail extremes exist on two rails only.
-        for k in Figures::RAIL_KEYS {
-            if let Some(v) = all.get(k) {
-                s.insert(k.to_string(), v.clone());
-            }
-        }
-        let values = self.indices.values();
-        s.extend(values.json());
-        s.insert("limits".into(), self.limits.json());
-        s.insert("assessment".into(), values.assess(&self.limits).json());
-        s
+        self.summary.json()
     }
 
     /// Flushes the CSV, writes `summary.json` (metrics, the process's peak resident memory so
