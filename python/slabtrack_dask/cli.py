@@ -14,26 +14,30 @@ import slabtrack
 def main(study: str, argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="python -m slabtrack_dask" + (".allowable" if study == "allowable" else ""),
-        description=f"slabtrack {study} on a dask.distributed cluster; every other option is "
-        f"`slabtrack {study}`'s (`slabtrack {study} --help`), e.g. --wavelength 5,10 "
-        "--set numerics.dt=2e-4",
+        description=f"slabtrack {study} on a dask.distributed cluster; the scenario file (read "
+        f"by every worker) and every other option are `slabtrack {study}`'s (`slabtrack {study} "
+        "--help`), e.g. --wavelength 5,10 --set numerics.dt=2e-4",
     )
-    ap.add_argument("scenario", nargs="?", help="scenario file (TOML), read by every worker")
     ap.add_argument("--scheduler", help="scheduler address, e.g. tcp://10.0.0.1:8786")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                     help="workers of the LocalCluster (without --scheduler)")
     ap.add_argument("--out", default=f"out/{study}-dask")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     a, rest = ap.parse_known_args(argv)
-    request = {"scenario": a.scenario, "set": a.set}
+    # The rest is the command's: [SCENARIO.toml] --NAME VALUE | --NAME=VALUE | --FLAG.
+    request = {"scenario": None, "set": a.set}
     i = 0
     while i < len(rest):
         opt = rest[i]
         if not opt.startswith("--"):
-            ap.error(f"{opt}: options are --NAME VALUE or --FLAG")
-        key = opt[2:].replace("-", "_")
-        if "=" in key:
-            key, value = key.split("=", 1)
+            if request["scenario"] is not None:
+                ap.error(f"{opt}: one scenario file at most; options are --NAME VALUE")
+            request["scenario"] = opt
+            i += 1
+            continue
+        key, eq, value = opt[2:].partition("=")
+        key = key.replace("-", "_")
+        if eq:
             request[key] = value
             i += 1
         elif i + 1 < len(rest) and not rest[i + 1].startswith("--"):
@@ -69,7 +73,7 @@ def main(study: str, argv=None) -> int:
     for e in result.get("entries", result.get("boundaries", [])):
         depth = "-" if e["depth_m"] is None else f"{e['depth_m'] * 1e3:.3f} mm"
         what = e.get("pattern") or e.get("boundary")
-        print(f"L = {e['wavelength_m']} m, {e['speed_kmh']} km/h, {what}: "
-              f"{e.get('status', '')} {depth} {e.get('governing') or ''}".rstrip())
+        said = " ".join(x for x in (e.get("status"), depth, e.get("governing")) if x)
+        print(f"L = {e['wavelength_m']} m, {e['speed_kmh']} km/h, {what}: {said}")
     print(f"{len(result['cases'])} cases -> {a.out}")
     return 0
