@@ -283,8 +283,6 @@ registry! {
         "Limit of the peak vertical carbody acceleration. Default 1.3 (0.13 g, TB 10621-2014: docs/assessment.md)." => assessment.carbody_acceleration;
     "assessment.sperling", Real, "1", 0.5, 10.0, false, false,
         "Limit of the vertical Sperling ride index. Default 2.5 (the grade excellent of GB 5599: docs/assessment.md)." => assessment.sperling;
-    "assessment.sperling_record", Real, "s", 0.0, 3600.0, false, false,
-        "The record the Sperling index is computed on. 0: the carbody acceleration weighted in the time domain by (F(f)/f)^(1/3), the index 0.896 a_w^0.3 of its largest value, independent of the record's length; T > 0: the spectrum of GB 5599's form on the run's record zero-padded to T s (the record as it stands when longer). Default 0 (docs/assessment.md)." => assessment.sperling_record;
     "assessment.subgrade_stress", Real, "Pa", 0.0, 1e8, false, false,
         "Limit of the peak stress at the base-subgrade interface in the zone; 0: not assessed. Default 0." => assessment.subgrade_stress;
     "assessment.rail_stress", Real, "Pa", 0.0, 2e9, false, false,
@@ -331,6 +329,8 @@ registry! {
         "Shear stiffness G A of the rail section (without kappa), with rail.theory = timoshenko. Default 6.13e8: G = E / (2 (1 + nu)) = 7.92e10 Pa for steel (E = 2.06e11 Pa, nu = 0.3) times A = 77.45 cm2 (CHN60, GB 2585; the area not checked against the standard here)." => track.rail_shear_stiffness;
     "rail.rotary_inertia", Real, "kg.m", 0.0, 10.0, true, false,
         "Rotary inertia per metre rho I of the rail section, with rail.theory = timoshenko. Default 0.2525: rho = 7850 kg/m3 times I = 3217 cm4 (CHN60, GB 2585, consistent with rail.EI = 6.625e6 and E = 2.06e11; not checked against the standard here)." => track.rail_rotary_inertia;
+    "assessment.sperling_record", Real, "s", 0.0, 3600.0, false, false,
+        "The record the Sperling index is computed on. 0: the carbody acceleration weighted in the time domain by (F(f)/f)^(1/3), the index 0.896 a_w^0.3 of its largest value, independent of the record's length; T > 0: the spectrum of GB 5599's form on the run's record zero-padded to T s (the record as it stands when longer). Default 0 (docs/assessment.md)." => assessment.sperling_record;
 }
 
 impl Scenario {
