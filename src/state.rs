@@ -30,6 +30,22 @@ pub struct SystemState {
 }
 
 impl SystemState {
+    /// The state before any solve: `n` unknowns at zero, at time zero, its `nz` zone
+    /// points off and its `nw` wheels in contact, every force zero, no passage started.
+    pub fn zeroed(n: usize, nz: usize, nw: usize) -> Self {
+        Self {
+            time: 0.0,
+            q: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            zone_active: vec![false; nz],
+            wheel_active: vec![true; nw],
+            zone_force: vec![0.0; nz],
+            wheel_force: vec![0.0; nw],
+            lead_in: None,
+        }
+    }
+
     /// Whether `other` has this state's shape (the same unknowns, zone points and wheels).
     pub fn same_shape(&self, other: &SystemState) -> bool {
         self.q.len() == other.q.len()

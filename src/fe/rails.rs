@@ -539,35 +539,8 @@ fn coupled_iterate(
     dynamic: bool,
     cold: bool,
 ) -> Result<(u32, f64), SolveError> {
-    let n = t.beta.len();
-    let nz = t.sym.zone.x.len();
-    let rule = t.sym.rule;
-    match rule {
-        ZoneRule::Bilateral => t.edge_active.fill(true),
-        ZoneRule::Off => t.edge_active.fill(false),
-        ZoneRule::Unilateral if cold => t.edge_active.fill(false),
-        ZoneRule::Unilateral => {}
-    }
-    // The points' offsets d_i = ω_i w_j (k_g s_i + c_g (history of w + β_i φ)).
-    let (kg, cg) = (t.sym.layers.subgrade_k, t.sym.layers.subgrade_c);
-    let (nvs, nva) = (t.sym.nv, t.anti.nv);
-    for j in 0..nz {
-        let wj = t.sym.zone.weight[j];
-        let (hs, ha) = if dynamic {
-            (
-                t.sym.zone.value(j, &t.sym.work.wc[nvs..]),
-                t.anti.zone.value(j, &t.anti.work.wc[nva..]),
-            )
-        } else {
-            (0.0, 0.0)
-        };
-        for i in 0..n {
-            let k = j * n + i;
-            t.edge_offset[k] =
-                t.omega[i] * wj * (kg * t.edge_surface[k] + cg * (hs + t.beta[i] * ha));
-        }
-        t.phi[j] = t.anti.zone.value(j, &t.anti.state.q[nva..]);
-    }
+    t.first_trial_set(cold);
+    t.zone_offsets(dynamic);
     let tol = t.sym.numerics.tolerance;
     let cap = t.sym.numerics.max_iterations;
     t.passes = 0;
@@ -576,37 +549,11 @@ fn coupled_iterate(
     let mut settled = false;
     while it < cap {
         it += 1;
-        for j in 0..nz {
-            let big_k = t.sym.zone.weight[j] * es.kz;
-            for i in 0..n {
-                let k = j * n + i;
-                (t.edge_k[k], t.edge_d[k]) = if t.edge_active[k] {
-                    (big_k * t.omega[i], t.edge_offset[k])
-                } else {
-                    (0.0, 0.0)
-                };
-            }
-        }
+        t.trial_springs(es.kz);
         gauss_seidel(t, es, ea, it)?;
-        for j in 0..nz {
-            let big_k = t.sym.zone.weight[j] * es.kz;
-            let (w, phi) = (t.sym.work.uz[j], t.phi[j]);
-            for i in 0..n {
-                let k = j * n + i;
-                let u = w + t.beta[i] * phi;
-                t.new_active[k] = match rule {
-                    ZoneRule::Bilateral => true,
-                    ZoneRule::Off => false,
-                    ZoneRule::Unilateral => {
-                        u - t.edge_surface[k] > 0.0
-                            && big_k * t.omega[i] * u - t.edge_offset[k] > 0.0
-                    }
-                };
-            }
-        }
+        t.next_trial_set(es.kz);
         if it > 1 {
-            residual = max_change(&t.sym.work.uz, &t.sym.work.uz_prev)
-                .max(max_change(&t.phi, &t.anti.work.uz_prev));
+            residual = t.zone_change();
         }
         let same = t.new_active == t.edge_active;
         let cycling = it > 2 && t.new_active == t.before_active;
@@ -617,10 +564,7 @@ fn coupled_iterate(
         if cycling {
             break;
         }
-        t.before_active.copy_from_slice(&t.edge_active);
-        t.edge_active.copy_from_slice(&t.new_active);
-        t.sym.work.uz_prev.copy_from_slice(&t.sym.work.uz);
-        t.anti.work.uz_prev.copy_from_slice(&t.phi);
+        t.advance_trial_set();
     }
     if !settled {
         it += robust(t, es, ea, dynamic)? as usize;
@@ -836,6 +780,138 @@ fn zone_values(t: &mut TwoRailTrack, start: bool) {
 }
 
 impl TwoRailTrack {
+    /// The first trial set across the width: every point under the bilateral law, none when
+    /// the zone is off, under the unilateral law none on a cold start and the last solve's
+    /// set otherwise.
+    fn first_trial_set(&mut self, cold: bool) {
+        match self.sym.rule {
+            ZoneRule::Bilateral => self.edge_active.fill(true),
+            ZoneRule::Off => self.edge_active.fill(false),
+            ZoneRule::Unilateral if cold => self.edge_active.fill(false),
+            ZoneRule::Unilateral => {}
+        }
+    }
+
+    /// The points' offsets d_i = ω_i w_j (k_g s_i + c_g (history of w + β_i φ)), the history
+    /// terms when `dynamic`, and φ's first iterate from the antisymmetric chain's state.
+    fn zone_offsets(&mut self, dynamic: bool) {
+        let n = self.beta.len();
+        let (kg, cg) = (self.sym.layers.subgrade_k, self.sym.layers.subgrade_c);
+        let (nvs, nva) = (self.sym.nv, self.anti.nv);
+        for j in 0..self.sym.zone.x.len() {
+            let wj = self.sym.zone.weight[j];
+            let (hs, ha) = if dynamic {
+                (
+                    self.sym.zone.value(j, &self.sym.work.wc[nvs..]),
+                    self.anti.zone.value(j, &self.anti.work.wc[nva..]),
+                )
+            } else {
+                (0.0, 0.0)
+            };
+            for i in 0..n {
+                let k = j * n + i;
+                self.edge_offset[k] = self.omega[i]
+                    * wj
+                    * (kg * self.edge_surface[k] + cg * (hs + self.beta[i] * ha));
+            }
+            self.phi[j] = self.anti.zone.value(j, &self.anti.state.q[nva..]);
+        }
+    }
+
+    /// The present trial's spring and offset at each point across the width (zero where the
+    /// point is off), `kz` the zone's subgrade stiffness per metre of the factor.
+    fn trial_springs(&mut self, kz: f64) {
+        let n = self.beta.len();
+        for j in 0..self.sym.zone.x.len() {
+            let big_k = self.sym.zone.weight[j] * kz;
+            for i in 0..n {
+                let k = j * n + i;
+                (self.edge_k[k], self.edge_d[k]) = if self.edge_active[k] {
+                    (big_k * self.omega[i], self.edge_offset[k])
+                } else {
+                    (0.0, 0.0)
+                };
+            }
+        }
+    }
+
+    /// The symmetric chain's zone offsets with the coupling's load from φ's last iterate.
+    fn sym_coupling_offsets(&mut self) {
+        for j in 0..self.sym.zone.x.len() {
+            self.sym.work.zd[j] = self.sym_offset[j] - self.coupling[j] * self.phi[j];
+        }
+    }
+
+    /// The end of a Gauss–Seidel pass between the chains: the largest change of either
+    /// chain's zone displacements since the last pass, which become the last (φ, w).
+    fn pass_change(&mut self) -> f64 {
+        let change = max_change(&self.anti.work.uz, &self.phi)
+            .max(max_change(&self.sym.work.uz, &self.w_prev));
+        self.phi.copy_from_slice(&self.anti.work.uz);
+        self.w_prev.copy_from_slice(&self.sym.work.uz);
+        change
+    }
+
+    /// Whether the passes for one trial set are done: at once when no point couples the
+    /// chains, else when a pass changed the displacements by at most a hundredth of the
+    /// tolerance; an error after [`MAX_PASSES`] (`it` the contact iteration's count).
+    fn pass_done(
+        coupled: bool,
+        passes: usize,
+        change: f64,
+        tol: f64,
+        it: usize,
+    ) -> Result<bool, SolveError> {
+        if !coupled || (passes > 1 && change <= 0.01 * tol) {
+            return Ok(true);
+        }
+        if passes == MAX_PASSES {
+            return Err(SolveError::ContactNotConverged {
+                iterations: it as u32,
+                residual: change,
+            });
+        }
+        Ok(false)
+    }
+
+    /// The next trial set across the width from this trial's displacements u = w + β_i φ:
+    /// every point under the bilateral law, none when the zone is off, and under the
+    /// unilateral law a point that reaches the settled surface with a compressive force.
+    fn next_trial_set(&mut self, kz: f64) {
+        let n = self.beta.len();
+        let rule = self.sym.rule;
+        for j in 0..self.sym.zone.x.len() {
+            let big_k = self.sym.zone.weight[j] * kz;
+            let (w, phi) = (self.sym.work.uz[j], self.phi[j]);
+            for i in 0..n {
+                let k = j * n + i;
+                let u = w + self.beta[i] * phi;
+                self.new_active[k] = match rule {
+                    ZoneRule::Bilateral => true,
+                    ZoneRule::Off => false,
+                    ZoneRule::Unilateral => {
+                        u - self.edge_surface[k] > 0.0
+                            && big_k * self.omega[i] * u - self.edge_offset[k] > 0.0
+                    }
+                };
+            }
+        }
+    }
+
+    /// The largest change of the zone displacements (w, φ) since the last trial.
+    fn zone_change(&self) -> f64 {
+        max_change(&self.sym.work.uz, &self.sym.work.uz_prev)
+            .max(max_change(&self.phi, &self.anti.work.uz_prev))
+    }
+
+    /// Takes the next trial set, keeping the present one and its displacements as the last.
+    fn advance_trial_set(&mut self) {
+        self.before_active.copy_from_slice(&self.edge_active);
+        self.edge_active.copy_from_slice(&self.new_active);
+        self.sym.work.uz_prev.copy_from_slice(&self.sym.work.uz);
+        self.anti.work.uz_prev.copy_from_slice(&self.phi);
+    }
+
     /// The present trial's springs summed into each chain's zone springs, their coupling and
     /// offsets (the first part of a Gauss–Seidel solve); whether any point couples the chains.
     fn sum_springs(&mut self) -> bool {
@@ -909,9 +985,7 @@ fn gauss_seidel(
     let mut passes = 0;
     loop {
         passes += 1;
-        for j in 0..nz {
-            t.sym.work.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
-        }
+        t.sym_coupling_offsets();
         t.sym.prepare_tail(es)?;
         t.sym.tail_displacements(es, false);
         for j in 0..nz {
@@ -919,17 +993,9 @@ fn gauss_seidel(
         }
         t.anti.prepare_tail(ea)?;
         t.anti.tail_displacements(ea, false);
-        let change = max_change(&t.anti.work.uz, &t.phi).max(max_change(&t.sym.work.uz, &t.w_prev));
-        t.phi.copy_from_slice(&t.anti.work.uz);
-        t.w_prev.copy_from_slice(&t.sym.work.uz);
-        if !coupled || (passes > 1 && change <= 0.01 * tol) {
+        let change = t.pass_change();
+        if TwoRailTrack::pass_done(coupled, passes, change, tol, it)? {
             break;
-        }
-        if passes == MAX_PASSES {
-            return Err(SolveError::ContactNotConverged {
-                iterations: it as u32,
-                residual: change,
-            });
         }
     }
     t.passes += passes;

@@ -50,10 +50,10 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 use super::super::chain::{B, BlockTridiagonal, Slot, TailDelta, TreeFactor, node_mut};
 use super::super::solve::max_change;
 use super::super::{Effective, FeSystem, HERTZ_FLOOR, WheelWork};
-use super::{MAX_PASSES, TWO_RAIL_FORCES, TwoRailError, TwoRailTrack};
+use super::{TWO_RAIL_FORCES, TwoRailError, TwoRailTrack};
 use crate::SolveError;
 use crate::StepInfo;
-use crate::contact::{CYCLE_FACTOR, WheelSpring, ZoneRule};
+use crate::contact::{CYCLE_FACTOR, WheelSpring};
 use crate::excitation::irregularity::RailSurface;
 use crate::newmark::{FACTOR_CACHE, Newmark};
 use crate::params::{Numerics, Settlement, TrackParams, VehicleParams};
@@ -182,17 +182,7 @@ impl TwoRailSystem {
             track,
             vehicle,
             surface: RailSurface::smooth(),
-            state: SystemState {
-                time: 0.0,
-                q: vec![0.0; n],
-                v: vec![0.0; n],
-                a: vec![0.0; n],
-                zone_active: vec![false; nz],
-                wheel_active: vec![true; nw],
-                zone_force: vec![0.0; nz],
-                wheel_force: vec![0.0; nw],
-                lead_in: None,
-            },
+            state: SystemState::zeroed(n, nz, nw),
             dirty: false,
             numerics: numerics.clone(),
             nv,
@@ -570,33 +560,11 @@ impl TwoRailSystem {
             with_vehicle,
         } = how;
         let t = &mut self.track;
-        let n = t.beta.len();
         let nz = t.sym.zone.x.len();
-        let rule = t.sym.rule;
-        match rule {
-            ZoneRule::Bilateral => t.edge_active.fill(true),
-            ZoneRule::Off => t.edge_active.fill(false),
-            ZoneRule::Unilateral if cold => t.edge_active.fill(false),
-            ZoneRule::Unilateral => {}
-        }
+        t.first_trial_set(cold);
         self.joint.active.copy_from_slice(&self.state.wheel_active);
-        let (kg, cg) = (t.sym.layers.subgrade_k, t.sym.layers.subgrade_c);
+        t.zone_offsets(dynamic);
         for j in 0..nz {
-            let wj = t.sym.zone.weight[j];
-            let (hs, ha) = if dynamic {
-                (
-                    t.sym.zone.value(j, &t.sym.work.wc[t.sym.nv..]),
-                    t.anti.zone.value(j, &t.anti.work.wc[t.anti.nv..]),
-                )
-            } else {
-                (0.0, 0.0)
-            };
-            for i in 0..n {
-                let k = j * n + i;
-                t.edge_offset[k] =
-                    t.omega[i] * wj * (kg * t.edge_surface[k] + cg * (hs + t.beta[i] * ha));
-            }
-            t.phi[j] = t.anti.zone.value(j, &t.anti.state.q[t.anti.nv..]);
             t.w_prev[j] = t.sym.zone.value(j, &t.sym.state.q[t.sym.nv..]);
         }
         let tol = self.numerics.tolerance;
@@ -609,24 +577,14 @@ impl TwoRailSystem {
         while it < cap {
             it += 1;
             let t = &mut self.track;
-            for j in 0..nz {
-                let big_k = t.sym.zone.weight[j] * es.kz;
-                for i in 0..n {
-                    let k = j * n + i;
-                    (t.edge_k[k], t.edge_d[k]) = if t.edge_active[k] {
-                        (big_k * t.omega[i], t.edge_offset[k])
-                    } else {
-                        (0.0, 0.0)
-                    };
-                }
-            }
+            t.trial_springs(es.kz);
             let coupled = t.sum_springs();
             let mut passes = 0;
             loop {
                 passes += 1;
                 let t = &mut self.track;
+                t.sym_coupling_offsets();
                 for j in 0..nz {
-                    t.sym.work.zd[j] = t.sym_offset[j] - t.coupling[j] * t.phi[j];
                     t.anti.work.zd[j] = t.anti_offset[j] - t.coupling[j] * t.w_prev[j];
                 }
                 let rs = t.sym.prepare_tail(es)?;
@@ -643,43 +601,17 @@ impl TwoRailSystem {
                 let t = &mut self.track;
                 t.sym.tail_displacements(es, true);
                 t.anti.tail_displacements(ea, true);
-                let change =
-                    max_change(&t.anti.work.uz, &t.phi).max(max_change(&t.sym.work.uz, &t.w_prev));
-                t.phi.copy_from_slice(&t.anti.work.uz);
-                t.w_prev.copy_from_slice(&t.sym.work.uz);
-                if !coupled || (passes > 1 && change <= 0.01 * tol) {
+                let change = t.pass_change();
+                if TwoRailTrack::pass_done(coupled, passes, change, tol, it)? {
                     break;
-                }
-                if passes == MAX_PASSES {
-                    return Err(SolveError::ContactNotConverged {
-                        iterations: it as u32,
-                        residual: change,
-                    });
                 }
             }
             let t = &mut self.track;
             t.passes += passes;
-            for j in 0..nz {
-                let big_k = t.sym.zone.weight[j] * es.kz;
-                let (w, phi) = (t.sym.work.uz[j], t.phi[j]);
-                for i in 0..n {
-                    let k = j * n + i;
-                    let u = w + t.beta[i] * phi;
-                    t.new_active[k] = match rule {
-                        ZoneRule::Bilateral => true,
-                        ZoneRule::Off => false,
-                        ZoneRule::Unilateral => {
-                            u - t.edge_surface[k] > 0.0
-                                && big_k * t.omega[i] * u - t.edge_offset[k] > 0.0
-                        }
-                    };
-                }
-            }
+            t.next_trial_set(es.kz);
             let jw = &self.joint;
             if it > 1 {
-                residual = max_change(&t.sym.work.uz, &t.sym.work.uz_prev)
-                    .max(max_change(&t.phi, &t.anti.work.uz_prev))
-                    .max(max_change(&jw.u, &jw.u_prev));
+                residual = t.zone_change().max(max_change(&jw.u, &jw.u_prev));
             }
             let same = t.new_active == t.edge_active;
             let cycling =
@@ -691,10 +623,7 @@ impl TwoRailSystem {
             if cycling {
                 break;
             }
-            t.before_active.copy_from_slice(&t.edge_active);
-            t.edge_active.copy_from_slice(&t.new_active);
-            t.sym.work.uz_prev.copy_from_slice(&t.sym.work.uz);
-            t.anti.work.uz_prev.copy_from_slice(&t.phi);
+            t.advance_trial_set();
             self.wheel_before.copy_from_slice(&self.joint.active);
             self.joint.u_prev.copy_from_slice(&self.joint.u);
         }
