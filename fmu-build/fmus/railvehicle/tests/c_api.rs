@@ -181,7 +181,7 @@ fn seats_on_a_rigid_rail_reports_its_load_and_checks_the_first_forces() {
 #[test]
 fn committed_model_descriptions_match_the_code() {
     // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../modelDescription");
     let kinematic = Config::with_wheels(4);
     let force = Config {
         coupling: slabtrack_fmi_export::wheels::Coupling::Force,

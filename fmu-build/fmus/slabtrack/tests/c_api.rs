@@ -385,7 +385,7 @@ fn instances_on_several_threads_agree_with_one() {
 #[test]
 fn committed_model_descriptions_match_the_code() {
     // Regenerate with `SLABTRACK_BLESS=1 cargo test` or `slabtrack fmu xml`.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../modelDescription");
     let kinematic = Config::with_wheels(4);
     let force = Config::force(4);
     let two_rails = Config::force_two_rails(8);
