@@ -8,7 +8,7 @@ use slabtrack_fmu::{Variant, variables};
 #[test]
 fn the_tables_of_docs_fmi_md_are_generated_from_the_variable_table() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
+        .join("../../..")
         .join("docs/fmi.md");
     let page = std::fs::read_to_string(&path).expect("docs/fmi.md");
     for variant in Variant::ALL {
