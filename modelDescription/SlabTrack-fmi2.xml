@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{5378745f-f29f-8a9f-4e13-50d9de3dd804}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{07b7c1ba-1e97-96cb-125a-43c014c0dae4}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -264,6 +264,9 @@
     </ScalarVariable>
     <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailTheory" start="1"/>
@@ -573,14 +576,14 @@
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
-      <Unknown index="116" dependencies="113 114"/>
-      <Unknown index="117" dependencies="113"/>
-      <Unknown index="122" dependencies="119 120"/>
-      <Unknown index="123" dependencies="119"/>
-      <Unknown index="128" dependencies="125 126"/>
-      <Unknown index="129" dependencies="125"/>
-      <Unknown index="134" dependencies="131 132"/>
-      <Unknown index="135" dependencies="131"/>
+      <Unknown index="117" dependencies="114 115"/>
+      <Unknown index="118" dependencies="114"/>
+      <Unknown index="123" dependencies="120 121"/>
+      <Unknown index="124" dependencies="120"/>
+      <Unknown index="129" dependencies="126 127"/>
+      <Unknown index="130" dependencies="126"/>
+      <Unknown index="135" dependencies="132 133"/>
+      <Unknown index="136" dependencies="132"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -633,14 +636,14 @@
       <Unknown index="49"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
-      <Unknown index="116"/>
       <Unknown index="117"/>
-      <Unknown index="122"/>
+      <Unknown index="118"/>
       <Unknown index="123"/>
-      <Unknown index="128"/>
+      <Unknown index="124"/>
       <Unknown index="129"/>
-      <Unknown index="134"/>
+      <Unknown index="130"/>
       <Unknown index="135"/>
+      <Unknown index="136"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{5b31ac45-6860-1771-9d8e-220858db6bb8}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{50e45dc5-9469-74fb-a3d9-dfab373762d6}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -267,6 +267,9 @@
     </ScalarVariable>
     <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailTheory" start="1"/>
@@ -600,13 +603,12 @@
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
-      <Unknown index="115" dependencies=""/>
       <Unknown index="116" dependencies=""/>
-      <Unknown index="119" dependencies=""/>
+      <Unknown index="117" dependencies=""/>
       <Unknown index="120" dependencies=""/>
-      <Unknown index="123" dependencies=""/>
+      <Unknown index="121" dependencies=""/>
       <Unknown index="124" dependencies=""/>
-      <Unknown index="127" dependencies=""/>
+      <Unknown index="125" dependencies=""/>
       <Unknown index="128" dependencies=""/>
       <Unknown index="129" dependencies=""/>
       <Unknown index="130" dependencies=""/>
@@ -624,6 +626,7 @@
       <Unknown index="142" dependencies=""/>
       <Unknown index="143" dependencies=""/>
       <Unknown index="144" dependencies=""/>
+      <Unknown index="145" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -676,13 +679,12 @@
       <Unknown index="49"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
-      <Unknown index="115"/>
       <Unknown index="116"/>
-      <Unknown index="119"/>
+      <Unknown index="117"/>
       <Unknown index="120"/>
-      <Unknown index="123"/>
+      <Unknown index="121"/>
       <Unknown index="124"/>
-      <Unknown index="127"/>
+      <Unknown index="125"/>
       <Unknown index="128"/>
       <Unknown index="129"/>
       <Unknown index="130"/>
@@ -700,6 +702,7 @@
       <Unknown index="142"/>
       <Unknown index="143"/>
       <Unknown index="144"/>
+      <Unknown index="145"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -316,3 +316,154 @@ impl Envelope {
         self.updates
     }
 }
+
+/// The columns of `envelope.csv`: each quantity's least and largest value over the passage and
+/// its static value (at rest under gravity alone, before the train arrives), and the
+/// extreme-fibre stresses of the moments' envelope.
+pub const ENVELOPE_COLUMNS: &str = "x_m,rail_moment_min_Nm,rail_moment_max_Nm,rail_moment_static_Nm,rail_stress_max_Pa,\
+slab_moment_min_Nm,slab_moment_max_Nm,slab_moment_static_Nm,slab_stress_max_Pa,\
+base_moment_min_Nm,base_moment_max_Nm,base_moment_static_Nm,base_stress_max_Pa,\
+mortar_pressure_min_Pa,mortar_pressure_max_Pa,mortar_pressure_static_Pa,\
+fastener_force_min_N,fastener_force_max_N,fastener_force_static_N,\
+gap_min_m,gap_max_m,gap_static_m,settled_surface_m";
+
+/// Number of columns of `envelope.csv`.
+const CSV_COLUMNS: usize = 23;
+
+impl Envelope {
+    /// Writes `envelope.csv`: a row at every node (moments, mortar pressure, the fastener's
+    /// force where a fastener is) and at every zone point (the gap and the settled surface), in
+    /// increasing x; a quantity a row does not carry is empty. `track` gives the section moduli
+    /// of the stress columns. Values are written as they round-trip ([`Envelope::read_csv`]).
+    pub fn write_csv(&self, path: &std::path::Path, track: &TrackParams) -> std::io::Result<()> {
+        use std::io::Write;
+        let cell = |v: f64| {
+            if v.is_finite() {
+                format!("{v}")
+            } else {
+                String::new()
+            }
+        };
+        let stress = |b: &Band, i: usize, w: f64| b.min[i].abs().max(b.max[i].abs()) / w;
+        let w_rail = track
+            .rail_section_modulus_head
+            .min(track.rail_section_modulus_foot);
+        let mut rows: Vec<(f64, String)> = Vec::with_capacity(self.x.len() + self.zone_x.len());
+        for (i, &x) in self.x.iter().enumerate() {
+            let f = self.fastener_x.iter().position(|&xf| (xf - x).abs() < 1e-9);
+            let fastener = f.map_or(",,".to_string(), |k| {
+                format!(
+                    "{},{},{}",
+                    cell(self.fastener.min[k]),
+                    cell(self.fastener.max[k]),
+                    cell(self.fastener.at_rest[k])
+                )
+            });
+            let mut line = format!("{x}");
+            for (b, w) in [
+                (&self.rail, w_rail),
+                (&self.slab, track.slab_section_modulus()),
+                (&self.base, track.base_section_modulus()),
+            ] {
+                line += &format!(
+                    ",{},{},{},{}",
+                    cell(b.min[i]),
+                    cell(b.max[i]),
+                    cell(b.at_rest[i]),
+                    cell(stress(b, i, w))
+                );
+            }
+            line += &format!(
+                ",{},{},{},{fastener},,,,",
+                cell(self.mortar.min[i]),
+                cell(self.mortar.max[i]),
+                cell(self.mortar.at_rest[i])
+            );
+            rows.push((x, line));
+        }
+        for (j, &x) in self.zone_x.iter().enumerate() {
+            let line = format!(
+                "{x}{},{},{},{},{}",
+                ",".repeat(18),
+                cell(self.gap.min[j]),
+                cell(self.gap.max[j]),
+                cell(self.gap.at_rest[j]),
+                cell(self.zone_surface[j])
+            );
+            rows.push((x, line));
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(out, "{ENVELOPE_COLUMNS}")?;
+        for (_, line) in rows {
+            writeln!(out, "{line}")?;
+        }
+        out.flush()
+    }
+
+    /// Reads an `envelope.csv` of [`Envelope::write_csv`] back (the updates taken are not
+    /// stored: 0). A node row is one with a rail moment column, a zone row one with a settled
+    /// surface; an empty cell is NaN.
+    pub fn read_csv(path: &std::path::Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let mut lines = text.lines();
+        if lines.next() != Some(ENVELOPE_COLUMNS) {
+            return Err("not an envelope.csv: its header differs".into());
+        }
+        let mut e = Envelope {
+            x: Vec::new(),
+            rail: Band::new(0),
+            slab: Band::new(0),
+            base: Band::new(0),
+            mortar: Band::new(0),
+            fastener_x: Vec::new(),
+            fastener: Band::new(0),
+            zone_x: Vec::new(),
+            zone_surface: Vec::new(),
+            gap: Band::new(0),
+            updates: 0,
+        };
+        let push = |b: &mut Band, c: &[f64]| {
+            b.min.push(c[0]);
+            b.max.push(c[1]);
+            b.at_rest.push(c[2]);
+        };
+        for (n, line) in lines.enumerate() {
+            let mut c = [f64::NAN; CSV_COLUMNS];
+            let mut cells = 0;
+            for (j, cell) in line.split(',').enumerate() {
+                if j >= CSV_COLUMNS {
+                    return Err(format!("line {}: more than {CSV_COLUMNS} cells", n + 2));
+                }
+                cells += 1;
+                if !cell.is_empty() {
+                    c[j] = cell
+                        .parse()
+                        .map_err(|_| format!("line {}: {cell:?} is not a number", n + 2))?;
+                }
+            }
+            if cells != CSV_COLUMNS {
+                return Err(format!(
+                    "line {}: {cells} cells, expected {CSV_COLUMNS}",
+                    n + 2
+                ));
+            }
+            if c[22].is_finite() {
+                e.zone_x.push(c[0]);
+                e.zone_surface.push(c[22]);
+                push(&mut e.gap, &c[19..22]);
+            } else {
+                e.x.push(c[0]);
+                push(&mut e.rail, &c[1..4]);
+                push(&mut e.slab, &c[5..8]);
+                push(&mut e.base, &c[9..12]);
+                push(&mut e.mortar, &c[13..16]);
+                if c[16..19].iter().any(|v| v.is_finite()) {
+                    e.fastener_x.push(c[0]);
+                    push(&mut e.fastener, &c[16..19]);
+                }
+            }
+        }
+        Ok(e)
+    }
+}

@@ -34,7 +34,7 @@ use crate::excitation::irregularity::RailSurface;
 use crate::fe::{TwoRailState, TwoRailTrack, rails};
 use crate::params::{Discretization, Pattern, Scenario};
 use crate::state::{Beam, SystemState};
-use crate::structure::{self, StructureFields};
+use crate::structure::{self, Envelope, StructureFields};
 use crate::system::{Point, System};
 use crate::{ModelError, SolveError, StepInfo, WheelInput};
 
@@ -137,6 +137,12 @@ pub struct TrackSim {
     /// it depends on the track only), and the scenario it is computed for until then.
     at_rest: Option<[f64; structure::COLUMNS]>,
     rest_scenario: Option<Box<Scenario>>,
+    /// The fields of the structure at rest (for the envelope's static state).
+    rest_fields: Option<Box<StructureFields>>,
+    /// The envelopes along the track ([`TrackSim::keep_envelope`]) and whether their static
+    /// state is in.
+    envelope: Option<Box<Envelope>>,
+    envelope_static: bool,
     /// The wheel positions of the last [`TrackSim::outputs_deferred`], while its structure
     /// outputs are still to be computed (`structure_pending`), and those outputs.
     structure_x: Vec<f64>,
@@ -273,6 +279,9 @@ impl TrackSim {
             structure,
             at_rest: None,
             rest_scenario: Some(Box::new(scenario.clone())),
+            rest_fields: None,
+            envelope: None,
+            envelope_static: false,
             structure_x: vec![0.0; n_wheels],
             structure_pending: false,
             structure_row: [f64::NAN; structure::COLUMNS],
@@ -723,9 +732,61 @@ impl TrackSim {
     /// of its own, the system is left as it is).
     fn settle_at_rest(&mut self) -> Result<(), SolveError> {
         if let Some(scenario) = self.rest_scenario.take() {
-            self.at_rest = Some(StructureFields::at_rest(&scenario)?.1);
+            let (fields, row) = StructureFields::at_rest(&scenario)?;
+            self.at_rest = Some(row);
+            self.rest_fields = Some(Box::new(fields));
         }
         Ok(())
+    }
+
+    /// Keeps the envelopes along the track from now on, as [`crate::Coupled`] does: each
+    /// [`TrackSim::fold_envelope`] folds the current state in, and the static state under
+    /// gravity alone is taken with the first fold after the static equilibrium. Returns whether
+    /// they are kept: the finite-element track on one rail has them, the modal and the two-rail
+    /// tracks do not. Allocates (the envelopes): once, before a run.
+    pub fn keep_envelope(&mut self) -> bool {
+        if self.two.is_none() && self.envelope.is_none() {
+            self.envelope = Envelope::new(&self.structure, &self.system).map(Box::new);
+        }
+        self.envelope.is_some()
+    }
+
+    /// Folds the structure of the current state (the wheels where the last solve put them)
+    /// into the envelopes ([`TrackSim::keep_envelope`]; nothing without them). Nothing here
+    /// allocates: a communication step's cost is one recovery of the internal forces, shared
+    /// with the deferred structure outputs ([`TrackSim::outputs_deferred`]) when they are due.
+    pub fn fold_envelope(&mut self) {
+        if self.envelope.is_none() {
+            return;
+        }
+        if self.structure_pending {
+            self.settle_structure();
+        } else {
+            let mut row = [f64::NAN; structure::COLUMNS];
+            self.structure.update(&self.system, &self.x, &mut row);
+        }
+        let Some(e) = self.envelope.as_deref_mut() else {
+            return;
+        };
+        if !self.envelope_static
+            && let Some(rest) = self.rest_fields.as_deref()
+        {
+            e.push_static(rest);
+            self.envelope_static = true;
+        }
+        e.push(&self.structure);
+    }
+
+    /// Keeps no envelopes from now on (those taken are dropped).
+    pub fn drop_envelope(&mut self) {
+        self.envelope = None;
+        self.envelope_static = false;
+    }
+
+    /// The envelopes over the states folded in, with the static state under gravity alone
+    /// (`None` unless kept: [`TrackSim::keep_envelope`]).
+    pub fn envelope(&self) -> Option<&Envelope> {
+        self.envelope.as_deref()
     }
 
     /// Zone, probe and structure outputs (the structure's with the wheels where the last

@@ -98,6 +98,24 @@ fn steps_do_not_allocate() {
         0,
         "allocations in 200 track advances"
     );
+    // The envelopes along the track folded at every advance, as SlabTrack does with
+    // `envelope.file` set.
+    assert!(track.keep_envelope(), "the finite-element track keeps them");
+    track.fold_envelope();
+    let before = allocations();
+    for _ in 0..200 {
+        for w in &mut wheels {
+            w.x += s.vehicle.speed * dt;
+        }
+        track.advance(&wheels, &vx, dt).expect("advance");
+        track.fold_envelope();
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 200 track advances with the envelopes folded"
+    );
+    assert_eq!(track.envelope().map(|e| e.updates()), Some(201));
 
     let mut vehicle = VehicleSim::new(&s).expect("default scenario");
     vehicle.equilibrate(&vec![1e-3; n]);

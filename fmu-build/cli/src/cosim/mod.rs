@@ -315,6 +315,56 @@ fn settlement_zone(system: &SystemStructure) -> Vec<(f64, f64)> {
     zone
 }
 
+/// The name of SlabTrack's string parameter that asks it for its envelopes.
+const ENVELOPE_FILE: &str = "envelope.file";
+
+/// Asks every SlabTrack component on one rail (SlabTrack, SlabTrackForce) that the system does
+/// not already ask for its envelopes along the track to write them into `out` at terminate:
+/// `envelope.csv` when there is one such component, `envelope-NAME.csv` for each when there
+/// are more. Returns the files with each component's name.
+fn ask_for_envelopes(system: &mut SystemStructure, out: &Path) -> Vec<(String, PathBuf)> {
+    use slabtrack_cosim::import::Value;
+    use slabtrack_cosim::system_structure::{Parameter, ParameterValue};
+    let one_rail = |c: &slabtrack_cosim::system_structure::Component| {
+        c.source
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with("SlabTrack-") || n.starts_with("SlabTrackForce-"))
+            && !c.parameters.iter().any(|p| p.name == ENVELOPE_FILE)
+    };
+    let count = system.components.iter().filter(|c| one_rail(c)).count();
+    let mut files = Vec::new();
+    for c in system.components.iter_mut().filter(|c| one_rail(c)) {
+        let file = out.join(if count == 1 {
+            "envelope.csv".to_owned()
+        } else {
+            format!("envelope-{}.csv", c.name)
+        });
+        c.parameters.push(Parameter {
+            name: ENVELOPE_FILE.into(),
+            value: ParameterValue::Plain(Value::String(file.to_string_lossy().into_owned())),
+            unit: None,
+        });
+        files.push((c.name.clone(), file));
+    }
+    files
+}
+
+/// Draws the PNG beside each envelope file the components wrote (`envelope.csv` →
+/// `envelope.png`); a component that wrote none (a modal track, a run that stopped before
+/// its end) is skipped.
+fn draw_envelopes(files: &[(String, PathBuf)], zone: &[(f64, f64)]) -> Result<(), CliError> {
+    let Some(&(begin, _)) = zone.first() else {
+        return Ok(());
+    };
+    let end = zone.iter().map(|z| z.1).fold(begin, f64::max);
+    for (_, file) in files.iter().filter(|(_, f)| f.is_file()) {
+        crate::report::envelope::draw_from_csv(file, &file.with_extension("png"), (begin, end))
+            .map_err(CosimError::Settings)?;
+    }
+    Ok(())
+}
+
 /// Whether the column `name` matches `pattern`, in which `*` stands for any run of characters
 /// (none included) and every other character for itself.
 fn matches(pattern: &str, name: &str) -> bool {
@@ -450,6 +500,16 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         .into());
     }
     crate::report::check_out_dir(&args.out)?;
+    let out = std::path::absolute(&args.out).map_err(|source| CosimError::Io {
+        path: args.out.clone(),
+        source,
+    })?;
+    let envelopes = ask_for_envelopes(&mut system, &out);
+    for (_, file) in &envelopes {
+        // A file of an earlier run is not this run's.
+        let _ = std::fs::remove_file(file);
+        let _ = std::fs::remove_file(file.with_extension("png"));
+    }
     if let Some(file) = &args.write_ssd {
         check_ssd_target(file)?;
     }
@@ -490,7 +550,8 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
     let result = run_with(&sup, &system, &path, settings, args);
     sup.finish();
     let _ = watchdog.join();
-    result
+    result?;
+    draw_envelopes(&envelopes, &settlement_zone(&system))
 }
 
 /// Loads, runs and records the system under the supervisor; the instances (and their

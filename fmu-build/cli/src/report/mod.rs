@@ -1,4 +1,5 @@
-//! Results of a run: `timeseries.csv`, `summary.json` and `plot.png`, written as the run goes.
+//! Results of a run: `timeseries.csv`, `summary.json` and `plot.png`, written as the run goes
+//! (and the envelopes along the track, `envelope`).
 //!
 //! Solver-agnostic on purpose (`slabtrack solve` and `slabtrack cosim` both use it): a
 //! [`ReportWriter`] is created in the output folder before the run starts (so that an unusable
@@ -24,6 +25,7 @@
 //! Every curve is named in a legend; the time each wheel spends over the settlement zone given
 //! by [`ReportWriter::with_zone`] is shaded.
 
+pub(crate) mod envelope;
 pub(crate) mod plot;
 mod progress;
 

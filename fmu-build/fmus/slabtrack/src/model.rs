@@ -138,6 +138,9 @@ pub struct SlabTrackModel {
     /// `wheel[k].rail`: the rail each wheel runs on (two rails; the default order
     /// otherwise, unused).
     wheel_rails: Vec<usize>,
+    /// `envelope.file`: where the envelopes along the track are written at terminate (empty:
+    /// none are kept).
+    envelope_file: String,
 }
 
 fn start_wheels(n: usize, rails: usize) -> Vec<WheelInput> {
@@ -307,6 +310,93 @@ impl SlabTrackModel {
     }
 
     /// Static equilibrium for the current wheel inputs (cached).
+    /// Keeps the envelopes along the track when `envelope.file` names a file, and folds the
+    /// start state in: at exitInitializationMode, the track assembled and in its static
+    /// equilibrium. The modal and the two-rail tracks keep none: a warning says so.
+    fn keep_envelope(&mut self) -> FmiResult {
+        if self.envelope_file.is_empty() {
+            return Ok(Outcome::Ok);
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        if !b.sim.keep_envelope() {
+            return Ok(Outcome::Warning(format!(
+                "envelope.file = {:?}: only the finite-element track on one rail keeps the \
+                 envelopes (numerics.discretization = fe); none is written",
+                self.envelope_file
+            )));
+        }
+        b.sim.fold_envelope();
+        Ok(Outcome::Ok)
+    }
+
+    /// `doStep` itself (the envelopes folded after it by the caller).
+    fn step(&mut self, t: f64, h: f64) -> FmiResult {
+        if self.coupling == Coupling::Force {
+            return self.do_force_step(t, h);
+        }
+
+        if !self.started {
+            self.start_run()?;
+        }
+        if self.timing == Timing::End {
+            return self.do_step_to_inputs(t, h);
+        }
+        for (k, w) in self.wheels.iter().enumerate() {
+            let z_end = w.z + w.vz * h;
+            if z_end.abs() > DISPLACEMENT_MAX {
+                return Err(Failure::discard(format!(
+                    "t = {t}: wheel {} would reach z = {z_end} m by the end of the step \
+                     (z = {} m, vz = {} m/s, h = {h} s), beyond the {DISPLACEMENT_MAX} m the \
+                     track model represents",
+                    k + 1,
+                    w.z,
+                    w.vz
+                )));
+            }
+        }
+        let speed = self.scenario.vehicle.speed;
+        match &self.previous {
+            Some((tp, xp)) if t > *tp => {
+                for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
+                    *v = (w.x - x) / (t - tp);
+                }
+            }
+            _ => self.vx.iter_mut().for_each(|v| *v = speed),
+        }
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Failure::error("the track is not assembled"))?;
+        for ((s, w), d) in self.shifted.iter_mut().zip(&self.wheels).zip(&self.offsets) {
+            *s = WheelInput {
+                x: w.x,
+                z: w.z - d,
+                vz: w.vz,
+            };
+        }
+        let info = b
+            .sim
+            .advance(&self.shifted, &self.vx, h)
+            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
+        let previous_x = self.previous.get_or_insert_with(|| (t, Vec::new()));
+        previous_x.0 = t;
+        previous_x.1.clear();
+        previous_x.1.extend(self.wheels.iter().map(|w| w.x));
+        for (w, v) in self.wheels.iter_mut().zip(&self.vx) {
+            w.x += v * h;
+            w.z += w.vz * h;
+        }
+        self.time = t + h;
+        self.iterations = info.iterations;
+        self.outputs = b.sim.outputs_deferred();
+        self.structure_deferred = true;
+        self.reached.clone_from(&self.wheels);
+        Ok(Outcome::Ok)
+    }
+
     fn ensure_equilibrium(&mut self) -> FmiResult<()> {
         if self.coupling == Coupling::Force {
             return self.ensure_force_equilibrium();
@@ -658,6 +748,7 @@ impl Model for SlabTrackModel {
             relative: true,
             rails: config.rails,
             wheel_rails: default_rails(n),
+            envelope_file: String::new(),
         })
     }
 
@@ -682,6 +773,10 @@ impl Model for SlabTrackModel {
         self.warned.fill(false);
         self.relative = true;
         self.wheel_rails = default_rails(self.n);
+        self.envelope_file.clear();
+        if let Some(b) = self.built.as_mut() {
+            b.sim.drop_envelope();
+        }
         Ok(Outcome::Ok)
     }
 
@@ -700,7 +795,7 @@ impl Model for SlabTrackModel {
             self.offsets.fill(0.0);
         }
         self.started = false;
-        Ok(Outcome::Ok)
+        self.keep_envelope()
     }
 
     fn refresh(&mut self) -> FmiResult {
@@ -878,66 +973,54 @@ impl Model for SlabTrackModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
-        if self.coupling == Coupling::Force {
-            return self.do_force_step(t, h);
+        let outcome = self.step(t, h)?;
+        if !self.envelope_file.is_empty()
+            && let Some(b) = self.built.as_mut()
+        {
+            b.sim.fold_envelope();
         }
-        if !self.started {
-            self.start_run()?;
+        Ok(outcome)
+    }
+
+    fn terminate(&mut self) -> FmiResult {
+        if self.envelope_file.is_empty() {
+            return Ok(Outcome::Ok);
         }
-        if self.timing == Timing::End {
-            return self.do_step_to_inputs(t, h);
-        }
-        for (k, w) in self.wheels.iter().enumerate() {
-            let z_end = w.z + w.vz * h;
-            if z_end.abs() > DISPLACEMENT_MAX {
-                return Err(Failure::discard(format!(
-                    "t = {t}: wheel {} would reach z = {z_end} m by the end of the step \
-                     (z = {} m, vz = {} m/s, h = {h} s), beyond the {DISPLACEMENT_MAX} m the \
-                     track model represents",
-                    k + 1,
-                    w.z,
-                    w.vz
-                )));
-            }
-        }
-        let speed = self.scenario.vehicle.speed;
-        match &self.previous {
-            Some((tp, xp)) if t > *tp => {
-                for ((v, w), x) in self.vx.iter_mut().zip(&self.wheels).zip(xp) {
-                    *v = (w.x - x) / (t - tp);
-                }
-            }
-            _ => self.vx.iter_mut().for_each(|v| *v = speed),
-        }
-        let b = self
-            .built
-            .as_mut()
-            .ok_or_else(|| Failure::error("the track is not assembled"))?;
-        for ((s, w), d) in self.shifted.iter_mut().zip(&self.wheels).zip(&self.offsets) {
-            *s = WheelInput {
-                x: w.x,
-                z: w.z - d,
-                vz: w.vz,
-            };
-        }
-        let info = b
-            .sim
-            .advance(&self.shifted, &self.vx, h)
-            .map_err(|e| Failure::discard(format!("t = {t}: {e}")))?;
-        let previous_x = self.previous.get_or_insert_with(|| (t, Vec::new()));
-        previous_x.0 = t;
-        previous_x.1.clear();
-        previous_x.1.extend(self.wheels.iter().map(|w| w.x));
-        for (w, v) in self.wheels.iter_mut().zip(&self.vx) {
-            w.x += v * h;
-            w.z += w.vz * h;
-        }
-        self.time = t + h;
-        self.iterations = info.iterations;
-        self.outputs = b.sim.outputs_deferred();
-        self.structure_deferred = true;
-        self.reached.clone_from(&self.wheels);
+        let Some(e) = self.built.as_ref().and_then(|b| b.sim.envelope()) else {
+            return Ok(Outcome::Ok);
+        };
+        e.write_csv(
+            std::path::Path::new(&self.envelope_file),
+            &self.scenario.track,
+        )
+        .map_err(|err| {
+            Failure::error(format!("envelope.file = {:?}: {err}", self.envelope_file))
+        })?;
         Ok(Outcome::Ok)
+    }
+
+    fn get_string(&self, vr: u32) -> FmiResult<String> {
+        match vr {
+            VR_ENVELOPE_FILE => Ok(self.envelope_file.clone()),
+            _ => Err(Failure::error(format!(
+                "value reference {vr} is not a String variable"
+            ))),
+        }
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) -> FmiResult {
+        match vr {
+            VR_ENVELOPE_FILE if self.phase == Phase::Stepping => Err(Failure::error(
+                "envelope.file: a fixed parameter, set before exitInitializationMode",
+            )),
+            VR_ENVELOPE_FILE => {
+                value.clone_into(&mut self.envelope_file);
+                Ok(Outcome::Ok)
+            }
+            _ => Err(Failure::error(format!(
+                "value reference {vr} is not a String variable"
+            ))),
+        }
     }
 
     fn save(&self) -> FmiResult<SlabTrackState> {

@@ -5,7 +5,7 @@
 //! generated from these rows.
 //!
 //! Value references: `time` 0; the scalar outputs 1–52 ([`SCALAR_OUTPUTS`]); the enumerations
-//! 92–99; registry parameter i at `100 + i`; quantity j of wheel k (0-based) at
+//! 92–99; `envelope.file` 91; registry parameter i at `100 + i`; quantity j of wheel k (0-based) at
 //! `10 000 + 10 k + j` ([`WheelVar`], [`slabtrack_fmi_export::wheels`]); the compliance entry
 //! (i, j) at `100 000 + 400 i + j`.
 
@@ -38,6 +38,8 @@ pub const VR_CONTACT_LAW: u32 = 94;
 pub const VR_RAIL_THEORY: u32 = 92;
 /// Value reference of `rail_z.reference` (force coupling).
 pub const VR_RAIL_REFERENCE: u32 = 93;
+/// Value reference of `envelope.file` (one rail).
+pub const VR_ENVELOPE_FILE: u32 = 91;
 /// Value reference of the first registry parameter (`100 + index into Scenario::specs()`).
 pub const VR_PARAM0: u32 = 100;
 /// Value reference of `solver.iterations`.
@@ -760,6 +762,26 @@ fn enumerations(defaults: &Scenario) -> [(Variable, Variants); 8] {
     ]
 }
 
+/// `envelope.file`: where the envelopes along the track are written at terminate.
+fn envelope_file() -> Variable {
+    Variable {
+        name: "envelope.file".into(),
+        vr: VR_ENVELOPE_FILE,
+        ty: VarType::String {
+            start: String::new(),
+        },
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        description: "Where to write envelope.csv, the envelopes along the track over the run \
+                      (each moment, the mortar pressure, the fastener forces and the gap at \
+                      every node or zone point, least, largest and static), at terminate: a \
+                      path, relative to the importer's working directory; empty (default): \
+                      none. Finite elements only (numerics.discretization = fe)"
+            .into(),
+    }
+}
+
 fn time() -> Variable {
     Variable {
         name: "time".into(),
@@ -950,6 +972,9 @@ pub fn variables(config: &Config) -> VariableTable {
         if declared.contains(variant) {
             t.push(v);
         }
+    }
+    if Variants::ONE_RAIL.contains(variant) {
+        t.push(envelope_file());
     }
     for i in track_params() {
         t.push(registry_param(i, &defaults));

@@ -58,6 +58,23 @@ fn communication_step(c: fmi3Instance, n: usize, inputs: &[u32; 12], outputs: &[
 
 #[test]
 fn communication_steps_do_not_allocate() {
+    communication_steps(None);
+}
+
+/// With `envelope.file` set the envelopes are folded at every communication step: still
+/// nothing allocates, and the file is written at terminate.
+#[test]
+fn communication_steps_with_envelopes_do_not_allocate() {
+    let file = std::env::temp_dir().join(format!("slabtrack-envelope-{}.csv", std::process::id()));
+    let _ = std::fs::remove_file(&file);
+    communication_steps(Some(&file));
+    let text = std::fs::read_to_string(&file).expect("envelope.csv written at terminate");
+    assert!(text.starts_with("x_m,rail_moment_min_Nm"));
+    assert!(text.lines().count() > 100, "a row per node and zone point");
+    let _ = std::fs::remove_file(&file);
+}
+
+fn communication_steps(envelope: Option<&std::path::Path>) {
     let token = CString::new(description::token::<SlabTrackModel>(
         FmiVersion::Fmi3,
         &Config::with_wheels(4),
@@ -97,6 +114,15 @@ fn communication_steps_do_not_allocate() {
         outputs[33 + 2 * k] = wheel_vr(k, WheelVar::F);
         outputs[34 + 2 * k] = wheel_vr(k, WheelVar::RailZ);
     }
+    if let Some(file) = envelope {
+        let value = CString::new(file.to_str().expect("a UTF-8 path")).unwrap();
+        let vr = [VR_ENVELOPE_FILE];
+        let values = [value.as_ptr()];
+        assert_eq!(
+            unsafe { fmi3SetString(c, vr.as_ptr(), 1, values.as_ptr(), 1) },
+            OK
+        );
+    }
     unsafe {
         assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);
         let mut values = [0.0; 12];
@@ -120,7 +146,10 @@ fn communication_steps_do_not_allocate() {
         0,
         "allocations in 100 communication steps"
     );
-    unsafe { fmi3FreeInstance(c) };
+    unsafe {
+        assert_eq!(fmi3Terminate(c), OK);
+        fmi3FreeInstance(c);
+    }
 }
 
 /// One communication step of the two-rail force coupling of 5e-4 s (five internal steps) from
