@@ -504,6 +504,8 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         path: args.out.clone(),
         source,
     })?;
+    // The system as given, for --write-ssd: the envelope files are this run's.
+    let given = system.clone();
     let envelopes = ask_for_envelopes(&mut system, &out);
     for (_, file) in &envelopes {
         // A file of an earlier run is not this run's.
@@ -547,18 +549,20 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         sup.register_temp_dir(package.path().to_owned());
     }
     let watchdog = sup.watch();
-    let result = run_with(&sup, &system, &path, settings, args);
+    let result = run_with(&sup, &system, &given, &path, settings, args);
     sup.finish();
     let _ = watchdog.join();
     result?;
     draw_envelopes(&envelopes, &settlement_zone(&system))
 }
 
-/// Loads, runs and records the system under the supervisor; the instances (and their
-/// temporary folders) are dropped before this returns.
+/// Loads, runs and records the system under the supervisor (`given`: the system as the user
+/// gave it, for `--write-ssd`); the instances (and their temporary folders) are dropped before
+/// this returns.
 fn run_with(
     sup: &Arc<Supervisor>,
     system: &SystemStructure,
+    given: &SystemStructure,
     path: &Path,
     settings: Settings,
     args: &CosimArgs,
@@ -577,7 +581,7 @@ fn run_with(
     }
     if let Some(file) = &args.write_ssd {
         let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
-        let text = master.system_description(system, dir.unwrap_or(Path::new(".")));
+        let text = master.system_description(given, dir.unwrap_or(Path::new(".")));
         std::fs::write(file, text).map_err(|source| CosimError::Io {
             path: file.clone(),
             source,
