@@ -304,13 +304,26 @@ fn test_targets(files: &[PathBuf]) -> BTreeSet<String> {
         .collect()
 }
 
-/// Every code name of the documents that names nothing in the repository, as
-/// `file:line: name`.
-fn dangling_code_names() -> Vec<String> {
+/// The scanned files of the repository, sorted; fails if there are too few to mean anything.
+fn repository_files() -> Vec<PathBuf> {
     let root = root();
     let mut files = Vec::new();
     walk(&root, &mut files);
     files.sort();
+    assert!(
+        files.len() > 50,
+        "only {} files found under {}",
+        files.len(),
+        root.display()
+    );
+    files
+}
+
+/// Every code name of the documents that names nothing in the repository, as
+/// `file:line: name`.
+fn dangling_code_names() -> Vec<String> {
+    let root = root();
+    let files = repository_files();
     let (names, words) = code_index(&files);
     let targets = test_targets(&files);
     let mut bad = Vec::new();
@@ -348,15 +361,7 @@ fn dangling_code_names() -> Vec<String> {
 /// Every dangling reference of the repository, as `file:line: reference`.
 fn dangling() -> Vec<String> {
     let root = root();
-    let mut files = Vec::new();
-    walk(&root, &mut files);
-    files.sort();
-    assert!(
-        files.len() > 50,
-        "only {} files found under {}",
-        files.len(),
-        root.display()
-    );
+    let files = repository_files();
     let mut bad = Vec::new();
     for file in &files {
         let Ok(text) = std::fs::read_to_string(file) else {

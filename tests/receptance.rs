@@ -22,12 +22,7 @@ fn flat(s: &Scenario) -> Settlement {
 /// The fastener nearest `x` whose next fastener is on the same slab, and the middle of the
 /// bay between them (a mesh node with an even number of elements per bay), m.
 fn bay_near(sys: &FeSystem, s: &Scenario, x: f64) -> (f64, f64) {
-    let fx: Vec<f64> = sys
-        .mesh
-        .fastener_node
-        .iter()
-        .map(|&i| sys.mesh.x[i])
-        .collect();
+    let fx: Vec<f64> = sys.mesh.fastener_x();
     let per = s.track.fasteners_per_slab;
     let k = (0..fx.len() - 1)
         .filter(|k| (k + 1) % per != 0)

@@ -254,12 +254,7 @@ impl InternalForces {
             base: vec![0.0; n],
             rail_wheel: vec![0.0; nw],
             fastener: vec![0.0; sys.mesh.fastener_node.len()],
-            fastener_x: sys
-                .mesh
-                .fastener_node
-                .iter()
-                .map(|&i| sys.mesh.x[i])
-                .collect(),
+            fastener_x: sys.mesh.fastener_x(),
             mortar: vec![f64::NAN; n],
             supports: [[0.0; 2]; 2],
             subgrade: 0.0,

@@ -26,6 +26,11 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// The position of each fastener (slab by slab), m.
+    pub fn fastener_x(&self) -> Vec<f64> {
+        self.fastener_node.iter().map(|&i| self.x[i]).collect()
+    }
+
     /// The mesh of a track with `elements_per_bay` elements between neighbouring fasteners.
     pub fn new(p: &TrackParams, elements_per_bay: usize) -> Self {
         let length = p.length();

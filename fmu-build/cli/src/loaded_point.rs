@@ -17,12 +17,7 @@ pub fn loaded_fastener(
     settlement: &Settlement,
     flat: bool,
 ) -> Result<usize, String> {
-    let fx: Vec<f64> = sys
-        .mesh
-        .fastener_node
-        .iter()
-        .map(|&i| sys.mesh.x[i])
-        .collect();
+    let fx: Vec<f64> = sys.mesh.fastener_x();
     let far = TRANSFER_BAYS[TRANSFER_BAYS.len() - 1];
     let aim = if flat {
         0.5 * s.track.length()

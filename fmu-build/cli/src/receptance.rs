@@ -361,12 +361,7 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
     let mut sys = FeSystem::new(&s.track, &settlement, None, &numerics, 0);
     sys.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
     let k = loaded_fastener(&sys, &s, &settlement, args.flat)?;
-    let fx: Vec<f64> = sys
-        .mesh
-        .fastener_node
-        .iter()
-        .map(|&i| sys.mesh.x[i])
-        .collect();
+    let fx: Vec<f64> = sys.mesh.fastener_x();
     let x_f = fx[k];
     let x_m = 0.5 * (fx[k] + fx[k + 1]);
     let mut names = vec![
