@@ -315,6 +315,117 @@ impl Envelope {
     pub fn updates(&self) -> usize {
         self.updates
     }
+
+    fn bands(&self) -> [&Band; 6] {
+        [
+            &self.rail,
+            &self.slab,
+            &self.base,
+            &self.mortar,
+            &self.fastener,
+            &self.gap,
+        ]
+    }
+
+    fn bands_mut(&mut self) -> [&mut Band; 6] {
+        [
+            &mut self.rail,
+            &mut self.slab,
+            &mut self.base,
+            &mut self.mortar,
+            &mut self.fastener,
+            &mut self.gap,
+        ]
+    }
+
+    /// The least and the largest values taken so far, to be restored with
+    /// [`Envelope::restore`] (allocates: a state's copy).
+    pub fn extremes(&self) -> EnvelopeExtremes {
+        let mut e = EnvelopeExtremes {
+            updates: self.updates,
+            ..EnvelopeExtremes::default()
+        };
+        for b in self.bands() {
+            e.min.extend_from_slice(&b.min);
+            e.max.extend_from_slice(&b.max);
+        }
+        e
+    }
+
+    /// Number of values of each of [`EnvelopeExtremes`]'s vectors.
+    pub fn values(&self) -> usize {
+        self.bands().iter().map(|b| b.min.len()).sum()
+    }
+
+    /// Whether `extremes` are of envelopes of this shape.
+    pub fn fits(&self, extremes: &EnvelopeExtremes) -> bool {
+        extremes.min.len() == self.values() && extremes.max.len() == self.values()
+    }
+
+    /// Restores the least and the largest values of [`Envelope::extremes`] (`None`: as before
+    /// any update); the static state is kept. Returns false, changing nothing, when `extremes`
+    /// are of envelopes of another shape ([`Envelope::fits`]).
+    pub fn restore(&mut self, extremes: Option<&EnvelopeExtremes>) -> bool {
+        let Some(e) = extremes else {
+            for b in self.bands_mut() {
+                b.min.fill(f64::NAN);
+                b.max.fill(f64::NAN);
+            }
+            self.updates = 0;
+            return true;
+        };
+        if !self.fits(e) {
+            return false;
+        }
+        let mut at = 0;
+        for b in self.bands_mut() {
+            let len = b.min.len();
+            b.min.copy_from_slice(&e.min[at..at + len]);
+            b.max.copy_from_slice(&e.max[at..at + len]);
+            at += len;
+        }
+        self.updates = e.updates;
+        true
+    }
+}
+
+/// The least and the largest values of an [`Envelope`]'s quantities, one after the other, as a
+/// state to save and restore (a quantity not yet taken is NaN, serialized as `null`).
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct EnvelopeExtremes {
+    /// Least values.
+    #[serde(with = "nan_as_null")]
+    pub min: Vec<f64>,
+    /// Largest values.
+    #[serde(with = "nan_as_null")]
+    pub max: Vec<f64>,
+    /// Updates taken.
+    pub updates: usize,
+}
+
+/// Equal when every value is the same bit for bit (NaN included).
+impl PartialEq for EnvelopeExtremes {
+    fn eq(&self, other: &Self) -> bool {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.updates == other.updates && same(&self.min, &other.min) && same(&self.max, &other.max)
+    }
+}
+
+/// A vector of numbers in which NaN is written as `null` (JSON has no NaN) and read back.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let v: Vec<Option<f64>> = v.iter().map(|&x| (!x.is_nan()).then_some(x)).collect();
+        v.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let v = Vec::<Option<f64>>::deserialize(d)?;
+        Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+    }
 }
 
 /// The columns of `envelope.csv`: each quantity's least and largest value over the passage and

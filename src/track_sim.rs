@@ -34,7 +34,7 @@ use crate::excitation::irregularity::RailSurface;
 use crate::fe::{TwoRailState, TwoRailTrack, rails};
 use crate::params::{Discretization, Pattern, Scenario};
 use crate::state::{Beam, SystemState};
-use crate::structure::{self, Envelope, StructureFields};
+use crate::structure::{self, Envelope, EnvelopeExtremes, StructureFields};
 use crate::system::{Point, System};
 use crate::{ModelError, SolveError, StepInfo, WheelInput};
 
@@ -103,6 +103,10 @@ pub struct TrackState {
     /// The two-rail track's state (`track.rails = 2`).
     #[serde(default)]
     pub two_rails: Option<TwoRailState>,
+    /// The envelopes' least and largest values so far, when they are kept
+    /// ([`TrackSim::keep_envelope`]).
+    #[serde(default)]
+    pub envelope: Option<EnvelopeExtremes>,
 }
 
 /// The two-rail track of the force coupling, its rails' running surface, and where the
@@ -900,11 +904,20 @@ impl TrackSim {
             last: self.last,
             substep: self.substep,
             two_rails: self.two.as_ref().map(|t| t.track.state()),
+            envelope: self.envelope.as_ref().map(|e| e.extremes()),
         }
     }
 
     /// Restores a state taken from a track of the same shape.
     pub fn restore(&mut self, state: &TrackState) -> Result<(), ModelError> {
+        if let (Some(e), Some(saved)) = (self.envelope.as_deref(), &state.envelope)
+            && !e.fits(saved)
+        {
+            return Err(ModelError::StateShape {
+                expected: e.values(),
+                found: saved.min.len(),
+            });
+        }
         self.settle_structure();
         if !self.system.restore(&state.system) {
             return Err(ModelError::StateShape {
@@ -922,6 +935,11 @@ impl TrackSim {
                 expected: self.two.as_ref().map_or(0, |t| t.saved.bears.len()),
                 found: state.two_rails.as_ref().map_or(0, |s| s.bears.len()),
             });
+        }
+        // The envelopes go back with the state: a step taken after it and undone no longer
+        // counts in them (their shape was checked first).
+        if let Some(e) = self.envelope.as_deref_mut() {
+            e.restore(state.envelope.as_ref());
         }
         self.is_static = state.is_static;
         self.last = state.last;

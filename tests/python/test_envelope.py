@@ -8,6 +8,8 @@ those of the monolithic solver (`slabtrack solve`), default case at h = Δt = 1e
 2. `slabtrack cosim --out DIR` (RailVehicle + SlabTrack) writes DIR/envelope.csv and
    DIR/envelope.png; its columns agree with the solver's to the accuracy of the coupling at
    h = Δt (test_cosim_accuracy.py): within 1 % (measured: 1.6e-3 at most).
+3. A state saved, stepped past and restored takes the envelopes back: the steps undone do not
+   count (bit for bit the undisturbed run's).
 """
 
 import csv
@@ -104,3 +106,75 @@ def test_cosim_writes_the_envelope(slabtrack_bin, fmu_dir, solved, tmp_path):
         limit = 1e-12 if header[j].endswith(("_static_Nm", "_static_Pa", "_static_N",
                                              "_static_m", "settled_surface_m")) else 0.01
         assert e < limit, f"{header[j]}: {e:.2e}"
+
+
+def run_slabtrack(fmu_dir, work, inputs, envelope, detour=None):
+    """SlabTrack (FMI 2) alone on fmpy's FMU class, stepped at DT through the wheel kinematics
+    `inputs`, its envelopes written to `envelope`. With `detour = (n, steps, dz)`: after step n
+    the state is saved and serialized, `steps` steps are taken with every wheel `dz` further
+    down (z is positive downwards), and the state is restored from its serialized bytes
+    before the run goes on. Returns the largest wheel[1].F of the run and of the detour."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    path = fmu_dir / "SlabTrack-fmi2.fmu"
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, work / "unzip"),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="track")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setString([vr["envelope.file"]], [str(envelope)])
+    names = [n for n in inputs.dtype.names if n != "time"]
+    refs = [vr[n] for n in names]
+    z_columns = [i for i, n in enumerate(names) if n.endswith(".z")]
+    force = vr["wheel[1].F"]
+    fmu.setReal(refs, list(inputs[0][names]))
+    fmu.exitInitializationMode()
+    run_max, detour_max = -np.inf, -np.inf
+    for n in range(len(inputs) - 1):
+        fmu.setReal(refs, list(inputs[n][names]))
+        fmu.doStep(currentCommunicationPoint=n * DT, communicationStepSize=DT)
+        run_max = max(run_max, fmu.getReal([force])[0])
+        if detour is not None and n == detour[0]:
+            saved = fmu.serializeFMUstate(fmu.getFMUstate())
+            for m in range(n + 1, n + 1 + detour[1]):
+                row = list(inputs[m][names])
+                for i in z_columns:
+                    row[i] += detour[2]
+                fmu.setReal(refs, row)
+                fmu.doStep(currentCommunicationPoint=m * DT, communicationStepSize=DT)
+                detour_max = max(detour_max, fmu.getReal([force])[0])
+            fmu.setFMUstate(fmu.deSerializeFMUstate(saved))
+    fmu.terminate()
+    fmu.freeInstance()
+    return run_max, detour_max
+
+
+def test_restoring_a_state_takes_the_envelopes_back(fmu_dir, solved, tmp_path):
+    """An importer that saves SlabTrack's state, steps on and restores it (an iterative
+    coupling, a rejected step) must get the envelopes of the passage it kept: the steps it
+    undid do not count. After 30 steps pressed 0.1 mm deeper — their wheel force above the
+    passage's largest, so they would widen the envelopes were they kept — and the state
+    restored from its serialized bytes, envelope.csv is the undisturbed run's, every value the
+    same bit for bit (both fold the same states in the same order)."""
+    mono = read_timeseries(solved / "timeseries.csv")
+    inputs = prescribed_wheel_inputs(mono)
+    plain, straight = tmp_path / "plain", tmp_path / "detour"
+    plain.mkdir()
+    straight.mkdir()
+    run_max, _ = run_slabtrack(fmu_dir, plain, inputs, plain / "envelope.csv")
+    middle = len(inputs) // 2
+    _, detour_max = run_slabtrack(fmu_dir, straight, inputs, straight / "envelope.csv",
+                                  detour=(middle, 30, 1e-4))
+    print(f"largest wheel[1].F: passage {run_max:.0f} N, detour {detour_max:.0f} N")
+    assert detour_max > 1.2 * run_max, "the detour would not have widened the envelopes"
+    header, want = read_envelope(plain / "envelope.csv")
+    _, got = read_envelope(straight / "envelope.csv")
+    assert got.shape == want.shape
+    same = np.array_equal(got, want, equal_nan=True)
+    if not same:
+        errors = column_errors(got, want)
+        worst = max(errors, key=errors.get)
+        pytest.fail(f"{header[worst]} differs by {errors[worst]:.2e} of its largest value")
