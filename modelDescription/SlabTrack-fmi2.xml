@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{07b7c1ba-1e97-96cb-125a-43c014c0dae4}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{87af4434-c2da-9b4d-d4f6-f3e11b92528e}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -460,8 +460,8 @@
     <ScalarVariable name="wheel[1].vz" valueReference="10002" description="Vertical velocity of wheel 1 (extrapolates z inside a step; at most 150 m/s either way)" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN" nominal="100000.0"/>
+    <ScalarVariable name="wheel[1].F" valueReference="10003" description="Wheel-rail contact force of wheel 1 (positive in compression; the contact pushes only, so never below 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN" min="0.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[1].rail_z" valueReference="10004" description="Rail displacement under wheel 1 (positive downward)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
@@ -478,8 +478,8 @@
     <ScalarVariable name="wheel[2].vz" valueReference="10012" description="Vertical velocity of wheel 2 (extrapolates z inside a step; at most 150 m/s either way)" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN" nominal="100000.0"/>
+    <ScalarVariable name="wheel[2].F" valueReference="10013" description="Wheel-rail contact force of wheel 2 (positive in compression; the contact pushes only, so never below 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN" min="0.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[2].rail_z" valueReference="10014" description="Rail displacement under wheel 2 (positive downward)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
@@ -496,8 +496,8 @@
     <ScalarVariable name="wheel[3].vz" valueReference="10022" description="Vertical velocity of wheel 3 (extrapolates z inside a step; at most 150 m/s either way)" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN" nominal="100000.0"/>
+    <ScalarVariable name="wheel[3].F" valueReference="10023" description="Wheel-rail contact force of wheel 3 (positive in compression; the contact pushes only, so never below 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN" min="0.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[3].rail_z" valueReference="10024" description="Rail displacement under wheel 3 (positive downward)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>
@@ -514,8 +514,8 @@
     <ScalarVariable name="wheel[4].vz" valueReference="10032" description="Vertical velocity of wheel 4 (extrapolates z inside a step; at most 150 m/s either way)" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0" min="-150.0" max="150.0" nominal="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" displayUnit="kN" nominal="100000.0"/>
+    <ScalarVariable name="wheel[4].F" valueReference="10033" description="Wheel-rail contact force of wheel 4 (positive in compression; the contact pushes only, so never below 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN" min="0.0" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel[4].rail_z" valueReference="10034" description="Rail displacement under wheel 4 (positive downward)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" nominal="0.001"/>

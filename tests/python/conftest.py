@@ -109,18 +109,21 @@ def monolithic(slabtrack_bin, tmp_path_factory) -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def default_cosim(slabtrack_bin, fmu_dir, tmp_path_factory):
-    """`slabtrack cosim` of examples/default.ssd, memoized per (algorithm, step) for the session.
+    """`slabtrack cosim` of examples/default.ssd, memoized per (algorithm, step, extrapolation)
+    for the session (the extrapolation given explicitly, so that the system file's does not
+    apply).
 
-    Returns a function `(algorithm, step) -> (timeseries, completed process)`."""
+    Returns a function `(algorithm, step, extrapolation="none") -> (timeseries, completed
+    process)`."""
     runs = {}
 
-    def run(algorithm: str, step: float):
-        key = (algorithm, step)
+    def run(algorithm: str, step: float, extrapolation: str = "none"):
+        key = (algorithm, step, extrapolation)
         if key not in runs:
-            out = tmp_path_factory.mktemp(f"cosim-{algorithm}-{step:g}")
+            out = tmp_path_factory.mktemp(f"cosim-{algorithm}-{step:g}-{extrapolation}")
             proc = subprocess.run(
                 [slabtrack_bin, "cosim", DEFAULT_SSD, "--algorithm", algorithm,
-                 "--step", repr(step), "--out", out],
+                 "--step", repr(step), "--extrapolation", extrapolation, "--out", out],
                 cwd=ROOT, capture_output=True, text=True, timeout=600,
             )
             assert proc.returncode == 0, proc.stderr

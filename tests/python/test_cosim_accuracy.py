@@ -4,15 +4,19 @@
    solver recorded, reproduces the monolithic wheel forces and rail displacements (FMI 2.0 and
    3.0, bit-identical to each other).
 2. `slabtrack cosim` (RailVehicle + SlabTrack) stays within a stated relative L2 error of the
-   monolithic wheel force; the table of every algorithm and step in docs/results.md comes from
-   `examples/cosim_table.py`.
+   monolithic wheel force; with the wheel forces extrapolated linearly (the default system) the
+   error is second order in the communication step. The table of every algorithm and step in
+   docs/results.md comes from `examples/cosim_table.py`.
 """
+
+import json
+import subprocess
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import DT, STATIC_WHEEL_LOAD, relative_l2
+from conftest import DT, ROOT, STATIC_WHEEL_LOAD, read_timeseries, relative_l2
 
 WHEELS = range(1, 5)
 
@@ -122,3 +126,57 @@ def test_master_against_the_monolithic_solver(default_cosim, monolithic, algorit
     assert error < limit
     # The coupled initialization starts both from the same static equilibrium.
     assert force[0] == pytest.approx(STATIC_WHEEL_LOAD, rel=1e-9)
+
+
+def force_error(data, monolithic, k=1):
+    """Relative L2 difference of wheel[k].F against the monolithic run at Δt = 1e-4 s,
+    interpolated linearly at the co-simulation's communication points."""
+    reference = np.interp(data["time"], monolithic["time"], monolithic[f"wheel[{k}].F"])
+    return relative_l2(data[f"wheel[{k}].F"], reference)
+
+
+def test_linear_extrapolation_is_second_order(default_cosim, monolithic):
+    """Gauss–Seidel with `--extrapolation linear` (RailVehicle steps on the wheel forces
+    extrapolated to the step's end from the last two communication points) against the
+    monolithic run at Δt = 1e-4 s, at h = 2.5e-4, 5e-4 and 1e-3 s.
+
+    RailVehicle's Newmark step (average acceleration, one substep at h ≤ its Δt) satisfies the
+    equation of motion at the step's end with the force it holds, so a force held at its value
+    at the step's start lags by h (first order) and one extrapolated to the step's end errs by
+    O(h²). The error also holds SlabTrack's own Δt error (second order: the monolithic solver
+    at Δt = 5e-4 s against 1e-4 s, 3.4e-4). Required: each halving of h divides the error by
+    at least 3 (second order gives 4, first order 2; measured 3.43 from 5e-4 to 2.5e-4 s and
+    4.15 from 1e-3 to 5e-4 s, against 2.35 and 2.32 with the forces held), and the error at the
+    default system's 5e-4 s within 1e-3 on every wheel (measured 4.1e-4 for wheel 1, 5.8e-4
+    at most). Extrapolating to the step's midpoint instead was measured first order (4.0e-4,
+    8.9e-4, 1.7e-3)."""
+    steps = (2.5e-4, 5e-4, 1e-3)
+    linear = [force_error(default_cosim("gauss-seidel", h, "linear")[0], monolithic)
+              for h in steps]
+    held = [force_error(default_cosim("gauss-seidel", h)[0], monolithic) for h in steps]
+    for h, e, e0 in zip(steps, linear, held):
+        print(f"gauss-seidel h={h:g}: linear {e:.3e}, held {e0:.3e}")
+    assert linear[1] / linear[0] > 3, linear
+    assert linear[2] / linear[1] > 3, linear
+    # The forces held: first order, the ratios near 2 (a check that the comparison can fail).
+    assert held[1] / held[0] < 3 and held[2] / held[1] < 3, held
+    data, _ = default_cosim("gauss-seidel", 5e-4, "linear")
+    for k in WHEELS:
+        assert force_error(data, monolithic, k) < 1e-3, k
+
+
+def test_the_default_system_is_within_1e_3_of_the_monolithic_force(slabtrack_bin, fmu_dir,
+                                                                      monolithic, tmp_path):
+    """The README's main job as it stands (`slabtrack cosim`, examples/default.ssd at its own
+    step and algorithm): the wheel force within 1e-3 relative L2 of the monolithic run at
+    Δt = 1e-4 s on every wheel (measured: 4.1e-4 for wheel 1, 5.8e-4 at most), and the run's
+    summary says what it ran."""
+    proc = subprocess.run([slabtrack_bin, "cosim", "--out", tmp_path], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert (summary["algorithm"], summary["step"], summary["extrapolation"]) == (
+        "gauss-seidel", 5e-4, "linear")
+    data = read_timeseries(tmp_path / "timeseries.csv")
+    for k in WHEELS:
+        assert force_error(data, monolithic, k) < 1e-3, k

@@ -7,7 +7,7 @@ those of the monolithic solver (`slabtrack solve`), default case at h = Δt = 1e
    (measured: 3.5e-11).
 2. `slabtrack cosim --out DIR` (RailVehicle + SlabTrack) writes DIR/envelope.csv and
    DIR/envelope.png; its columns agree with the solver's to the accuracy of the coupling at
-   h = Δt (test_cosim_accuracy.py): within 1 % (measured: 1.6e-3 at most).
+   h = Δt (test_cosim_accuracy.py): within 1 % (measured: 1.1e-3 at most).
 """
 
 import csv
@@ -80,13 +80,15 @@ def test_slabtrack_with_prescribed_kinematics_writes_the_solvers_envelope(fmu_di
 
 
 def test_cosim_writes_the_envelope(slabtrack_bin, fmu_dir, solved, tmp_path):
-    """`slabtrack cosim --out DIR` at h = Δt (Gauss-Seidel, SlabTrack's envelope.file set by
-    the master) writes envelope.csv and envelope.png. Against the solver's: the static columns
-    are the same computation (1e-12; measured: equal); the passage's columns within 1 % of
-    each column's largest magnitude, the co-simulation's coupling error at h = 1e-4 s
-    (test_cosim_accuracy.py: the wheel force within 3e-4 relative L2, its dynamic part within
-    2.0 %). Measured: 1.6e-3 (fastener_force_max_N), 1.1e-3 (rail_moment_min_Nm), the gaps
-    1.5e-4. A one-step lag of the coupling or a missed fold gives more than 1 %."""
+    """`slabtrack cosim --out DIR` at h = Δt (the default system's Gauss-Seidel with the wheel
+    forces extrapolated linearly, SlabTrack's envelope.file set by the master) writes
+    envelope.csv and envelope.png. Against the solver's: the static columns are the same
+    computation (1e-12; measured: equal); the passage's columns within 1 % of each column's
+    largest magnitude, the co-simulation's coupling error at h = 1e-4 s (test_cosim_accuracy.py:
+    with the forces held, the wheel force within 3e-4 relative L2 and its dynamic part within
+    2.0 %; extrapolated, less). Measured: 1.1e-3 (rail_moment_min_Nm), 6.3e-4
+    (fastener_force_max_N), the gaps 2.3e-6 (with the forces held: 1.1e-3, 1.6e-3, 1.5e-4). A
+    one-step lag of the coupling or a missed fold gives more than 1 %."""
     proc = subprocess.run(
         [slabtrack_bin, "cosim", DEFAULT_SSD, "--step", repr(DT), "--out", tmp_path],
         cwd=ROOT, capture_output=True, text=True, timeout=600,

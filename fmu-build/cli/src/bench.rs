@@ -252,15 +252,17 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
 
     if !args.no_cosim {
         let step = format!("{dt}");
-        let (cosim, cosim_step, _, cosim_steps, _) = measure(
+        let (cosim, cosim_step, _, cosim_steps, cosim_summary) = measure(
             &exe,
             &["cosim", "--step", &step, "--algorithm", "gauss-seidel"],
             &out.join("cosim"),
             args.repeat,
         )?;
         println!(
-            "\nco-simulation of the default case (SlabTrack + RailVehicle FMUs, Gauss-Seidel, step = dt = {dt} s): \
-             {cosim:.3} s wall (whole process), {:.2} x the monolithic run (time loop {:.4} ms per step, {:.2} x)",
+            "\nco-simulation of the default case (SlabTrack + RailVehicle FMUs, Gauss-Seidel, {} extrapolation, \
+             step = dt = {dt} s): {cosim:.3} s wall (whole process), {:.2} x the monolithic run (time loop {:.4} ms \
+             per step, {:.2} x)",
+            cosim_summary["extrapolation"].as_str().unwrap_or("?"),
             cosim / solve,
             cosim_step * 1e3,
             cosim_step / loop_step
@@ -280,8 +282,10 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         let sim = summary["simulated_s"].as_f64().unwrap_or(f64::NAN);
         let h = summary["step"].as_f64().unwrap_or(f64::NAN);
         println!(
-            "the main job (`slabtrack cosim`: examples/default.ssd, Gauss-Seidel at {h} s): {main:.3} s wall \
-             (whole process), real-time factor {:.2}; `--record={LEAN}`: {lean:.3} s, real-time factor {:.2}",
+            "the main job (`slabtrack cosim`: examples/default.ssd, {} with {} extrapolation at {h} s): {main:.3} s \
+             wall (whole process), real-time factor {:.2}; `--record={LEAN}`: {lean:.3} s, real-time factor {:.2}",
+            summary["algorithm"].as_str().unwrap_or("?"),
+            summary["extrapolation"].as_str().unwrap_or("?"),
             sim / main,
             sim / lean
         );

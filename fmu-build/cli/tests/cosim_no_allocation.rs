@@ -1,5 +1,6 @@
 //! The master's communication step allocates nothing: the bundled master runs the default
-//! system (`examples/default.ssd`) under each algorithm, and the force coupling
+//! system (`examples/default.ssd`) under each algorithm, Jacobi and Gauss–Seidel also with the
+//! inputs extrapolated linearly, and the force coupling
 //! (`examples/force.ssd`, iterative with the interface Jacobian), with a counting global
 //! allocator; the count may not move from the row after the first step to the last row. The
 //! FMUs, loaded as shared libraries, allocate through their own allocator: their steps are
@@ -12,7 +13,9 @@ use slabtrack_test_support::Counting;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use slabtrack_cosim::{Algorithm, Master, RecordError, Recorder, Settings, SystemStructure};
+use slabtrack_cosim::{
+    Algorithm, Extrapolation, Master, RecordError, Recorder, Settings, SystemStructure,
+};
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -56,10 +59,16 @@ fn scratch() -> (tempfile::TempDir, PathBuf) {
 
 /// Runs `system` for 0.05 s (100 steps of 5e-4 s) and returns the allocations from the row
 /// after the first step to the last.
-fn allocations_in_steps(system: &Path, algorithm: Algorithm, jacobian: bool) -> usize {
+fn allocations_in_steps(
+    system: &Path,
+    algorithm: Algorithm,
+    extrapolation: Extrapolation,
+    jacobian: bool,
+) -> usize {
     let system = SystemStructure::load(system).expect("system");
     let mut settings = Settings::new(0.0, 0.05, 5e-4, algorithm);
     settings.interface_jacobian = jacobian;
+    settings.extrapolation = extrapolation;
     let mut master = Master::build(&system, settings).expect("master");
     let mut counts = Counts {
         at_row: Vec::with_capacity(200),
@@ -78,20 +87,28 @@ fn allocations_in_steps(system: &Path, algorithm: Algorithm, jacobian: bool) -> 
 fn communication_steps_do_not_allocate() {
     let (_dir, examples) = scratch();
     let default = examples.join("default.ssd");
-    for algorithm in [
-        Algorithm::Jacobi,
-        Algorithm::GaussSeidel,
-        Algorithm::Iterative,
+    for (algorithm, extrapolation) in [
+        (Algorithm::Jacobi, Extrapolation::None),
+        (Algorithm::Jacobi, Extrapolation::Linear),
+        (Algorithm::GaussSeidel, Extrapolation::None),
+        (Algorithm::GaussSeidel, Extrapolation::Linear),
+        (Algorithm::Iterative, Extrapolation::None),
     ] {
         assert_eq!(
-            allocations_in_steps(&default, algorithm, false),
+            allocations_in_steps(&default, algorithm, extrapolation, false),
             0,
-            "allocations in 99 steps of default.ssd under {}",
-            algorithm.as_str()
+            "allocations in 99 steps of default.ssd under {}, extrapolation {}",
+            algorithm.as_str(),
+            extrapolation.as_str()
         );
     }
     assert_eq!(
-        allocations_in_steps(&examples.join("force.ssd"), Algorithm::Iterative, true),
+        allocations_in_steps(
+            &examples.join("force.ssd"),
+            Algorithm::Iterative,
+            Extrapolation::None,
+            true
+        ),
         0,
         "allocations in 99 steps of force.ssd (iterative, interface Jacobian)"
     );

@@ -140,6 +140,43 @@ fn bad_settings_are_refused() {
     let (code, err) = cosim(&["s.ssd", "--step=0"], dir.path());
     assert_eq!(code, 1);
     assert!(err.contains("--step 0"), "{err}");
+    let (code, err) = cosim(
+        &[
+            "s.ssd",
+            "--algorithm",
+            "iterative",
+            "--extrapolation",
+            "linear",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("--extrapolation linear: for --algorithm jacobi or gauss-seidel"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.path().join("e.ssd"),
+        SSD.replace("CONNECTIONS", "")
+            .replace(
+                r#"xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">"#,
+                r#"xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon">"#,
+            )
+            .replace(
+                r#"stopTime="1"/>"#,
+                r#"stopTime="1"><ssd:Annotations><ssc:Annotation type="org.slabtrack.cosim">
+      <CoSimulation stepSize="1e-3" algorithm="gauss-seidel" extrapolation="cubic"/>
+    </ssc:Annotation></ssd:Annotations></ssd:DefaultExperiment>"#,
+            ),
+    )
+    .unwrap();
+    let (code, err) = cosim(&["e.ssd"], dir.path());
+    assert_eq!(code, 1);
+    assert!(
+        err.contains(r#"annotation extrapolation="cubic": expected none or linear"#),
+        "{err}"
+    );
 }
 
 fn write_archive(path: &Path, build: impl FnOnce(&mut zip::ZipWriter<std::fs::File>)) {

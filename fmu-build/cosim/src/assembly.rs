@@ -27,6 +27,12 @@ pub(crate) struct Assembled {
     pub(crate) order: Vec<usize>,
     /// Each connection's floor of the interface tolerance: its input's nominal.
     pub(crate) floors: Vec<f64>,
+    /// Each connection's range for an extrapolated value: the source output's declared range
+    /// through the connection's transformation, within the destination input's.
+    pub(crate) ranges: Vec<(f64, f64)>,
+    /// Each connection whose source steps after its destination (or at once with it, under
+    /// Jacobi): its destination steps on a value from the start of the step.
+    pub(crate) lagged: Vec<bool>,
     pub(crate) columns: Vec<String>,
     pub(crate) connections: Vec<Connection>,
 }
@@ -48,7 +54,28 @@ pub(crate) fn assemble(
         &raws.iter().map(|r| (r.dst, r.dst_var)).collect::<Vec<_>>(),
         hooks,
     )?;
-    conventions::apply(&mut instances, system, &raws, settings.algorithm)?;
+    conventions::apply(&mut instances, system, &raws, settings)?;
+    let ranges = raws
+        .iter()
+        .map(|r| {
+            let declared = |c: usize, v: usize| instances[c].model_description().variables[v].range;
+            let (lo, hi) = declared(r.src, r.src_var);
+            let (lo, hi) = (
+                r.factor * lo.unwrap_or(f64::NEG_INFINITY) + r.offset,
+                r.factor * hi.unwrap_or(f64::INFINITY) + r.offset,
+            );
+            // A negative factor turns the range over; a zero one maps it to the offset (an
+            // infinite bound times zero is NaN, which the comparisons below discard).
+            let (lo, hi) = if r.factor < 0.0 { (hi, lo) } else { (lo, hi) };
+            let (dst_lo, dst_hi) = declared(r.dst, r.dst_var);
+            let lo = dst_lo.map_or(lo, |d| if lo > d { lo } else { d });
+            let hi = dst_hi.map_or(hi, |d| if hi < d { hi } else { d });
+            (
+                if lo.is_nan() { f64::NEG_INFINITY } else { lo },
+                if hi.is_nan() { f64::INFINITY } else { hi },
+            )
+        })
+        .collect();
 
     let n = instances.len();
     let (links, in_vars, out_vars, mut in_links) = lay_out(&raws, n);
@@ -75,6 +102,10 @@ pub(crate) fn assemble(
             nodes[l.dst].back_edge = true;
         }
     }
+    let lagged = links
+        .iter()
+        .map(|l| settings.algorithm == Algorithm::Jacobi || position[l.src] >= position[l.dst])
+        .collect();
 
     let floors = links
         .iter()
@@ -95,6 +126,8 @@ pub(crate) fn assemble(
         links,
         order,
         floors,
+        ranges,
+        lagged,
         columns,
         connections,
     })

@@ -3,7 +3,8 @@
 //! A component that declares the enumeration parameter `input.timing` (SlabTrack does) is told
 //! when the inputs it gets hold: `start` (the communication point) under Jacobi, `end` (the end
 //! of the step) under Gauss–Seidel and the iterative algorithm, which set inputs after stepping
-//! the components before it. A component that declares the enumeration parameter
+//! the components before it, and under Jacobi with linear extrapolation, which sets the values
+//! extrapolated to the step's end. A component that declares the enumeration parameter
 //! `initialization` with an item `coupled` is set to it when every component it is connected
 //! to declares it too (see [`apply`]). The system file's parameters are bound after both, so it
 //! may still set either explicitly.
@@ -12,7 +13,7 @@ use slabtrack_fmi_import::{Causality, FmuInstance, Value};
 
 use crate::exchange::Resolved;
 use crate::system_structure::{Parameter, ParameterValue};
-use crate::{Algorithm, CosimError, SystemStructure};
+use crate::{Algorithm, CosimError, Extrapolation, Settings, SystemStructure};
 
 /// Applies the conventions, then binds every parameter of the system file, component by
 /// component.
@@ -20,7 +21,7 @@ pub(crate) fn apply(
     instances: &mut [FmuInstance],
     system: &SystemStructure,
     raws: &[Resolved],
-    algorithm: Algorithm,
+    settings: &Settings,
 ) -> Result<(), CosimError> {
     // A component that declares the enumeration
     // parameter `input.timing` (SlabTrack does) is first told when the inputs it gets hold:
@@ -33,9 +34,12 @@ pub(crate) fn apply(
     // does not follow the convention (a third-party vehicle, seated on a rigid rail or on
     // rail_z as it sees fit) gets the default one-pass start, which needs no cooperation.
     // The system file may still set either explicitly.
-    let timing = match algorithm {
-        Algorithm::Jacobi => "start",
-        Algorithm::GaussSeidel | Algorithm::Iterative => "end",
+    // Under Jacobi with linear extrapolation the inputs set before a step are the extrapolated
+    // values at its end.
+    let timing = match (settings.algorithm, settings.extrapolation) {
+        (Algorithm::Jacobi, Extrapolation::None) => "start",
+        (Algorithm::Jacobi, Extrapolation::Linear)
+        | (Algorithm::GaussSeidel | Algorithm::Iterative, _) => "end",
     };
     let declares_coupled: Vec<bool> = instances
         .iter()

@@ -127,7 +127,7 @@ pub mod step_times;
 pub mod system_structure;
 mod terminal_coupling;
 
-pub use algorithm::Algorithm;
+pub use algorithm::{Algorithm, Extrapolation};
 pub use error::{CosimError, RecordError};
 pub use hooks::{MasterHooks, StderrMasterHooks};
 pub use master::{

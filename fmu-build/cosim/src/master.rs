@@ -16,7 +16,9 @@ use crate::exchange::{Link, Node};
 use crate::interface_solver::InterfaceSolver;
 pub use crate::settings::{DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, Settings};
 use crate::system_structure::{Connection, SystemStructure};
-use crate::{Algorithm, CosimError, MasterHooks, Recorder, StderrMasterHooks, StepTimes};
+use crate::{
+    Algorithm, CosimError, Extrapolation, MasterHooks, Recorder, StderrMasterHooks, StepTimes,
+};
 
 /// What a run did.
 #[derive(Debug, Clone)]
@@ -52,6 +54,13 @@ pub struct Master {
     pub(crate) u: Vec<f64>,
     pub(crate) g: Vec<f64>,
     pub(crate) u_prev: Vec<f64>,
+    /// Each lagged connection's value G at the communication point before the last (linear
+    /// extrapolation).
+    pub(crate) held: Vec<f64>,
+    /// The step that ended at the last communication point, s (linear extrapolation).
+    pub(crate) h_prev: f64,
+    pub(crate) ranges: Vec<(f64, f64)>,
+    pub(crate) lagged: Vec<bool>,
     pub(crate) jac: Vec<f64>,
     pub(crate) solver: InterfaceSolver,
     pub(crate) row: Vec<f64>,
@@ -79,6 +88,8 @@ impl Master {
             links,
             order,
             floors,
+            ranges,
+            lagged,
             columns,
             connections,
         } = assembly::assemble(system, &settings, &*hooks)?;
@@ -94,6 +105,10 @@ impl Master {
             order,
             solver: InterfaceSolver::new(floors, m.min(20)),
             u_prev: u.clone(),
+            held: u.clone(),
+            h_prev: settings.step,
+            ranges,
+            lagged,
             g: vec![0.0; m],
             u,
             jac: vec![0.0; m * m],
@@ -196,6 +211,8 @@ impl Master {
         info.init_residual = residual;
         self.exchange()?;
         self.u_prev.copy_from_slice(&self.u);
+        self.held.copy_from_slice(&self.u);
+        self.h_prev = s.step;
         self.record(s.start, 0, recorder)?;
 
         let result = (|| -> Result<(), CosimError> {
@@ -331,6 +348,31 @@ impl Master {
         }
     }
 
+    /// As [`Master::pull`] for a step of length `h`, with each lagged link's value extrapolated
+    /// linearly to the step's end from the last two communication points and kept within its
+    /// range ([`Extrapolation::Linear`]; the plain pull otherwise).
+    fn pull_for_step(&mut self, c: usize, h: f64) {
+        if self.settings.extrapolation == Extrapolation::None
+            || self.settings.algorithm == Algorithm::Iterative
+        {
+            self.pull(c);
+            return;
+        }
+        let ratio = h / self.h_prev;
+        for &l in &self.nodes[c].in_links {
+            let link = self.links[l];
+            let now = link.factor * self.nodes[link.src].out_vals[link.src_slot] + link.offset;
+            self.u[l] = if self.lagged[l] {
+                let (lo, hi) = self.ranges[l];
+                let ahead = now + ratio * (now - self.held[l]);
+                self.held[l] = now;
+                ahead.max(lo).min(hi)
+            } else {
+                now
+            };
+        }
+    }
+
     fn read_outputs(&mut self, c: usize) -> Result<(), CosimError> {
         let node = &mut self.nodes[c];
         Ok(node.inst.get_real(&node.out_vrs, &mut node.out_vals)?)
@@ -357,20 +399,28 @@ impl Master {
     }
 
     fn step_jacobi(&mut self, t: f64, h: f64) -> Result<(), CosimError> {
+        if self.settings.extrapolation == Extrapolation::Linear {
+            for c in 0..self.nodes.len() {
+                self.pull_for_step(c, h);
+                self.set_inputs(c)?;
+            }
+        }
         for node in &mut self.nodes {
             node.inst.do_step(t, h, false)?;
         }
+        self.h_prev = h;
         self.exchange()
     }
 
     fn step_gauss_seidel(&mut self, t: f64, h: f64) -> Result<(), CosimError> {
         for i in 0..self.order.len() {
             let c = self.order[i];
-            self.pull(c);
+            self.pull_for_step(c, h);
             self.set_inputs(c)?;
             self.nodes[c].inst.do_step(t, h, false)?;
             self.read_outputs(c)?;
         }
+        self.h_prev = h;
         Ok(())
     }
 

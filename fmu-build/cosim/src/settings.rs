@@ -1,7 +1,7 @@
 //! The run settings of a master: times, step, algorithm and the interface iteration's tolerance
 //! and cap.
 
-use crate::Algorithm;
+use crate::{Algorithm, Extrapolation};
 
 /// Run settings (after the caller's, the system file's and the FMUs' defaults have been merged).
 #[derive(Debug, Clone)]
@@ -26,6 +26,9 @@ pub struct Settings {
     /// derivatives are those of the step map, as the force-coupled SlabTrack's compliance
     /// is); otherwise the multi-secant updates start from a fixed-point step.
     pub interface_jacobian: bool,
+    /// Under Jacobi and Gauss–Seidel: what a component holds over a step for an input whose
+    /// source has not yet stepped (see [`Extrapolation`]); not used by the iterative algorithm.
+    pub extrapolation: Extrapolation,
 }
 
 /// The interface residual tolerance of `slabtrack cosim` (`--tolerance`).
@@ -35,7 +38,7 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 50;
 
 impl Settings {
     /// A run from `start` to `stop` with communication step `step`, the default tolerance and
-    /// iteration cap, `loggingOn = false`.
+    /// iteration cap, `loggingOn = false`, no extrapolation.
     pub fn new(start: f64, stop: f64, step: f64, algorithm: Algorithm) -> Settings {
         Settings {
             start,
@@ -46,6 +49,7 @@ impl Settings {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             logging_on: false,
             interface_jacobian: false,
+            extrapolation: Extrapolation::None,
         }
     }
 }

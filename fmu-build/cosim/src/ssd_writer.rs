@@ -18,10 +18,10 @@ use std::path::{Component as PathPart, Path, PathBuf};
 use slabtrack_fmi_import::xml_tree::escape;
 use slabtrack_fmi_import::{Causality, DataType, Value};
 
-use crate::Master;
 use crate::system_structure::{
     ANNOTATION_TYPE, NS_SSC, NS_SSD, NS_SSV, ParameterValue, SystemStructure,
 };
+use crate::{Algorithm, Extrapolation, Master};
 
 impl Master {
     /// The SSP 2.0 `.ssd` text of the system this master runs, built from `system` (the
@@ -180,7 +180,7 @@ impl Master {
             "    </ssd:Connections>\n  </ssd:System>\n  \
              <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\">\n    \
              <ssd:Annotations>\n      <ssc:Annotation type=\"{ANNOTATION_TYPE}\">\n        \
-             <CoSimulation stepSize=\"{:?}\" algorithm=\"{}\"{}/>\n      </ssc:Annotation>\n    \
+             <CoSimulation stepSize=\"{:?}\" algorithm=\"{}\"{}{}/>\n      </ssc:Annotation>\n    \
              </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
              </ssd:SystemStructureDescription>\n",
             s.start,
@@ -189,6 +189,11 @@ impl Master {
             s.algorithm.as_str(),
             if s.interface_jacobian {
                 " interfaceJacobian=\"true\""
+            } else {
+                ""
+            },
+            if s.extrapolation == Extrapolation::Linear && s.algorithm != Algorithm::Iterative {
+                " extrapolation=\"linear\""
             } else {
                 ""
             }

@@ -17,7 +17,8 @@
 //!       <TerminalConnection startElement=… [startTerminal=…] endElement=… [endTerminal=…]/>
 //!   ssd:DefaultExperiment startTime stopTime
 //!     ssd:Annotations/ssc:Annotation type="org.slabtrack.cosim"
-//!       <CoSimulation stepSize=… algorithm=… [interfaceJacobian="true"]/>   (this master's extension)
+//!       <CoSimulation stepSize=… algorithm=… [interfaceJacobian="true"] [extrapolation=…]/>
+//!                                                                     (this master's extension)
 //! ```
 //!
 //! SSP 2.0 keeps the namespaces of SSP 1.0 (`http://ssp-standard.org/SSP1/…`) and tells itself
@@ -237,6 +238,9 @@ pub struct SystemStructure {
     /// `interfaceJacobian` of this master's annotation (the iterative algorithm's Newton
     /// step from the FMUs' directional derivatives).
     pub interface_jacobian: Option<String>,
+    /// `extrapolation` of this master's annotation (`none` or `linear`, see
+    /// [`Extrapolation`](crate::Extrapolation)).
+    pub extrapolation: Option<String>,
     /// The folder an .ssp archive was unpacked into, removed when the last clone is dropped.
     pub package: Option<Arc<tempfile::TempDir>>,
 }
@@ -414,6 +418,9 @@ impl SystemStructure {
             algorithm: ours.and_then(|o| o.attr("algorithm")).map(str::to_owned),
             interface_jacobian: ours
                 .and_then(|o| o.attr("interfaceJacobian"))
+                .map(str::to_owned),
+            extrapolation: ours
+                .and_then(|o| o.attr("extrapolation"))
                 .map(str::to_owned),
             package: None,
         })

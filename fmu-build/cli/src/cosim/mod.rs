@@ -41,8 +41,8 @@ use std::time::Duration;
 use serde_json::{Map, Value};
 use slabtrack::params::{MAX_STEPS, number, sig_down, sig_up};
 use slabtrack_cosim::{
-    Algorithm, CosimError, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, Master, Settings,
-    SystemStructure,
+    Algorithm, CosimError, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, Extrapolation, Master,
+    Settings, SystemStructure,
 };
 
 use crate::interrupt::Interrupt;
@@ -72,6 +72,26 @@ impl From<AlgorithmArg> for Algorithm {
     }
 }
 
+/// `--extrapolation` (the master's [`Extrapolation`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExtrapolationArg {
+    /// A component holds an input from a component not yet stepped at its value at the
+    /// communication point.
+    None,
+    /// It gets that input extrapolated linearly to the step's end from the last two
+    /// communication points (within the declared ranges).
+    Linear,
+}
+
+impl From<ExtrapolationArg> for Extrapolation {
+    fn from(e: ExtrapolationArg) -> Extrapolation {
+        match e {
+            ExtrapolationArg::None => Extrapolation::None,
+            ExtrapolationArg::Linear => Extrapolation::Linear,
+        }
+    }
+}
+
 /// Why `slabtrack cosim` stopped: the master's errors, and the results that could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
@@ -95,6 +115,12 @@ pub struct CosimArgs {
     /// Coupling algorithm [default: from the .ssd annotation, else gauss-seidel]
     #[arg(long, value_enum)]
     pub algorithm: Option<AlgorithmArg>,
+    /// Under jacobi and gauss-seidel, what a component is given for an input whose source has
+    /// not yet stepped: its value at the communication point (none) or that value extrapolated
+    /// linearly to the step's end (linear) [default: from the .ssd annotation extrapolation,
+    /// else none]
+    #[arg(long, value_enum)]
+    pub extrapolation: Option<ExtrapolationArg>,
     /// Stop time (s) [default: the .ssd DefaultExperiment stopTime]
     #[arg(long)]
     pub stop: Option<f64>,
@@ -449,6 +475,23 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         })?,
         (None, None) => Algorithm::GaussSeidel,
     };
+    let extrapolation = match (&args.extrapolation, &system.extrapolation) {
+        (Some(e), _) => Extrapolation::from(*e),
+        (None, Some(name)) => Extrapolation::parse(name).ok_or_else(|| CosimError::Ssd {
+            path: path.clone(),
+            message: format!("annotation extrapolation=\"{name}\": expected none or linear"),
+        })?,
+        (None, None) => Extrapolation::None,
+    };
+    if args.extrapolation == Some(ExtrapolationArg::Linear) && algorithm == Algorithm::Iterative {
+        return Err(CosimError::Settings(
+            "--extrapolation linear: for --algorithm jacobi or gauss-seidel; the iterative \
+             algorithm already starts each step from the linear extrapolation and iterates to \
+             the step's end"
+                .into(),
+        )
+        .into());
+    }
     let start = system.start_time.unwrap_or(0.0);
     let step = args.step.or(system.step).unwrap_or(1e-4);
     let stop = args.stop.or(system.stop_time).ok_or_else(|| {
@@ -542,6 +585,7 @@ pub fn run(args: &CosimArgs, interrupt: &Interrupt) -> Result<(), CliError> {
         max_iterations: args.max_iterations,
         logging_on: args.log,
         interface_jacobian,
+        extrapolation,
     };
     let sup = Supervisor::new(interrupt.clone(), step_timeout);
     if let Some(package) = &system.package {
@@ -567,8 +611,9 @@ fn run_with(
     settings: Settings,
     args: &CosimArgs,
 ) -> Result<(), CliError> {
-    let (algorithm, step, start, stop) = (
+    let (algorithm, extrapolation, step, start, stop) = (
         settings.algorithm,
+        settings.extrapolation,
         settings.step,
         settings.start,
         settings.stop,
@@ -593,6 +638,14 @@ fn run_with(
     );
     let mut extra = Map::new();
     extra.insert("algorithm".into(), algorithm.as_str().into());
+    extra.insert(
+        "extrapolation".into(),
+        if algorithm == Algorithm::Iterative {
+            Value::Null
+        } else {
+            extrapolation.as_str().into()
+        },
+    );
     extra.insert("step".into(), step.into());
     extra.insert("system".into(), path.display().to_string().into());
     extra.insert("system_name".into(), system.name.clone().into());

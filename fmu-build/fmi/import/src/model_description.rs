@@ -90,6 +90,9 @@ pub struct ModelVariable {
     pub nominal: f64,
     /// Start value as written, if any.
     pub start: Option<String>,
+    /// `min` and `max` declared on a floating-point variable's own element (`None` where a side
+    /// is not declared there, and for the other types).
+    pub range: (Option<f64>, Option<f64>),
     /// True for FMI 3 array variables (with `Dimension` children).
     pub is_array: bool,
     /// `declaredType`, if any (names an enumeration's items for Enumeration variables).
@@ -483,11 +486,26 @@ fn variables_fmi2(
             unit,
             nominal,
             start: type_el.attr("start").map(str::to_owned),
+            range: if ty.is_float() {
+                declared_range(type_el)
+            } else {
+                (None, None)
+            },
             is_array: false,
             declared_type: type_el.attr("declaredType").map(str::to_owned),
         });
     }
     Ok(vars)
+}
+
+/// `min` and `max` of a floating-point variable's element, already checked to be numbers by
+/// `check_numbers` (an array's list of numbers declares none).
+fn declared_range(el: &Element) -> (Option<f64>, Option<f64>) {
+    let bound = |attr| {
+        el.attr(attr)
+            .and_then(|v: &str| v.trim().parse::<f64>().ok())
+    };
+    (bound("min"), bound("max"))
 }
 
 fn variables_fmi3(
@@ -547,6 +565,11 @@ fn variables_fmi3(
             unit,
             nominal,
             start,
+            range: if ty.is_float() {
+                declared_range(v)
+            } else {
+                (None, None)
+            },
             is_array: v.child("Dimension").is_some(),
             declared_type: v.attr("declaredType").map(str::to_owned),
         });

@@ -422,10 +422,11 @@ const WHEEL_ROWS: [WheelRow; 10] = [
         q: WheelVar::F,
         causality: Causality::Output,
         unit: Some("N"),
-        description: "Wheel-rail contact force of wheel {n} (positive in compression)",
+        description: "Wheel-rail contact force of wheel {n} (positive in compression; the contact \
+                      pushes only, so never below 0)",
         start: WheelStart::None,
         nominal: Some(nominal::FORCE),
-        bounds: (None, None),
+        bounds: (Some(0.0), None),
         depends: &[WheelVar::X, WheelVar::Z],
         declared: Variants::KINEMATIC,
     },
