@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The co-simulation table of docs/results.md: error against the monolithic solver and wall time of
-`slabtrack cosim` (examples/default.ssd) for every algorithm and communication step.
+`slabtrack cosim` (examples/default.ssd) for every algorithm, extrapolation and communication step.
 
     .venv/bin/python examples/cosim_table.py [--steps 1e-4,2e-4,5e-4,1e-3]
 
@@ -23,7 +23,10 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXE = ROOT / "target" / "release" / "slabtrack"
-ALGORITHMS = ["jacobi", "gauss-seidel", "iterative"]
+# (algorithm, extrapolation): the explicit schemes with the inputs held and extrapolated; the
+# iterative scheme converges each step to its end and takes no extrapolation.
+VARIANTS = [("jacobi", "none"), ("jacobi", "linear"), ("gauss-seidel", "none"),
+            ("gauss-seidel", "linear"), ("iterative", None)]
 STATIC_WHEEL_LOAD = 76027.5
 
 
@@ -47,14 +50,16 @@ def main():
         mono = read(tmp / "solve" / "timeseries.csv")
         mono_wall = json.loads((tmp / "solve" / "summary.json").read_text())["wall_s"]
         print(f"monolithic solver: Δt = 1e-4 s, {mono_wall:.2f} s wall\n")
-        print("| algorithm | h (s) | rel. L2 of F | rel. L2 of F − mean | max F (N) | "
+        print("| algorithm | extrapolation | h (s) | rel. L2 of F | rel. L2 of F − mean | max F (N) | "
               "iterations/step (max) | wall (s) | status |")
-        print("|---|---|---|---|---|---|---|---|")
-        for algorithm in ALGORITHMS:
+        print("|---|---|---|---|---|---|---|---|---|")
+        for algorithm, extrapolation in VARIANTS:
             for h in steps:
-                out = tmp / f"{algorithm}-{h:g}"
+                out = tmp / f"{algorithm}-{extrapolation}-{h:g}"
+                extra = [] if extrapolation is None else ["--extrapolation", extrapolation]
                 proc = subprocess.run(
-                    [EXE, "cosim", "--algorithm", algorithm, "--step", repr(h), "--out", out],
+                    [EXE, "cosim", "--algorithm", algorithm, "--step", repr(h), *extra,
+                     "--out", out],
                     cwd=ROOT, capture_output=True, text=True,
                 )
                 summary = json.loads((out / "summary.json").read_text())
@@ -77,8 +82,8 @@ def main():
                     fmax = f"{np.max(force):,.0f}".replace(",", " ")
                 else:
                     e = ed = fmax = "–"
-                print(f"| {algorithm} | {h:g} | {e} | {ed} | {fmax} | {iters} | {wall:.2f} | "
-                      f"{status} |", flush=True)
+                print(f"| {algorithm} | {extrapolation or '–'} | {h:g} | {e} | {ed} | {fmax} | "
+                      f"{iters} | {wall:.2f} | {status} |", flush=True)
 
 
 if __name__ == "__main__":

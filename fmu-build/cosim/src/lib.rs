@@ -80,10 +80,19 @@
 //!   Gauss–Seidel, and counted in `unconverged_steps`. The iterations per step are the
 //!   `cosim.iterations` column; the most is `coupling_iterations_max`.
 //!
-//! Under `gauss-seidel` and `iterative` a component receives inputs that belong to the end of
-//! the step it is about to take. A component that declares the enumeration parameter
-//! `input.timing` (SlabTrack does) is set to `end` for these two algorithms and to `start` for
-//! `jacobi`, unless the system file sets it.
+//! Under `jacobi` and `gauss-seidel`, [`Settings::extrapolation`] says what a component is
+//! given for an input whose source has not yet stepped to the step's end (every input under
+//! `jacobi`; RailVehicle's `wheel[k].F` under `gauss-seidel`): its value at the communication
+//! point, held ([`Extrapolation::None`], first order in h), or that value extrapolated linearly
+//! to the step's end from the last two communication points and kept within the declared
+//! `min` / `max` of the source output and the destination input ([`Extrapolation::Linear`];
+//! second order under `gauss-seidel` for a component such as RailVehicle, whose Newmark step
+//! uses its input as the end-of-step value).
+//!
+//! Under `gauss-seidel` and `iterative`, and `jacobi` with linear extrapolation, a component
+//! receives inputs that belong to the end of the step it is about to take. A component that
+//! declares the enumeration parameter `input.timing` (SlabTrack does) is set to `end` for these
+//! and to `start` for `jacobi` with the inputs held, unless the system file sets it.
 //!
 //! # Output sampling convention
 //!
