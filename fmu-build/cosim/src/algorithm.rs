@@ -79,6 +79,35 @@ impl Extrapolation {
     }
 }
 
+/// The linear extrapolation to the step's end: `now` + `ratio` (`now` − `before`), where `before`
+/// is the value one step back and `ratio` = h / h′ (this step over the one before), kept within
+/// `range` (lower, upper; infinite where undeclared).
+pub(crate) fn extrapolate(now: f64, before: f64, ratio: f64, range: (f64, f64)) -> f64 {
+    (now + ratio * (now - before)).max(range.0).min(range.1)
+}
+
+/// The range an extrapolated value may take on a connection: the source output's declared
+/// range `src` mapped through `factor · y + offset`, within the destination input's `dst`
+/// (each side `None` where undeclared; the result infinite there).
+pub(crate) fn connection_range(
+    src: (Option<f64>, Option<f64>),
+    dst: (Option<f64>, Option<f64>),
+    factor: f64,
+    offset: f64,
+) -> (f64, f64) {
+    let lo = factor * src.0.unwrap_or(f64::NEG_INFINITY) + offset;
+    let hi = factor * src.1.unwrap_or(f64::INFINITY) + offset;
+    // A negative factor turns the range over; a zero one maps it to the offset (an infinite
+    // bound times zero is NaN, which is taken as no bound).
+    let (lo, hi) = if factor < 0.0 { (hi, lo) } else { (lo, hi) };
+    let lo = if lo.is_nan() { f64::NEG_INFINITY } else { lo };
+    let hi = if hi.is_nan() { f64::INFINITY } else { hi };
+    (
+        dst.0.map_or(lo, |d| lo.max(d)),
+        dst.1.map_or(hi, |d| hi.min(d)),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,6 +122,55 @@ mod tests {
             Some(Algorithm::GaussSeidel)
         );
         assert_eq!(Algorithm::parse("newton"), None);
+    }
+
+    #[test]
+    fn extrapolation_is_linear_and_stays_in_range() {
+        let open = (f64::NEG_INFINITY, f64::INFINITY);
+        // A straight line is continued exactly, with equal and with unequal steps.
+        assert_eq!(extrapolate(3.0, 1.0, 1.0, open), 5.0);
+        assert_eq!(extrapolate(3.0, 1.0, 0.5, open), 4.0);
+        // At the first step the two values are equal: the value itself.
+        assert_eq!(extrapolate(76_027.5, 76_027.5, 1.0, open), 76_027.5);
+        // A contact force falling fast is given 0, not a pull.
+        assert_eq!(
+            extrapolate(1_000.0, 5_000.0, 1.0, (0.0, f64::INFINITY)),
+            0.0
+        );
+        assert_eq!(extrapolate(9.0, 1.0, 1.0, (0.0, 10.0)), 10.0);
+    }
+
+    #[test]
+    fn connection_ranges() {
+        let inf = f64::INFINITY;
+        // SlabTrack's wheel force (min 0) into RailVehicle's (±1e11).
+        assert_eq!(
+            connection_range((Some(0.0), None), (Some(-1e11), Some(1e11)), 1.0, 0.0),
+            (0.0, 1e11)
+        );
+        // Nothing declared: no bound.
+        assert_eq!(
+            connection_range((None, None), (None, None), 1.0, 0.0),
+            (-inf, inf)
+        );
+        // Through a transformation, turned over by a negative factor.
+        assert_eq!(
+            connection_range((Some(0.0), Some(2.0)), (None, None), -2.0, 1.0),
+            (-3.0, 1.0)
+        );
+        assert_eq!(
+            connection_range((Some(0.0), None), (None, None), 1e-3, 5.0),
+            (5.0, inf)
+        );
+        // A zero factor: the offset alone, whatever the source declares.
+        assert_eq!(
+            connection_range((None, None), (None, None), 0.0, 7.0),
+            (-inf, inf)
+        );
+        assert_eq!(
+            connection_range((Some(1.0), Some(2.0)), (None, None), 0.0, 7.0),
+            (7.0, 7.0)
+        );
     }
 
     #[test]

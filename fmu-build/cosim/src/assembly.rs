@@ -10,6 +10,7 @@
 
 use slabtrack_fmi_import::{Causality, DataType, FmuInstance, LoadOptions};
 
+use crate::algorithm::connection_range;
 use crate::checks::{check_connectors, check_unconnected, variable};
 use crate::exchange::{Link, Node, Resolved, Sensitivity};
 use crate::order::exchange_order;
@@ -59,20 +60,11 @@ pub(crate) fn assemble(
         .iter()
         .map(|r| {
             let declared = |c: usize, v: usize| instances[c].model_description().variables[v].range;
-            let (lo, hi) = declared(r.src, r.src_var);
-            let (lo, hi) = (
-                r.factor * lo.unwrap_or(f64::NEG_INFINITY) + r.offset,
-                r.factor * hi.unwrap_or(f64::INFINITY) + r.offset,
-            );
-            // A negative factor turns the range over; a zero one maps it to the offset (an
-            // infinite bound times zero is NaN, which the comparisons below discard).
-            let (lo, hi) = if r.factor < 0.0 { (hi, lo) } else { (lo, hi) };
-            let (dst_lo, dst_hi) = declared(r.dst, r.dst_var);
-            let lo = dst_lo.map_or(lo, |d| if lo > d { lo } else { d });
-            let hi = dst_hi.map_or(hi, |d| if hi < d { hi } else { d });
-            (
-                if lo.is_nan() { f64::NEG_INFINITY } else { lo },
-                if hi.is_nan() { f64::INFINITY } else { hi },
+            connection_range(
+                declared(r.src, r.src_var),
+                declared(r.dst, r.dst_var),
+                r.factor,
+                r.offset,
             )
         })
         .collect();

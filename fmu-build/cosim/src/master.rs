@@ -11,6 +11,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::algorithm::extrapolate;
 use crate::assembly::{self, Assembled};
 use crate::exchange::{Link, Node};
 use crate::interface_solver::InterfaceSolver;
@@ -363,10 +364,9 @@ impl Master {
             let link = self.links[l];
             let now = link.factor * self.nodes[link.src].out_vals[link.src_slot] + link.offset;
             self.u[l] = if self.lagged[l] {
-                let (lo, hi) = self.ranges[l];
-                let ahead = now + ratio * (now - self.held[l]);
+                let ahead = extrapolate(now, self.held[l], ratio, self.ranges[l]);
                 self.held[l] = now;
-                ahead.max(lo).min(hi)
+                ahead
             } else {
                 now
             };

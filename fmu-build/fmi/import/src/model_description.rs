@@ -640,8 +640,8 @@ mod tests {
     <SimpleType name="P"><Enumeration><Item name="contact" value="1"/><Item name="partial" value="3"/></Enumeration></SimpleType></TypeDefinitions>
   <DefaultExperiment startTime="0" stopTime="2" stepSize="1e-4"/>
   <ModelVariables>
-    <ScalarVariable name="wheel[1].z" valueReference="1" causality="input"><Real unit="m" start="0"/></ScalarVariable>
-    <ScalarVariable name="wheel[1].F" valueReference="2" causality="output"><Real declaredType="Force"/></ScalarVariable>
+    <ScalarVariable name="wheel[1].z" valueReference="1" causality="input"><Real unit="m" start="0" max="1"/></ScalarVariable>
+    <ScalarVariable name="wheel[1].F" valueReference="2" causality="output"><Real declaredType="Force" min="0"/></ScalarVariable>
     <ScalarVariable name="solver.iterations" valueReference="3" causality="output" variability="discrete"><Integer/></ScalarVariable>
     <ScalarVariable name="settlement.pattern" valueReference="4" causality="parameter" variability="fixed"><Enumeration declaredType="P" start="3"/></ScalarVariable>
   </ModelVariables>
@@ -664,6 +664,9 @@ mod tests {
         assert_eq!(md.variables[z].unit.as_deref(), Some("m"));
         assert!(md.depends_on(f, z));
         assert!(!md.depends_on(it, z));
+        assert_eq!(md.variables[f].range, (Some(0.0), None));
+        assert_eq!(md.variables[z].range, (None, Some(1.0)));
+        assert_eq!(md.variables[it].range, (None, None));
         assert_eq!(md.variables[3].ty, DataType::Enumeration);
         assert_eq!(md.enumeration_value(&md.variables[3], "partial"), Some(3));
         assert_eq!(md.enumeration_value(&md.variables[3], "2"), Some(2));
@@ -676,7 +679,7 @@ mod tests {
   <CoSimulation modelIdentifier="V" canGetAndSetFMUState="true" providesDirectionalDerivatives="false"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent"/>
-    <Float64 name="wheel[1].F" valueReference="10" causality="input" unit="N" start="0"/>
+    <Float64 name="wheel[1].F" valueReference="10" causality="input" unit="N" start="0" min="-1e11" max="1e11"/>
     <Float64 name="wheel[1].z" valueReference="11" causality="output" unit="m"/>
     <Float64 name="F" valueReference="12" causality="input"><Dimension start="4"/></Float64>
   </ModelVariables>
@@ -689,6 +692,9 @@ mod tests {
         let z = md.find("wheel[1].z").unwrap();
         assert!(!md.depends_on(z, md.find("wheel[1].F").unwrap()));
         assert!(md.variables[3].is_array);
+        let f = md.find("wheel[1].F").unwrap();
+        assert_eq!(md.variables[f].range, (Some(-1e11), Some(1e11)));
+        assert_eq!(md.variables[z].range, (None, None));
     }
 
     #[test]
