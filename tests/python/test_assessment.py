@@ -165,7 +165,8 @@ def test_cosimulation_summary_has_the_indices(slabtrack_bin, fmu_dir, tmp_path):
     static start) and the carbody peak, recomputed from its rows, and the interface stress
     from SlabTrack's outputs `zone.subgrade_stress_max` and `probe.subgrade.stress` (to 1e-9);
     the zone's peak agrees with the monolithic run over the same 0.05 s within 0.5 % (the
-    co-simulation's coupling error at h = 1e-4 s on the forces, 3e-4 in relative L2)."""
+    co-simulation's coupling error on the forces at the default system's step, 4.1e-4 in relative
+    L2)."""
     proc = subprocess.run([slabtrack_bin, "cosim", DEFAULT_SSD, "--stop", "0.05",
                            "--out", tmp_path], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr

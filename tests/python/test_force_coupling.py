@@ -7,8 +7,8 @@ Measures (wheel forces of all four wheels, N; P0 = 76 027.5 N):
 * agreement: relative L2 of each wheel's force series, ‖F − F_ref‖₂ / ‖F_ref‖₂, over the
   common communication points, h = Δt = 1e-4 s. Limit 1 % (required), against the monolithic
   solver (`slabtrack solve`, the same implicit step: measured 3.3e-10 on the default case) and
-  against the kinematic coupling (`slabtrack cosim examples/default.ssd`, Gauss–Seidel: measured
-  3.1e-4, that coupling's own lag), on the default case and on the L = 10 m, H = 7 mm
+  against the kinematic coupling (`slabtrack cosim examples/default.ssd`, Gauss–Seidel with the
+  forces held: measured 3.1e-4, that coupling's own lag), on the default case and on the L = 10 m, H = 7 mm
   partial-contact impact.
 * start transient: max |F − P0| / P0 over t < 0.05 s in each importer, limit 0.02 (required).
   The importers couple explicitly, which is stable in force coupling only at short steps
@@ -107,8 +107,10 @@ def test_force_coupling_agrees_with_the_kinematic_coupling_and_the_solver(
         flags = ["--pattern", "partial", "--wavelength", "10", "--depth", "0.007",
                  "--set", f"settlement.start={start!r}"]
     force, summary = cosim(slabtrack_bin, force_ssd, tmp_path / "force")
-    # The kinematic coupling at the force coupling's step (the system's own is 2.5e-4 s).
-    kinematic, _ = cosim(slabtrack_bin, default_ssd, tmp_path / "kinematic", "--step", "1e-4")
+    # The kinematic coupling at the force coupling's step with the forces held (the system's own
+    # is 5e-4 s with them extrapolated).
+    kinematic, _ = cosim(slabtrack_bin, default_ssd, tmp_path / "kinematic", "--step", "1e-4",
+                         "--extrapolation", "none")
     reference = solve(slabtrack_bin, tmp_path / "solve", *flags)
     vs_solver = agreement(force, reference)
     vs_kinematic = agreement(force, kinematic)

@@ -54,7 +54,8 @@ AGREEMENT = {1e-4: 1e-3, 5e-4: 2e-3}
 
 @pytest.fixture(scope="module")
 def master(slabtrack_bin, fmu_dir, tmp_path_factory):
-    """`slabtrack cosim --algorithm jacobi` to STOP, memoized per (FMI version, step)."""
+    """`slabtrack cosim --algorithm jacobi` to STOP with the inputs held, as the other importers
+    hold them, memoized per (FMI version, step)."""
     runs = {}
 
     def run(version, step):
@@ -62,7 +63,7 @@ def master(slabtrack_bin, fmu_dir, tmp_path_factory):
             out = tmp_path_factory.mktemp(f"master-{version}-{step:g}")
             proc = subprocess.run(
                 [slabtrack_bin, "cosim", "--algorithm", "jacobi", "--step", repr(step),
-                 "--stop", repr(STOP), "--fmi", str(version), "--out", out],
+                 "--extrapolation", "none", "--stop", repr(STOP), "--fmi", str(version), "--out", out],
                 cwd=ROOT, capture_output=True, text=True, timeout=300,
             )
             assert proc.returncode == 0, proc.stderr
