@@ -10,6 +10,7 @@
 
 use slabtrack_fmi_import::{Causality, DataType, FmuInstance, LoadOptions};
 
+use crate::algorithm::connection_range;
 use crate::checks::{check_connectors, check_unconnected, variable};
 use crate::exchange::{Link, Node, Resolved, Sensitivity};
 use crate::order::exchange_order;
@@ -27,6 +28,12 @@ pub(crate) struct Assembled {
     pub(crate) order: Vec<usize>,
     /// Each connection's floor of the interface tolerance: its input's nominal.
     pub(crate) floors: Vec<f64>,
+    /// Each connection's range for an extrapolated value: the source output's declared range
+    /// through the connection's transformation, within the destination input's.
+    pub(crate) ranges: Vec<(f64, f64)>,
+    /// Each connection whose source steps after its destination (or at once with it, under
+    /// Jacobi): its destination steps on a value from the start of the step.
+    pub(crate) lagged: Vec<bool>,
     pub(crate) columns: Vec<String>,
     pub(crate) connections: Vec<Connection>,
 }
@@ -48,7 +55,19 @@ pub(crate) fn assemble(
         &raws.iter().map(|r| (r.dst, r.dst_var)).collect::<Vec<_>>(),
         hooks,
     )?;
-    conventions::apply(&mut instances, system, &raws, settings.algorithm)?;
+    conventions::apply(&mut instances, system, &raws, settings)?;
+    let ranges = raws
+        .iter()
+        .map(|r| {
+            let declared = |c: usize, v: usize| instances[c].model_description().variables[v].range;
+            connection_range(
+                declared(r.src, r.src_var),
+                declared(r.dst, r.dst_var),
+                r.factor,
+                r.offset,
+            )
+        })
+        .collect();
 
     let n = instances.len();
     let (links, in_vars, out_vars, mut in_links) = lay_out(&raws, n);
@@ -75,6 +94,10 @@ pub(crate) fn assemble(
             nodes[l.dst].back_edge = true;
         }
     }
+    let lagged = links
+        .iter()
+        .map(|l| settings.algorithm == Algorithm::Jacobi || position[l.src] >= position[l.dst])
+        .collect();
 
     let floors = links
         .iter()
@@ -95,6 +118,8 @@ pub(crate) fn assemble(
         links,
         order,
         floors,
+        ranges,
+        lagged,
         columns,
         connections,
     })
