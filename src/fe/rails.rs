@@ -49,8 +49,10 @@
 //! alternate, the fallback minimises both chains' energy together, as the one-rail track's does.
 
 mod passage;
+mod receptance;
 
 pub use passage::TwoRailSystem;
+pub use receptance::{CoupledZone, TwoRailHarmonic};
 
 use super::solve::max_change;
 use super::{Effective, FeSystem, Part};

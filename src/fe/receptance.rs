@@ -42,17 +42,25 @@ impl FeSystem {
     /// The harmonic problem of the track with the zone's contact set of the state (the bearing
     /// points' springs and dashpots in K and C).
     pub fn harmonic(&self) -> Harmonic {
+        self.harmonic_with(&self.state.zone_active)
+    }
+
+    /// The harmonic problem with zone point j bearing where `bears[j]`: its spring and dashpot
+    /// the chain's subgrade layer's (k_g and c_g on the one-rail track and the symmetric chain,
+    /// their roll terms on the antisymmetric chain) times the point's weight.
+    pub(super) fn harmonic_with(&self, bears: &[bool]) -> Harmonic {
+        assert_eq!(bears.len(), self.zone.x.len(), "one flag per zone point");
         let (mut k, mut c) = (self.k.clone(), self.c.clone());
         let hw = Slot::BaseW as usize;
-        let p = &self.params;
+        let p = &self.layers;
         for j in 0..self.zone.x.len() {
-            if self.state.zone_active[j] {
+            if bears[j] {
                 let (e, n) = (self.zone.elem[j], &self.zone.shape[j]);
                 let outer: [[f64; 4]; 4] =
                     std::array::from_fn(|a| std::array::from_fn(|b| n[a] * n[b]));
                 let w = self.zone.weight[j];
-                k.add_element(e, hw, hw, &outer, w * p.subgrade_stiffness);
-                c.add_element(e, hw, hw, &outer, w * p.subgrade_damping);
+                k.add_element(e, hw, hw, &outer, w * p.subgrade_k);
+                c.add_element(e, hw, hw, &outer, w * p.subgrade_c);
             }
         }
         let nodes = self.mesh.nodes();

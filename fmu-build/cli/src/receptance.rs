@@ -18,9 +18,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use slabtrack::fe::{FeSystem, c64};
+use slabtrack::fe::rails::{LEFT, RIGHT};
+use slabtrack::fe::{FePoint, FeSystem, Harmonic, TwoRailHarmonic, TwoRailTrack, c64};
 use slabtrack::{Discretization, Pattern, RailTheory};
-use slabtrack_studies::case::{Flags, scenario};
+use slabtrack_studies::case::{Flags, build};
 
 use crate::calibrate::{self, FitAt};
 use crate::loaded_point::{TRANSFER_BAYS, loaded_fastener};
@@ -307,7 +308,10 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         set: &args.set,
         set_option: None,
     };
-    let s = scenario(args.scenario.as_ref(), args.pattern, &flags)?;
+    // A track property: the scenario's conditions on the vehicle and its passage do not apply.
+    let s = build(args.scenario.as_ref(), args.pattern, &flags)?;
+    s.validate().map_err(|e| flags.name(&e))?;
+    let two = s.track.rails == 2;
     if s.numerics.discretization != Discretization::Fe {
         return Err(format!(
             "numerics.discretization = {}: the receptance is solved on the finite-element track \
@@ -328,6 +332,13 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
     let mut numerics = s.numerics.clone();
     numerics.elements_per_bay = elements_per_bay;
     let calibration = match (&args.measured, &args.fit) {
+        (Some(_), Some(_)) if two => {
+            return Err(
+                "--fit on track.rails = 2: the calibration fits the one-rail track's \
+                        point receptance; set track.rails = 1"
+                    .into(),
+            );
+        }
         (Some(file), Some(names)) => {
             let measured = calibrate::read_measured(file)?;
             let params = calibrate::parse_fit(names)?;
@@ -358,22 +369,59 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
         };
         return run_fit(&model, &params, &measured, band, &args.out);
     }
-    let mut sys = FeSystem::new(&s.track, &settlement, None, &numerics, 0);
-    sys.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
-    let k = loaded_fastener(&sys, &s, &settlement, args.flat)?;
+    // One rail: the track itself. Two rails: its symmetric chain is the one-rail track's
+    // layout and gives the mesh and the loaded fastener; the force is on the left rail.
+    let (track, mut solver) = if two {
+        let mut t =
+            TwoRailTrack::new(&s.track, &settlement, &numerics, &[]).map_err(|e| e.to_string())?;
+        t.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
+        let h = t.harmonic().map_err(|e| e.to_string())?;
+        (
+            Track::Two(Box::new(t)),
+            Solver::Two(Box::new(h), Vec::new()),
+        )
+    } else {
+        let mut sys = FeSystem::new(&s.track, &settlement, None, &numerics, 0);
+        sys.equilibrate_loads(&[], &[]).map_err(|e| e.to_string())?;
+        let h = sys.harmonic();
+        (Track::One(Box::new(sys)), Solver::One(h))
+    };
+    let sys = track.system();
+    let k = loaded_fastener(sys, &s, &settlement, args.flat)?;
     let fx: Vec<f64> = sys.mesh.fastener_x();
     let x_f = fx[k];
     let x_m = 0.5 * (fx[k] + fx[k + 1]);
+    // Two rails: the loaded (left) rail's curves named by it, the other's "cross".
+    let (rail, other) = if two {
+        ("left rail, ", "right rail, cross, ")
+    } else {
+        ("", "")
+    };
+    let (stem, other_stem) = if two {
+        ("left_", "right_cross_")
+    } else {
+        ("", "")
+    };
     let mut names = vec![
-        format!("point, fastener (x = {x_f:.3} m)"),
-        format!("point, mid-span (x = {x_m:.3} m)"),
+        format!("{rail}point, fastener (x = {x_f:.3} m)"),
+        format!("{rail}point, mid-span (x = {x_m:.3} m)"),
     ];
-    let stems: Vec<String> = ["point_fastener".to_owned(), "point_midspan".to_owned()]
-        .into_iter()
-        .chain(TRANSFER_BAYS.iter().map(|b| format!("transfer_{b}bay")))
-        .collect();
+    let mut stems = vec![
+        format!("{stem}point_fastener"),
+        format!("{stem}point_midspan"),
+    ];
+    if two {
+        names.push(format!("{other}fastener (x = {x_f:.3} m)"));
+        names.push(format!("{other}mid-span (x = {x_m:.3} m)"));
+        stems.push(format!("{other_stem}fastener"));
+        stems.push(format!("{other_stem}midspan"));
+    }
     for &b in &TRANSFER_BAYS {
-        names.push(format!("transfer, {b} bay(s), {:.3} m", fx[k + b] - x_f));
+        names.push(format!(
+            "{rail}transfer, {b} bay(s), {:.3} m",
+            fx[k + b] - x_f
+        ));
+        stems.push(format!("{stem}transfer_{b}bay"));
     }
     let at_f: Vec<_> = std::iter::once(x_f)
         .chain(TRANSFER_BAYS.iter().map(|&b| fx[k + b]))
@@ -406,26 +454,33 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
             phase: true,
         })
         .collect();
-    let mut harmonic = sys.harmonic();
     let zero = c64::new(0.0, 0.0);
     let mut out_f = vec![zero; at_f.len()];
     let mut out_m = vec![zero; at_m.len()];
+    let mut cross_f = vec![zero; at_f.len()];
+    let mut cross_m = vec![zero; at_m.len()];
     // |α(x_n)|² of the decay rate's positions, per frequency.
     let mut decay_a2: Vec<Vec<f64>> = Vec::with_capacity(if decay { freqs.len() } else { 0 });
     for &f in &freqs {
         let w = 2.0 * PI * f;
-        harmonic
-            .rail_response(w, &load_f, &at_f, &mut out_f)
+        solver
+            .response(w, &load_f, &at_f, &mut out_f, &mut cross_f)
             .map_err(|e| format!("f = {f} Hz: {e}"))?;
-        harmonic
-            .rail_response(w, &load_m, &at_m, &mut out_m)
+        solver
+            .response(w, &load_m, &at_m, &mut out_m, &mut cross_m)
             .map_err(|e| format!("f = {f} Hz: {e}"))?;
         if decay {
             decay_a2.push(out_m.iter().map(|v| v.norm_sqr()).collect());
         }
-        let row = [out_f[0], out_m[0], out_f[1], out_f[2], out_f[3]];
+        let row: &[c64] = if two {
+            &[
+                out_f[0], out_m[0], cross_f[0], cross_m[0], out_f[1], out_f[2], out_f[3],
+            ]
+        } else {
+            &[out_f[0], out_m[0], out_f[1], out_f[2], out_f[3]]
+        };
         let mut line = format!("{f}");
-        for (c, v) in curves.iter_mut().zip(row) {
+        for (c, &v) in curves.iter_mut().zip(row) {
             c.values.push(v);
             line.push_str(&format!(",{},{}", v.norm(), v.arg().to_degrees()));
         }
@@ -452,7 +507,7 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
             "no decay rate: its farthest position, 66 bays from x = {x_m:.3} m, is off the track"
         );
     }
-    for c in &curves[..2] {
+    for c in &curves[..if two { 4 } else { 2 }] {
         let peaks = local_maxima(&freqs, &c.values);
         let list: Vec<String> = peaks
             .iter()
@@ -462,6 +517,53 @@ pub fn run(args: &ReceptanceArgs) -> Result<(), String> {
     }
     println!("wrote {} and {}", path.display(), png.display());
     Ok(())
+}
+
+/// The track of the command: one rail, or two.
+enum Track {
+    One(Box<FeSystem>),
+    Two(Box<TwoRailTrack>),
+}
+
+impl Track {
+    /// The chain that gives the mesh: the track, or the two-rail track's symmetric chain.
+    fn system(&self) -> &FeSystem {
+        match self {
+            Track::One(s) => s,
+            Track::Two(t) => t.symmetric(),
+        }
+    }
+}
+
+/// The harmonic solve of the command's track, with the two-rail one's workspace.
+enum Solver {
+    One(Harmonic),
+    Two(Box<TwoRailHarmonic>, Vec<[c64; 2]>),
+}
+
+impl Solver {
+    /// The responses at `at` to a unit force at `load` on the (left) rail: the loaded rail's
+    /// into `loaded`, on two rails the other rail's into `other` (untouched on one rail).
+    fn response(
+        &mut self,
+        omega: f64,
+        load: &FePoint,
+        at: &[FePoint],
+        loaded: &mut [c64],
+        other: &mut [c64],
+    ) -> Result<(), slabtrack::SolveError> {
+        match self {
+            Solver::One(h) => h.rail_response(omega, load, at, loaded),
+            Solver::Two(h, work) => {
+                work.resize(at.len(), [c64::new(0.0, 0.0); 2]);
+                h.rail_response(omega, LEFT, load, at, work)?;
+                for ((l, o), w) in loaded.iter_mut().zip(other.iter_mut()).zip(work.iter()) {
+                    (*l, *o) = (w[LEFT], w[RIGHT]);
+                }
+                Ok(())
+            }
+        }
+    }
 }
 
 /// Fewest frequencies of the band a band's decay rate takes.
