@@ -219,18 +219,31 @@ impl Recovery {
 /// order, as a row-by-row sum gives it, in a form the vector units take four rows at a time.
 #[inline(always)]
 fn mat_vec(t: &ElementMatrix, u: &[f64; 4]) -> [f64; 4] {
-    let mut out = [
-        t[0][0] * u[0],
-        t[0][1] * u[0],
-        t[0][2] * u[0],
-        t[0][3] * u[0],
-    ];
-    for (col, &uj) in t.iter().zip(u).skip(1) {
-        for (o, &m) in out.iter_mut().zip(col) {
-            *o += m * uj;
-        }
-    }
-    out
+    // Written out (the iterator form left the compiler a loop to run): the same sums in the
+    // same order.
+    std::array::from_fn(|i| {
+        let mut o = t[0][i] * u[0];
+        o += t[1][i] * u[1];
+        o += t[2][i] * u[2];
+        o += t[3][i] * u[3];
+        o
+    })
+}
+
+/// Rows 1 and 3 of M u ([`mat_vec`], each summed in the same order; rows 0 and 2 left 0):
+/// the end actions that are the moments, all an element needs away from the beam's ends and
+/// the wheels.
+#[inline(always)]
+fn mat_vec_odd(t: &ElementMatrix, u: &[f64; 4]) -> [f64; 4] {
+    let mut o1 = t[0][1] * u[0];
+    o1 += t[1][1] * u[1];
+    o1 += t[2][1] * u[2];
+    o1 += t[3][1] * u[3];
+    let mut o3 = t[0][3] * u[0];
+    o3 += t[1][3] * u[1];
+    o3 += t[2][3] * u[2];
+    o3 += t[3][3] * u[3];
+    [0.0, o1, 0.0, o3]
 }
 
 /// The simply supported moment at ξ of a unit load at ξ_p on an element of length `l`, m.
@@ -358,14 +371,25 @@ impl FeSystem {
                 get(an, e, Slot::SlabW),
                 get(an, e, Slot::BaseW),
             );
+            let wheeled = out.wheeled[e];
+            // The end actions 0 and 2 (shear forces) count only at the beam's ends (the
+            // supports) and under a wheel (the mean load); elsewhere the moments need rows 1
+            // and 3 alone, computed as the full product computes them.
+            let full = wheeled || e == 0 || e + 2 == n_nodes;
+            let mv = |t: &ElementMatrix, u: &[f64; 4]| {
+                if full {
+                    mat_vec(t, u)
+                } else {
+                    mat_vec_odd(t, u)
+                }
+            };
             // Rail: weight, inertia, the wheels in the element.
             let mut f = c.rail_f;
-            let inertia = mat_vec(&c.rail_m, &ar);
+            let inertia = mv(&c.rail_m, &ar);
             for (fi, ii) in f.iter_mut().zip(&inertia) {
                 *fi -= ii;
             }
             let mean = (f[0] + f[2]) / l;
-            let wheeled = out.wheeled[e];
             for w in (0..x.len()).filter(|_| wheeled) {
                 if out.wheel_elem[w] == e {
                     let n = rail.shapes(l, out.wheel_xi[w]);
@@ -374,7 +398,7 @@ impl FeSystem {
                     }
                 }
             }
-            let end = sub(mat_vec(&c.rail_k, &ur), f);
+            let end = sub(mv(&c.rail_k, &ur), f);
             record(&mut out.rail, e, end[1], -end[3], e == 0);
             if e == 0 {
                 supports[0][0] = -end[0];
@@ -398,17 +422,17 @@ impl FeSystem {
             // Mortar on the slab's elements: k_sh ∫NNᵀ (w_s − w_h) + c_sh ∫NNᵀ (ẇ_s − ẇ_h).
             let mut mortar = [0.0; 4];
             if on_slab {
-                let du = mat_vec(&c.nn, &sub(us, uh));
-                let dv = mat_vec(&c.nn, &sub(vs, vh));
+                let du = mv(&c.nn, &sub(us, uh));
+                let dv = mv(&c.nn, &sub(vs, vh));
                 for k in 0..4 {
                     mortar[k] = p.mortar_stiffness * du[k] + p.mortar_damping * dv[k];
                 }
                 let mut f = c.slab_f;
-                let inertia = mat_vec(&c.slab_m, &as_);
+                let inertia = mv(&c.slab_m, &as_);
                 for k in 0..4 {
                     f[k] -= inertia[k] + mortar[k];
                 }
-                let end = sub(mat_vec(&c.slab_k, &us), f);
+                let end = sub(mv(&c.slab_k, &us), f);
                 record(&mut out.slab, e, end[1], -end[3], e == 0);
                 for (i, k) in [(e, 0), (e + 1, 2)] {
                     out.mortar[i] = (p.mortar_stiffness * (us[k] - uh[k])
@@ -418,7 +442,7 @@ impl FeSystem {
             }
             // Base: weight, inertia, the mortar, the subgrade outside the zone, the zone points.
             let mut f = c.base_f;
-            let inertia = mat_vec(&c.base_m, &ah);
+            let inertia = mv(&c.base_m, &ah);
             let wu = mat_vec(&out.rec.winkler[e], &uh);
             let wv = mat_vec(&out.rec.winkler[e], &vh);
             for k in 0..4 {
@@ -437,7 +461,7 @@ impl FeSystem {
                     *fi -= s.zone_force[j] * ni;
                 }
             }
-            let end = sub(mat_vec(&c.base_k, &uh), f);
+            let end = sub(mv(&c.base_k, &uh), f);
             record(&mut out.base, e, end[1], -end[3], e == 0);
             if e == 0 {
                 supports[1][0] = -end[0];

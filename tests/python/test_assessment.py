@@ -253,6 +253,49 @@ def test_sperling_allowable_depth_converges_with_the_run_out(slabtrack_bin, tmp_
     assert spectrum[200][0] / spectrum[10][0] - 1 > 0.2, spectrum
 
 
+def test_a_shortened_lead_in_moves_no_entry_of_the_small_map(slabtrack_bin, small_map, tmp_path):
+    """`--lead-in 15` starts each case 15 m before the trough instead of at the scenario's
+    vehicle.x0 (22 m: 33 m before it here). On the small map every entry is then the same to the
+    last digit, every case run in both has the same verdict, and every assessed index of a
+    passing case moves by less than 5e-3 of its limit: the moving start's transient, which the
+    longer approach lets ring down, measured here at 2e-3 of the fastener tension's limit and
+    7e-4 of ΔP/P's (2e-4 or less for the others); the bound is 2.5 times that. On the full
+    vehicle map the same transient moves one impact-governed entry by a bracket step
+    (docs/assessment.md), which is why the default keeps the scenario's start."""
+    doc, out = small_map
+    short_dir = tmp_path / "short"
+    proc = subprocess.run([slabtrack_bin, "allowable", "--wavelength", "10", "--speed", "350",
+                           "--lead-in", "15", "--out", short_dir],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    short_doc = json.loads((short_dir / "allowable.json").read_text())
+    keys = ("pattern", "status", "depth_mm", "bracket_mm", "governing", "grid_monotone",
+            "passes_again_from_mm")
+    for e, f in zip(doc["entries"], short_doc["entries"], strict=True):
+        assert {k: e[k] for k in keys} == {k: f[k] for k in keys}, (e, f)
+
+    def cases(folder):
+        lines = (folder / "cases.csv").read_text().splitlines()
+        head = lines[0].split(",")
+        rows = (dict(zip(head, line.split(","))) for line in lines[1:])
+        return {(r["pattern"], r["depth_m"]): r for r in rows}
+
+    full, short = cases(out), cases(short_dir)
+    assert short.keys() == full.keys()
+    limits = {k: v for k, v in doc["limits"].items() if v}
+    steps = {"short": 0, "full": 0}
+    for key, a in short.items():
+        b = full[key]
+        assert a["pass"] == b["pass"], (key, a, b)
+        steps["short"] += int(a["steps"])
+        steps["full"] += int(b["steps"])
+        if a["pass"] == "true":
+            for k, limit in limits.items():
+                assert abs(float(a[k]) - float(b[k])) < 5e-3 * limit, (key, k, a[k], b[k])
+    print(steps)
+    assert steps["short"] < 0.8 * steps["full"], steps
+
+
 def test_allowable_files(small_map):
     """The map's CSV has one line per entry, its chart is a PNG, and no case failed."""
     doc, out = small_map
@@ -269,6 +312,7 @@ def test_allowable_files(small_map):
     (["--set", "assessment.sperling=20"], "assessment.sperling = 20: must be in [0.5, 10]"),
     (["--resolution", "0"], "--resolution 0"),
     (["--speed", "0"], "--speed 0 km/h"),
+    (["--lead-in", "-1"], "--lead-in -1: expected a distance in metres, at least 0"),
 ])
 def test_allowable_refuses_bad_input_before_any_work(slabtrack_bin, tmp_path, args, message):
     proc = subprocess.run([slabtrack_bin, "allowable", *args, "--out", tmp_path / "o"],

@@ -72,6 +72,12 @@ pub struct AllowableArgs {
     /// the same)
     #[arg(long)]
     pub whole_passages: bool,
+    /// On a smooth rail, where each case starts: its leading wheel this many metres before the
+    /// settlement zone (never further back than the scenario's vehicle.x0), or `scenario` for
+    /// the scenario's vehicle.x0, as `slabtrack solve` starts; a shorter flat approach saves
+    /// time steps but moves the indices by the start's transient (docs/assessment.md)
+    #[arg(long, default_value = "scenario")]
+    pub lead_in: String,
     /// Print the columns of cases.csv (one line, comma-separated) and exit: the layout the dask
     /// sweep writes too.
     #[arg(long)]
@@ -98,6 +104,7 @@ impl AllowableArgs {
             threads: self.threads,
             criteria: self.criteria.clone(),
             whole_passages: self.whole_passages,
+            lead_in: self.lead_in.clone(),
         }
     }
 }

@@ -13,7 +13,8 @@
 //! with depth) the entry says so (`grid_monotone`, `passes_again_from_mm`).
 //!
 //! Every case's scenario is the one `slabtrack solve --pattern P --wavelength L --depth H
-//! --speed V --set …` builds, so any case is reproduced by that command, and its indices are
+//! --speed V --set …` builds (with a shortened lead-in, [`Plan::lead_in`], its start
+//! `--set vehicle.x0=…` too), so any case is reproduced by that command, and its indices are
 //! those of the summary `solve` writes ([`crate::indices`]). The cases and the searches run on
 //! the caller's [`Scheduler`], in two stages: [`grid`], then [`search()`]. A case that cannot
 //! run is recorded with its message and left out of the brackets; a search case that fails is tried again a quarter of a
@@ -211,6 +212,9 @@ pub struct Plan {
     pub percentile: f64,
     /// Every passage runs to its end, also a failing one ([`Runner::run`]).
     pub whole_passages: bool,
+    /// Where a case on a smooth rail starts: its leading wheel this far before the settlement
+    /// zone, m ([`case::shorten_lead_in`]); `None`: where the scenario puts it.
+    pub lead_in: Option<f64>,
 }
 
 /// Most seeds per case.
@@ -249,6 +253,24 @@ pub struct Request {
     /// Every passage to its end (`--whole-passages`): a failing case's indices are then the
     /// whole passage's, as `slabtrack solve` gives them.
     pub whole_passages: bool,
+    /// `--lead-in`: on a smooth rail the leading wheel starts this many metres before the
+    /// settlement zone (never further back than the scenario's `vehicle.x0`); `scenario` or
+    /// empty: where the scenario puts it.
+    pub lead_in: String,
+}
+
+/// The lead-in of `--lead-in`, m: `None` for `scenario` (or nothing), else a number ≥ 0.
+pub fn lead_in(text: &str) -> Result<Option<f64>, String> {
+    let t = text.trim();
+    if t.is_empty() || t == "scenario" {
+        return Ok(None);
+    }
+    match t.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(Some(v)),
+        _ => Err(format!(
+            "--lead-in {text}: expected a distance in metres, at least 0, or `scenario`"
+        )),
+    }
 }
 
 /// Builds the plan from the arguments (nothing runs yet): the axes, the patterns, the limits
@@ -297,6 +319,7 @@ pub fn plan(args: &Request) -> Result<Plan, String> {
         return Err("--pattern: no pattern given".into());
     }
     let resolution = axes::resolution(args.resolution)?;
+    let lead_in = lead_in(&args.lead_in)?;
     if !(1..=MAX_SEEDS).contains(&args.seeds) {
         return Err(format!(
             "--seeds {}: must be in [1, {MAX_SEEDS}]",
@@ -382,6 +405,7 @@ pub fn plan(args: &Request) -> Result<Plan, String> {
         seeds,
         percentile: args.percentile,
         whole_passages: args.whole_passages,
+        lead_in,
     })
 }
 
@@ -462,6 +486,9 @@ impl Runner<'_> {
         };
         let mut s = case::scenario(self.plan.file.as_ref(), Some(series.pattern), &flags)?;
         s.irregularity.seed = seed;
+        if let Some(lead_in) = self.plan.lead_in {
+            case::shorten_lead_in(&mut s, lead_in);
+        }
         let (m, values, broke) = case::assessed_passage(&s, self.stop, cut)?;
         Ok((values, m.steps, broke))
     }

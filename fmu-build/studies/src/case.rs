@@ -283,6 +283,32 @@ pub fn scenario_from(
     Ok(s)
 }
 
+/// Moves the vehicle forward so that its leading wheel starts `lead_in` metres before the
+/// settlement zone's first point, on a smooth rail (`irregularity.spectrum = none`) and only
+/// when that is ahead of where it starts: there the approach over flat, evenly supported track
+/// is the moving start's steady state and changes no index beyond the start's own transient,
+/// so the time steps over it can be left out (docs/results.md measures what a lead-in moves).
+/// A rough rail excites the vehicle all along, so its lead-in is kept. Returns whether the
+/// start moved.
+pub fn shorten_lead_in(s: &mut Scenario, lead_in: f64) -> bool {
+    if s.irregularity.spectrum != slabtrack::Spectrum::None {
+        return false;
+    }
+    let zone = s
+        .settlement
+        .intervals()
+        .iter()
+        .map(|i| i.0)
+        .fold(f64::INFINITY, f64::min);
+    let x0 = zone - lead_in;
+    if x0 > s.vehicle.x0 {
+        s.vehicle.x0 = x0;
+        true
+    } else {
+        false
+    }
+}
+
 /// One passage of `s` of which only the summary and the engineering indices are kept (they
 /// cover the static start and every step); a reason from `stop` ends it with the reason as its
 /// error. With `limits` the passage also ends at the first row after which an index that can
@@ -320,4 +346,38 @@ pub fn assessed_passage(
         return Err(reason);
     }
     Ok((m, indices.values(), broke))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a smooth rail the leading wheel is moved to `lead_in` before the zone's first point
+    /// (the first of several troughs), never back; a rough rail keeps its start.
+    #[test]
+    fn the_lead_in_is_shortened_on_a_smooth_rail_only() {
+        let mut s = Scenario::default();
+        let zone = s.settlement.start;
+        assert!(shorten_lead_in(&mut s, 15.0));
+        assert_eq!(s.vehicle.x0, zone - 15.0);
+        // Already closer than 40 m: unchanged.
+        assert!(!shorten_lead_in(&mut s, 40.0));
+        assert_eq!(s.vehicle.x0, zone - 15.0);
+        let mut s = Scenario::default();
+        s.settlement.troughs.push(slabtrack::params::Trough {
+            wavelength: 5.0,
+            depth: 0.01,
+            start: zone - 25.0,
+        });
+        let x0 = s.vehicle.x0;
+        assert!(
+            !shorten_lead_in(&mut s, 15.0),
+            "15 m before the first trough is behind the start"
+        );
+        assert_eq!(s.vehicle.x0, x0);
+        let mut s = Scenario::default();
+        s.irregularity.spectrum = slabtrack::Spectrum::ChineseHsr;
+        assert!(!shorten_lead_in(&mut s, 15.0));
+        assert_eq!(s.vehicle.x0, Scenario::default().vehicle.x0);
+    }
 }

@@ -16,6 +16,8 @@
 //! [`SERIES_CAP`] values a series is halved by averaging pairs (and later values are averaged in
 //! pairs, fours, … as they come), so memory stays bounded in any run.
 
+use std::cell::RefCell;
+
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use serde_json::{Map, Value};
@@ -33,6 +35,15 @@ pub const SPERLING_BAND_HZ: (f64, f64) = (0.5, 40.0);
 /// wraps it round: with 60 s the index of the default passage moves by less than 2e-4 when the
 /// padding is doubled.
 pub const SPERLING_PAD_S: f64 = 60.0;
+
+thread_local! {
+    /// Each thread's planner: it keeps the plans it made, so the cases of a study that a
+    /// thread runs one after another plan each transform length once (the plan for a length
+    /// is the same however often it is made, so are the transforms).
+    static PLANNER: RefCell<FftPlanner<f64>> = RefCell::new(FftPlanner::new());
+    /// Each thread's transform buffer, reused from case to case.
+    static BUFFER: RefCell<Vec<Complex<f64>>> = const { RefCell::new(Vec::new()) };
+}
 
 /// The indices assessed against a limit, in the order they are reported: the vehicle's
 /// ([`VEHICLE`]), then the structure's ([`STRUCTURE`]).
@@ -177,7 +188,9 @@ pub fn sperling_padded(series: &[f64], dt: f64, len: usize) -> Option<f64> {
         .map(|&a| Complex::new(a - mean, 0.0))
         .chain(std::iter::repeat_n(Complex::new(0.0, 0.0), len - n))
         .collect();
-    FftPlanner::new().plan_fft_forward(len).process(&mut x);
+    PLANNER
+        .with(|p| p.borrow_mut().plan_fft_forward(len))
+        .process(&mut x);
     let df = 1.0 / (len as f64 * dt);
     let mut sum = 0.0;
     let mut lines = 0;
@@ -227,21 +240,25 @@ pub fn sperling_weighted_peak(series: &[f64], dt: f64) -> Option<f64> {
     )]
     let pad = (SPERLING_PAD_S / dt).ceil() as usize;
     let len = (n + pad).next_power_of_two();
-    let mut x: Vec<Complex<f64>> = series
-        .iter()
-        .map(|&a| Complex::new(a, 0.0))
-        .chain(std::iter::repeat_n(Complex::new(0.0, 0.0), len - n))
-        .collect();
-    let mut planner = FftPlanner::new();
-    planner.plan_fft_forward(len).process(&mut x);
-    let df = 1.0 / (len as f64 * dt);
-    for (k, xk) in x.iter_mut().enumerate() {
-        // Line k and its conjugate len − k carry the same frequency.
-        let f = k.min(len - k) as f64 * df;
-        *xk *= sperling_amplitude_weight(f) / len as f64;
-    }
-    planner.plan_fft_inverse(len).process(&mut x);
-    let peak = x[..n].iter().fold(0.0_f64, |m, z| m.max(z.re.abs()));
+    let (forward, inverse) = PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(len), p.plan_fft_inverse(len))
+    });
+    let peak = BUFFER.with(|b| {
+        let mut x = b.borrow_mut();
+        x.clear();
+        x.extend(series.iter().map(|&a| Complex::new(a, 0.0)));
+        x.resize(len, Complex::new(0.0, 0.0));
+        forward.process(&mut x);
+        let df = 1.0 / (len as f64 * dt);
+        for (k, xk) in x.iter_mut().enumerate() {
+            // Line k and its conjugate len − k carry the same frequency.
+            let f = k.min(len - k) as f64 * df;
+            *xk *= sperling_amplitude_weight(f) / len as f64;
+        }
+        inverse.process(&mut x);
+        x[..n].iter().fold(0.0_f64, |m, z| m.max(z.re.abs()))
+    });
     Some(0.896 * (100.0 * peak).powf(0.3))
 }
 
