@@ -312,7 +312,8 @@ def test_allowable_files(small_map):
     (["--set", "assessment.sperling=20"], "assessment.sperling = 20: must be in [0.5, 10]"),
     (["--resolution", "0"], "--resolution 0"),
     (["--speed", "0"], "--speed 0 km/h"),
-    (["--lead-in", "-1"], "--lead-in -1: expected a distance in metres, at least 0"),
+    (["--lead-in=-1"], "--lead-in -1: expected a distance in metres, at least 0"),
+    (["--lead-in", "far"], "--lead-in far: expected a distance in metres, at least 0"),
 ])
 def test_allowable_refuses_bad_input_before_any_work(slabtrack_bin, tmp_path, args, message):
     proc = subprocess.run([slabtrack_bin, "allowable", *args, "--out", tmp_path / "o"],
