@@ -15,16 +15,25 @@
 //! neighbouring points (the sum of the lengths they stand for; the points of two troughs are
 //! not neighbours), `zone.void_gap` the largest gap among them.
 //!
+//! On two rails ([`crate::fe::TwoRailForces`]) each rail's moment and fastener forces, the
+//! full section's slab and base moments (their stress |M| b h² / 6 with b the full width), the
+//! mortar pressure at both edges of the slab and the gap under both edges of the base: each
+//! peak is the largest over both rails or both edges, the void's length the longest run under
+//! either edge.
+//!
 //! The static state ([`StructureFields::at_rest`]) is the settled track under gravity alone,
 //! before the train arrives: the static equilibrium of the track without the vehicle and its
 //! wheels, the zone under the pattern's contact rule, solved on a system of its own so that the
 //! passage's own start is untouched.
 
 use crate::SolveError;
-use crate::fe::InternalForces;
+use crate::fe::{InternalForces, TwoRailForces, TwoRailTrack};
 use crate::outputs::STRUCTURE;
 use crate::params::{Pattern, Scenario, TrackParams};
 use crate::system::System;
+
+/// Why the two-rail track at rest cannot be built (a validated scenario always can).
+const POINTS_ACROSS: &str = "the two-rail track needs numerics.zone_points_across ≥ 2";
 
 /// Number of [`STRUCTURE`] columns.
 pub const COLUMNS: usize = STRUCTURE.len();
@@ -33,6 +42,7 @@ pub const COLUMNS: usize = STRUCTURE.len();
 #[derive(Clone, Debug)]
 pub struct StructureFields {
     forces: Option<InternalForces>,
+    two: Option<Box<TwoRailForces>>,
     w_head: f64,
     w_foot: f64,
     w_slab: f64,
@@ -59,29 +69,57 @@ impl StructureFields {
     pub fn new(system: &System, scenario: &Scenario) -> Self {
         let t: &TrackParams = &scenario.track;
         let nz = system.zone_x().len();
+        let (forces, two) = match system {
+            System::Fe(fe) => (Some(InternalForces::new(fe)), None),
+            System::Modal(m) => {
+                let (x, fastener_x) = m.force_points();
+                (
+                    Some(InternalForces::on_points(x, fastener_x, m.n_wheels())),
+                    None,
+                )
+            }
+            System::TwoRail(t) => (None, Some(Box::new(TwoRailForces::new(t.track())))),
+        };
+        // The full section of two rails is twice as wide.
+        let sections = if two.is_some() { 2.0 } else { 1.0 };
         Self {
-            forces: match system {
-                System::Fe(fe) => Some(InternalForces::new(fe)),
-                System::Modal(m) => {
-                    let (x, fastener_x) = m.force_points();
-                    Some(InternalForces::on_points(x, fastener_x, m.n_wheels()))
-                }
-                // Not built on two rails: the structure's columns are NaN there.
-                System::TwoRail(_) => None,
-            },
+            forces,
+            two,
             w_head: t.rail_section_modulus_head,
             w_foot: t.rail_section_modulus_foot,
-            w_slab: t.slab_section_modulus(),
-            w_base: t.base_section_modulus(),
+            w_slab: sections * t.slab_section_modulus(),
+            w_base: sections * t.base_section_modulus(),
             hangs: scenario.settlement.pattern != Pattern::Contact,
             zone_u: vec![0.0; nz],
             zone_gap: vec![0.0; nz],
         }
     }
 
-    /// The internal forces of the last [`StructureFields::update`] (finite elements only).
+    /// The fields of the two-rail track `track` of `scenario` (given wheel loads:
+    /// [`StructureFields::update_given`]).
+    pub fn two_rails(track: &TwoRailTrack, scenario: &Scenario) -> Self {
+        let t: &TrackParams = &scenario.track;
+        Self {
+            forces: None,
+            two: Some(Box::new(TwoRailForces::new(track))),
+            w_head: t.rail_section_modulus_head,
+            w_foot: t.rail_section_modulus_foot,
+            w_slab: 2.0 * t.slab_section_modulus(),
+            w_base: 2.0 * t.base_section_modulus(),
+            hangs: scenario.settlement.pattern != Pattern::Contact,
+            zone_u: Vec::new(),
+            zone_gap: Vec::new(),
+        }
+    }
+
+    /// The internal forces of the last [`StructureFields::update`] (the one-rail tracks).
     pub fn forces(&self) -> Option<&InternalForces> {
         self.forces.as_ref()
+    }
+
+    /// The two-rail track's internal forces of the last update (two rails only).
+    pub fn two_rail_forces(&self) -> Option<&TwoRailForces> {
+        self.two.as_deref()
     }
 
     /// The gap s − u_h at each zone point of the last update, m.
@@ -111,8 +149,15 @@ impl StructureFields {
         match (self.forces.as_mut(), system) {
             (Some(f), System::Fe(fe)) => fe.internal_forces(x, f),
             (Some(f), System::Modal(m)) => m.internal_forces(x, f),
-            // The two-rail track has no recovery (`forces` is None there).
-            (Some(_), System::TwoRail(_)) | (None, _) => {}
+            (_, System::TwoRail(t)) => {
+                if let Some(two) = self.two.as_deref_mut() {
+                    t.track()
+                        .internal_forces(x, &system.state().wheel_force, two);
+                    self.two_rail_columns(x, out);
+                }
+                return;
+            }
+            (None, _) => {}
         }
         if let Some(f) = &self.forces {
             let rail = peak(
@@ -164,26 +209,102 @@ impl StructureFields {
         }
         system.zone_displacements(&mut self.zone_u);
         let (surface, weight) = (system.zone_surface(), system.zone_weight());
-        let zx = system.zone_x();
-        let (mut run, mut longest, mut gap) = (0.0f64, 0.0f64, 0.0f64);
         for j in 0..self.zone_u.len() {
-            let g = surface[j] - self.zone_u[j];
-            self.zone_gap[j] = g;
-            // Two troughs' points are not neighbours: a run ends between them.
-            if j > 0 && zx[j] - zx[j - 1] > 0.5 * (weight[j] + weight[j - 1]) * (1.0 + 1e-9) {
-                run = 0.0;
-            }
-            if self.hangs && g > 0.0 {
-                run += weight[j];
-                longest = longest.max(run);
-                gap = gap.max(g);
-            } else {
-                run = 0.0;
-            }
+            self.zone_gap[j] = surface[j] - self.zone_u[j];
+        }
+        let (longest, gap) = void(system.zone_x(), weight, &self.zone_gap, self.hangs);
+        out[COLUMNS - 2] = longest;
+        out[COLUMNS - 1] = gap;
+    }
+}
+
+impl StructureFields {
+    /// Computes the structure of the two-rail `track` under the wheel loads of its last solve
+    /// under given loads, the wheels at `x`, and writes the [`STRUCTURE`] columns into `out`
+    /// (fields of [`StructureFields::two_rails`]; nothing allocates).
+    pub fn update_given(&mut self, track: &TwoRailTrack, x: &[f64], out: &mut [f64; COLUMNS]) {
+        out.fill(f64::NAN);
+        if let Some(two) = self.two.as_deref_mut() {
+            track.internal_forces_given(x, two);
+            self.two_rail_columns(x, out);
+        }
+    }
+
+    /// The [`STRUCTURE`] columns of the two-rail forces just recovered: each peak over both
+    /// rails or both edges.
+    fn two_rail_columns(&self, x: &[f64], out: &mut [f64; COLUMNS]) {
+        let Some(f) = self.two.as_deref() else { return };
+        let nodes = f.x();
+        let fx = f.fastener_x();
+        let rail = peak(
+            both(&f.rail, nodes)
+                .chain(f.rail_wheel.iter().zip(x))
+                .map(|(&m, &xi)| (self.rail_stress(m), xi)),
+        );
+        let fastener = peak(both(&f.fastener, fx).map(|(&v, &xi)| (v, xi)));
+        let tension = peak(both(&f.fastener, fx).map(|(&v, &xi)| (-v, xi)));
+        let slab = peak(
+            f.slab
+                .iter()
+                .zip(nodes)
+                .map(|(&m, &xi)| (self.slab_stress(m), xi)),
+        );
+        let base = peak(
+            f.base
+                .iter()
+                .zip(nodes)
+                .map(|(&m, &xi)| (self.base_stress(m), xi)),
+        );
+        let mortar = peak(both(&f.mortar, nodes).map(|(&v, &xi)| (v, xi)));
+        let pull = peak(both(&f.mortar, nodes).map(|(&v, &xi)| (-v, xi)));
+        let values = [
+            rail,
+            fastener,
+            (tension.0.max(0.0), tension.1),
+            slab,
+            base,
+            mortar,
+            (pull.0.max(0.0), pull.1),
+        ];
+        for (k, (v, at)) in values.into_iter().enumerate() {
+            out[2 * k] = v;
+            out[2 * k + 1] = at;
+        }
+        let (mut longest, mut gap) = (0.0f64, 0.0f64);
+        for g in &f.zone_gap {
+            let (l, h) = void(&f.zone_x, &f.zone_weight, g, self.hangs);
+            longest = longest.max(l);
+            gap = gap.max(h);
         }
         out[COLUMNS - 2] = longest;
         out[COLUMNS - 1] = gap;
     }
+}
+
+/// Both rails' (or edges') values, each with its position.
+fn both<'a>(v: &'a [Vec<f64>; 2], at: &'a [f64]) -> impl Iterator<Item = (&'a f64, &'a f64)> {
+    v[0].iter().zip(at).chain(v[1].iter().zip(at))
+}
+
+/// The longest run of neighbouring zone points (at `zx`, each standing for `weight`) where
+/// the gap `gap` is positive and the pattern lets the base hang, and the largest gap there.
+fn void(zx: &[f64], weight: &[f64], gap: &[f64], hangs: bool) -> (f64, f64) {
+    let (mut run, mut longest, mut largest) = (0.0f64, 0.0f64, 0.0f64);
+    for j in 0..gap.len() {
+        let g = gap[j];
+        // Two troughs' points are not neighbours: a run ends between them.
+        if j > 0 && zx[j] - zx[j - 1] > 0.5 * (weight[j] + weight[j - 1]) * (1.0 + 1e-9) {
+            run = 0.0;
+        }
+        if hangs && g > 0.0 {
+            run += weight[j];
+            longest = longest.max(run);
+            largest = largest.max(g);
+        } else {
+            run = 0.0;
+        }
+    }
+    (longest, largest)
 }
 
 impl StructureFields {
@@ -193,7 +314,12 @@ impl StructureFields {
     /// (for [`Envelope::push_static`]) and its [`STRUCTURE`] columns. Builds a system: once,
     /// before a run.
     pub fn at_rest(scenario: &Scenario) -> Result<(Self, [f64; COLUMNS]), SolveError> {
-        let mut system = System::new(scenario, false, 0);
+        let mut system = if scenario.track.rails == 2 {
+            System::two_rail_pressed(scenario, 0)
+                .map_err(|_| SolveError::Unsupported(POINTS_ACROSS))?
+        } else {
+            System::new(scenario, false, 0)
+        };
         system.equilibrate_loads(&[], &[])?;
         let mut fields = Self::new(&system, scenario);
         let mut row = [f64::NAN; COLUMNS];
@@ -224,6 +350,14 @@ impl Band {
         }
     }
 
+    /// Takes as the static state at each point the one of `a` and `b` (the two rails or
+    /// edges) that `pick` chooses.
+    fn set_static_of(&mut self, a: &[f64], b: &[f64], pick: fn(f64, f64) -> f64) {
+        for ((s, &u), &v) in self.at_rest.iter_mut().zip(a).zip(b) {
+            *s = pick(u, v);
+        }
+    }
+
     fn push(&mut self, v: &[f64]) {
         for (i, &x) in v.iter().enumerate() {
             if x.is_finite() {
@@ -241,6 +375,11 @@ impl Band {
 /// The envelopes along the track over a passage (finite elements): each beam's moment and the
 /// mortar pressure at the nodes, the fastener forces at the fasteners, the gap s − u_h at the
 /// zone points; and their values in the static state under gravity alone.
+///
+/// On two rails each band is over both rails (the rail's moment, the fastener forces) or both
+/// edges (the mortar pressure, the gap), the slab's and the base's moments the full section's,
+/// and the static state at each point the rail's or the edge's of larger magnitude (the gap:
+/// the larger).
 #[derive(Clone, Debug)]
 pub struct Envelope {
     /// Node positions, m.
@@ -264,11 +403,32 @@ pub struct Envelope {
     /// Gap s − u_h at the zone points, m (negative: the base bears on, or below, the surface).
     pub gap: Band,
     updates: usize,
+    /// The sections' width in half-track widths: 1 on one rail, 2 on two (the slab's and
+    /// the base's section moduli scale with it).
+    sections: f64,
 }
 
 impl Envelope {
     /// The envelopes of `fields` on `system` (`None` without internal forces).
     pub fn new(fields: &StructureFields, system: &System) -> Option<Self> {
+        if let Some(f) = fields.two_rail_forces() {
+            let n = f.x().len();
+            let nz = f.zone_x.len();
+            return Some(Envelope {
+                x: f.x().to_vec(),
+                rail: Band::new(n),
+                slab: Band::new(n),
+                base: Band::new(n),
+                mortar: Band::new(n),
+                fastener_x: f.fastener_x().to_vec(),
+                fastener: Band::new(f.fastener_x().len()),
+                zone_x: f.zone_x.clone(),
+                zone_surface: f.zone_surface.clone(),
+                gap: Band::new(nz),
+                updates: 0,
+                sections: 2.0,
+            });
+        }
         let f = fields.forces()?;
         let n = f.x.len();
         let nz = system.zone_x().len();
@@ -284,11 +444,24 @@ impl Envelope {
             zone_surface: system.zone_surface().to_vec(),
             gap: Band::new(nz),
             updates: 0,
+            sections: 1.0,
         })
     }
 
     /// Takes the state of the last [`StructureFields::update`] (nothing allocates).
     pub fn push(&mut self, fields: &StructureFields) {
+        if let Some(f) = fields.two_rail_forces() {
+            for r in 0..2 {
+                self.rail.push(&f.rail[r]);
+                self.mortar.push(&f.mortar[r]);
+                self.fastener.push(&f.fastener[r]);
+                self.gap.push(&f.zone_gap[r]);
+            }
+            self.slab.push(&f.slab);
+            self.base.push(&f.base);
+            self.updates += 1;
+            return;
+        }
         let Some(f) = fields.forces() else { return };
         self.rail.push(&f.rail);
         self.slab.push(&f.slab);
@@ -302,6 +475,19 @@ impl Envelope {
     /// Takes the state of `fields` ([`StructureFields::at_rest`]) as the static state (it does
     /// not count in the least and the largest values).
     pub fn push_static(&mut self, fields: &StructureFields) {
+        if let Some(f) = fields.two_rail_forces() {
+            let larger = |u: f64, v: f64| if v.abs() > u.abs() { v } else { u };
+            self.rail.set_static_of(&f.rail[0], &f.rail[1], larger);
+            self.mortar
+                .set_static_of(&f.mortar[0], &f.mortar[1], larger);
+            self.fastener
+                .set_static_of(&f.fastener[0], &f.fastener[1], larger);
+            self.gap
+                .set_static_of(&f.zone_gap[0], &f.zone_gap[1], f64::max);
+            self.slab.at_rest.copy_from_slice(&f.slab);
+            self.base.at_rest.copy_from_slice(&f.base);
+            return;
+        }
         let Some(f) = fields.forces() else { return };
         self.rail.at_rest.copy_from_slice(&f.rail);
         self.slab.at_rest.copy_from_slice(&f.slab);
@@ -362,8 +548,8 @@ impl Envelope {
             let mut line = format!("{x}");
             for (b, w) in [
                 (&self.rail, w_rail),
-                (&self.slab, track.slab_section_modulus()),
-                (&self.base, track.base_section_modulus()),
+                (&self.slab, self.sections * track.slab_section_modulus()),
+                (&self.base, self.sections * track.base_section_modulus()),
             ] {
                 line += &format!(
                     ",{},{},{},{}",
@@ -422,6 +608,7 @@ impl Envelope {
             zone_surface: Vec::new(),
             gap: Band::new(0),
             updates: 0,
+            sections: 1.0,
         };
         let push = |b: &mut Band, c: &[f64]| {
             b.min.push(c[0]);

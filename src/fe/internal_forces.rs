@@ -26,13 +26,20 @@
 //! Fastener forces are the pad's law K_rs (w_r − w_s) + C_rs (ẇ_r − ẇ_s) at the fastener
 //! nodes (compression positive), the mortar pressure k_sh (w_s − w_h) + c_sh (ẇ_s − ẇ_h)
 //! over the slab's width at the slab nodes (compression positive, the layers bonded).
+//!
+//! The same recovery serves either part of the two-rail track ([`super::Layers`]): the
+//! symmetric part is the one-rail track; in the antisymmetric part the slab and the base do
+//! not bend but twist, their unknown the roll as an edge displacement φ = θ a, and the
+//! element's end actions are then the torsion's: N = −p₁ at the left end and p₃ at the right,
+//! N = G J/(2 a²) φ′ per rail, the full section's torque G J θ′ = 2 a N
+//! ([`InternalForces::slab_torque`]).
 
 use super::FeSystem;
+use super::assembly::Layers;
 use super::assembly::outside;
 use super::chain::{Slot, Vec6, nodes, vectorized};
 use super::hermite::{self, ElementMatrix};
-use super::rail_beam::RailBeam;
-use crate::params::{GRAVITY, TrackParams};
+use crate::params::GRAVITY;
 
 /// The internal forces of the track at one instant, per node (see the module docs).
 #[derive(Clone, Debug)]
@@ -61,6 +68,14 @@ pub struct InternalForces {
     /// Largest difference of the moments the two elements at a node give, N·m: the
     /// recovery's equilibrium residual.
     pub mismatch: f64,
+    /// The slab's torsion N at each element's ends (element e's left end at 2e, its right end
+    /// at 2e + 1; NaN off the slabs), N per rail of the antisymmetric part (the full
+    /// section's torque is 2 a N); empty where the slab does not twist (one rail, the
+    /// symmetric part). Each end is the element's own: at a fastener the torsion jumps by the
+    /// fastener's roll force.
+    pub slab_torque: Vec<f64>,
+    /// The base's torsion N at each element's ends, as `slab_torque`.
+    pub base_torque: Vec<f64>,
     wheel_elem: Vec<usize>,
     wheel_xi: Vec<f64>,
     /// Whether an element carries a wheel (false again after each recovery).
@@ -79,7 +94,7 @@ struct Recovery {
     kind: Vec<usize>,
     table: Vec<Element>,
     /// The beams' properties `table` was formed with ([`Recovery::key`]).
-    key: [f64; 8],
+    key: [f64; 11],
 }
 
 /// The matrices and loads of the beams on one element length, each matrix transposed (see
@@ -110,50 +125,69 @@ fn transpose(m: ElementMatrix) -> ElementMatrix {
     t
 }
 
+/// A beam's element stiffness: bending EI ∫ N″N″ᵀ, and the torsion GJ ∫ N′N′ᵀ where it twists.
+fn beam_stiffness(ei: f64, gj: f64, l: f64) -> ElementMatrix {
+    let mut k = hermite::stiffness(ei, l);
+    if gj != 0.0 {
+        let t = hermite::torsion(gj, l);
+        for (row, trow) in k.iter_mut().zip(&t) {
+            for (v, tv) in row.iter_mut().zip(trow) {
+                *v += tv;
+            }
+        }
+    }
+    k
+}
+
 impl Element {
-    fn new(p: &TrackParams, rail: &RailBeam, l: f64) -> Self {
+    fn new(lay: &Layers, l: f64) -> Self {
+        let rail = lay.rail();
+        let g = if lay.gravity { GRAVITY } else { 0.0 };
         Self {
             l,
             rail_k: transpose(rail.stiffness(l)),
             rail_m: transpose(rail.mass(l)),
-            rail_f: hermite::load(p.rail_mass * GRAVITY, l),
+            rail_f: hermite::load(lay.rail_mass * g, l),
             nn: transpose(hermite::mass(1.0, l)),
-            slab_k: transpose(hermite::stiffness(p.slab_ei(), l)),
-            slab_m: transpose(hermite::mass(p.slab_mass(), l)),
-            slab_f: hermite::load(p.slab_mass() * GRAVITY, l),
-            base_k: transpose(hermite::stiffness(p.base_ei(), l)),
-            base_m: transpose(hermite::mass(p.base_mass(), l)),
-            base_f: hermite::load(p.base_mass() * GRAVITY, l),
+            slab_k: transpose(beam_stiffness(lay.slab_ei, lay.slab_gj, l)),
+            slab_m: transpose(hermite::mass(lay.slab_mass, l)),
+            slab_f: hermite::load(lay.slab_mass * g, l),
+            base_k: transpose(beam_stiffness(lay.base_ei, lay.base_gj, l)),
+            base_m: transpose(hermite::mass(lay.base_mass, l)),
+            base_f: hermite::load(lay.base_mass * g, l),
         }
     }
 }
 
 impl Recovery {
-    fn key(p: &TrackParams, rail: &RailBeam) -> [f64; 8] {
-        let shear = rail.shear.map_or([f64::NAN; 2], |s| [s.kga, s.rho_i]);
+    fn key(lay: &Layers) -> [f64; 11] {
+        let shear = lay.rail_shear.map_or([f64::NAN; 2], |s| [s.kga, s.rho_i]);
         [
-            rail.ei,
-            rail.mass,
+            lay.rail_ei,
+            lay.rail_mass,
             shear[0],
             shear[1],
-            p.slab_ei(),
-            p.slab_mass(),
-            p.base_ei(),
-            p.base_mass(),
+            lay.slab_ei,
+            lay.slab_gj,
+            lay.slab_mass,
+            lay.base_ei,
+            lay.base_gj,
+            lay.base_mass,
+            f64::from(u8::from(lay.gravity)),
         ]
     }
 
     /// Forms the table again if the beams' properties changed since (in place: the lengths
     /// are the mesh's).
-    fn refresh(&mut self, p: &TrackParams, rail: &RailBeam) {
-        let key = Self::key(p, rail);
+    fn refresh(&mut self, lay: &Layers) {
+        let key = Self::key(lay);
         if key
             .iter()
             .zip(&self.key)
             .any(|(a, b)| a.to_bits() != b.to_bits())
         {
             for el in &mut self.table {
-                *el = Element::new(p, rail, el.l);
+                *el = Element::new(lay, el.l);
             }
             self.key = key;
         }
@@ -199,7 +233,7 @@ impl Recovery {
                 match table.iter().position(|t| t.l.to_bits() == l.to_bits()) {
                     Some(k) => k,
                     None => {
-                        table.push(Element::new(&sys.params, &sys.layers.rail(), l));
+                        table.push(Element::new(&sys.layers, l));
                         table.len() - 1
                     }
                 }
@@ -210,7 +244,7 @@ impl Recovery {
             zone_range,
             kind,
             table,
-            key: Self::key(&sys.params, &sys.layers.rail()),
+            key: Self::key(&sys.layers),
         }
     }
 }
@@ -247,6 +281,7 @@ impl InternalForces {
     pub fn new(sys: &FeSystem) -> Self {
         let n = sys.mesh.nodes();
         let nw = sys.n_wheels();
+        let ends = |gj: f64| vec![f64::NAN; if gj != 0.0 { 2 * (n - 1) } else { 0 }];
         Self {
             x: sys.mesh.x.clone(),
             rail: vec![0.0; n],
@@ -259,6 +294,8 @@ impl InternalForces {
             supports: [[0.0; 2]; 2],
             subgrade: 0.0,
             mismatch: 0.0,
+            slab_torque: ends(sys.layers.slab_gj),
+            base_torque: ends(sys.layers.base_gj),
             wheel_elem: vec![0; nw],
             wheel_xi: vec![0.0; nw],
             wheeled: vec![false; n - 1],
@@ -286,6 +323,8 @@ impl InternalForces {
             supports: [[f64::NAN; 2]; 2],
             subgrade: f64::NAN,
             mismatch: f64::NAN,
+            slab_torque: Vec::new(),
+            base_torque: Vec::new(),
             wheel_elem: Vec::new(),
             wheel_xi: Vec::new(),
             wheeled: Vec::new(),
@@ -294,7 +333,7 @@ impl InternalForces {
                 zone_range: Vec::new(),
                 kind: Vec::new(),
                 table: Vec::new(),
-                key: [f64::NAN; 8],
+                key: [f64::NAN; 11],
             },
         }
     }
@@ -304,13 +343,27 @@ impl FeSystem {
     /// The internal forces of the current state with the wheels at `x` bearing the state's
     /// wheel forces (into `out`, sized by [`InternalForces::new`]; nothing allocates).
     pub fn internal_forces(&self, x: &[f64], out: &mut InternalForces) {
-        out.rec.refresh(&self.params, &self.layers.rail());
-        vectorized(|| self.recover(x, out));
+        self.internal_forces_under(x, &self.state.wheel_force, out);
+    }
+
+    /// The internal forces of the current state with the wheels at `x` bearing `forces` (N,
+    /// this chain's share of each wheel's force: the two-rail track's parts carry halves).
+    pub(crate) fn internal_forces_under(
+        &self,
+        x: &[f64],
+        forces: &[f64],
+        out: &mut InternalForces,
+    ) {
+        assert_eq!(x.len(), forces.len(), "one force per wheel");
+        out.rec.refresh(&self.layers);
+        vectorized(|| self.recover(x, forces, out));
     }
 
     #[inline(always)]
-    fn recover(&self, x: &[f64], out: &mut InternalForces) {
+    fn recover(&self, x: &[f64], forces: &[f64], out: &mut InternalForces) {
         let p = &self.params;
+        let lay = &self.layers;
+        let (slab_bends, base_bends) = (lay.slab_ei != 0.0, lay.base_ei != 0.0);
         let s = &self.state;
         let (q, v, a) = (&s.q[self.nv..], &s.v[self.nv..], &s.a[self.nv..]);
         for (w, &xw) in x.iter().enumerate() {
@@ -370,7 +423,7 @@ impl FeSystem {
                 if out.wheel_elem[w] == e {
                     let n = rail.shapes(l, out.wheel_xi[w]);
                     for (fi, ni) in f.iter_mut().zip(&n) {
-                        *fi += s.wheel_force[w] * ni;
+                        *fi += forces[w] * ni;
                     }
                 }
             }
@@ -389,7 +442,7 @@ impl FeSystem {
                         end[1] * (1.0 - xi) - end[3] * xi + mean * 0.5 * xi * (1.0 - xi) * l * l;
                     for k in 0..x.len() {
                         if out.wheel_elem[k] == e {
-                            m += s.wheel_force[k] * simply_supported(l, xi, out.wheel_xi[k]);
+                            m += forces[k] * simply_supported(l, xi, out.wheel_xi[k]);
                         }
                     }
                     out.rail_wheel[w] = m;
@@ -401,7 +454,7 @@ impl FeSystem {
                 let du = mat_vec(&c.nn, &sub(us, uh));
                 let dv = mat_vec(&c.nn, &sub(vs, vh));
                 for k in 0..4 {
-                    mortar[k] = p.mortar_stiffness * du[k] + p.mortar_damping * dv[k];
+                    mortar[k] = lay.mortar_k * du[k] + lay.mortar_c * dv[k];
                 }
                 let mut f = c.slab_f;
                 let inertia = mat_vec(&c.slab_m, &as_);
@@ -409,12 +462,21 @@ impl FeSystem {
                     f[k] -= inertia[k] + mortar[k];
                 }
                 let end = sub(mat_vec(&c.slab_k, &us), f);
-                record(&mut out.slab, e, end[1], -end[3], e == 0);
+                if slab_bends {
+                    record(&mut out.slab, e, end[1], -end[3], e == 0);
+                }
+                if !out.slab_torque.is_empty() {
+                    out.slab_torque[2 * e] = -end[0];
+                    out.slab_torque[2 * e + 1] = end[2];
+                }
                 for (i, k) in [(e, 0), (e + 1, 2)] {
-                    out.mortar[i] = (p.mortar_stiffness * (us[k] - uh[k])
-                        + p.mortar_damping * (vs[k] - vh[k]))
+                    out.mortar[i] = (lay.mortar_k * (us[k] - uh[k])
+                        + lay.mortar_c * (vs[k] - vh[k]))
                         / p.slab_width;
                 }
+            } else if !out.slab_torque.is_empty() {
+                out.slab_torque[2 * e] = f64::NAN;
+                out.slab_torque[2 * e + 1] = f64::NAN;
             }
             // Base: weight, inertia, the mortar, the subgrade outside the zone, the zone points.
             let mut f = c.base_f;
@@ -422,13 +484,9 @@ impl FeSystem {
             let wu = mat_vec(&out.rec.winkler[e], &uh);
             let wv = mat_vec(&out.rec.winkler[e], &vh);
             for k in 0..4 {
-                f[k] += mortar[k]
-                    - inertia[k]
-                    - p.subgrade_stiffness * wu[k]
-                    - p.subgrade_damping * wv[k];
+                f[k] += mortar[k] - inertia[k] - lay.subgrade_k * wu[k] - lay.subgrade_c * wv[k];
             }
-            subgrade +=
-                p.subgrade_stiffness * (wu[0] + wu[2]) + p.subgrade_damping * (wv[0] + wv[2]);
+            subgrade += lay.subgrade_k * (wu[0] + wu[2]) + lay.subgrade_c * (wv[0] + wv[2]);
             let (j0, j1) = out.rec.zone_range[e];
             for j in j0..j1 {
                 subgrade += s.zone_force[j];
@@ -438,7 +496,16 @@ impl FeSystem {
                 }
             }
             let end = sub(mat_vec(&c.base_k, &uh), f);
-            record(&mut out.base, e, end[1], -end[3], e == 0);
+            if base_bends {
+                record(&mut out.base, e, end[1], -end[3], e == 0);
+            } else {
+                out.base[e] = f64::NAN;
+                out.base[e + 1] = f64::NAN;
+            }
+            if !out.base_torque.is_empty() {
+                out.base_torque[2 * e] = -end[0];
+                out.base_torque[2 * e + 1] = end[2];
+            }
             if e == 0 {
                 supports[1][0] = -end[0];
             }

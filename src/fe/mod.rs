@@ -60,7 +60,7 @@ mod zone;
 
 pub use assembly::{Layers, Part};
 pub use internal_forces::InternalForces;
-pub use rails::{TwoRailState, TwoRailSystem, TwoRailTrack};
+pub use rails::{TwoRailForces, TwoRailState, TwoRailSystem, TwoRailTrack};
 pub use receptance::{Harmonic, c64};
 pub use zone::ZonePoints;
 

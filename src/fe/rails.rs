@@ -48,8 +48,10 @@
 //! symmetric positive definite whole and costs two tail solves a pass. Where the trial sets
 //! alternate, the fallback minimises both chains' energy together, as the one-rail track's does.
 
+mod forces;
 mod passage;
 
+pub use forces::TwoRailForces;
 pub use passage::TwoRailSystem;
 
 use super::solve::max_change;

@@ -491,6 +491,18 @@ impl TrackParams {
         )
     }
 
+    /// Torsional section modulus J / t of the full-width slab, m³: the largest St Venant
+    /// shear stress of a torque T is T / (J / t) (Roark, table 10.7: τ = T t / J of the thin
+    /// rectangle, at the middle of its long sides).
+    pub fn slab_torsion_modulus(&self) -> f64 {
+        torsion_modulus(2.0 * self.slab_width, self.slab_thickness)
+    }
+
+    /// Torsional section modulus J / t of the full-width base, m³.
+    pub fn base_torsion_modulus(&self) -> f64 {
+        torsion_modulus(2.0 * self.base_width, self.base_thickness)
+    }
+
     /// Polar mass moment of the full-width base's section per metre, kg·m.
     pub fn base_polar_mass(&self) -> f64 {
         polar_mass(
@@ -508,6 +520,12 @@ fn torsion_stiffness(e: f64, nu: f64, b: f64, t: f64) -> f64 {
     let (b, t) = (b.max(t), b.min(t));
     let g = e / (2.0 * (1.0 + nu));
     g * b * t.powi(3) / 3.0 * (1.0 - 0.63 * t / b)
+}
+
+/// J / t of a solid rectangle `b` × `t` with J as [`torsion_stiffness`] has it, m³.
+fn torsion_modulus(b: f64, t: f64) -> f64 {
+    let (b, t) = (b.max(t), b.min(t));
+    b * t * t / 3.0 * (1.0 - 0.63 * t / b)
 }
 
 /// ρ (b t³ + t b³) / 12: the polar mass moment per metre of a rectangle `b` × `t`, kg·m.
