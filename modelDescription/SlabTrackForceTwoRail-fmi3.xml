@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForceTwoRail" instantiationToken="{825ac873-270a-32e0-ae20-c286174d0f19}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SlabTrackForceTwoRail" instantiationToken="{9742c93b-a1bb-90cf-5ce9-d039510ffd18}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -123,6 +123,38 @@
     <Float64 name="zone.rail_z_max" valueReference="16" description="Largest displacement of either rail over the settlement zone's points" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.slab_z_max" valueReference="17" description="Largest slab displacement under either rail's fastener row over the settlement zone's points" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="zone.base_z_max" valueReference="18" description="Largest base displacement over the settlement zone's points along and across the width (the edges included)" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.rail_stress_max" valueReference="19" description="Largest extreme-fibre bending stress of the rail, |M| over the head's or the foot's section modulus" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="track.rail_stress_max_x" valueReference="20" description="Where track.rail_stress_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.fastener_force_max" valueReference="21" description="Largest fastener (pad) force in compression" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="track.fastener_force_max_x" valueReference="22" description="Where track.fastener_force_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.fastener_tension_max" valueReference="23" description="Largest fastener force in tension (pulling the rail up against the clips), 0 when none" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="track.fastener_tension_max_x" valueReference="24" description="Where track.fastener_tension_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.slab_stress_max" valueReference="25" description="Largest extreme-fibre bending stress of the slabs, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="track.slab_stress_max_x" valueReference="26" description="Where track.slab_stress_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.base_stress_max" valueReference="27" description="Largest extreme-fibre bending stress of the concrete base, |M| b h2 / 6" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="track.base_stress_max_x" valueReference="28" description="Where track.base_stress_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.mortar_pressure_max" valueReference="29" description="Largest CA mortar pressure in compression" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="track.mortar_pressure_max_x" valueReference="30" description="Where track.mortar_pressure_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="track.mortar_tension_max" valueReference="31" description="Largest CA mortar stress in tension (the layers bonded), 0 when none" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="track.mortar_tension_max_x" valueReference="32" description="Where track.mortar_tension_max is" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="zone.void_length" valueReference="33" description="Longest stretch of the settlement zone where the base hangs above the settled surface unsupported" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="zone.void_gap" valueReference="34" description="Largest gap between the unsupported base and the settled surface" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.rail_stress_max" valueReference="35" description="Largest extreme-fibre bending stress of the rail, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.rail_stress_max_x" valueReference="36" description="Where static.track.rail_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.fastener_force_max" valueReference="37" description="Largest fastener force in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="static.track.fastener_force_max_x" valueReference="38" description="Where static.track.fastener_force_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.fastener_tension_max" valueReference="39" description="Largest fastener force in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
+    <Float64 name="static.track.fastener_tension_max_x" valueReference="40" description="Where static.track.fastener_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.slab_stress_max" valueReference="41" description="Largest extreme-fibre bending stress of the slabs, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.slab_stress_max_x" valueReference="42" description="Where static.track.slab_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.base_stress_max" valueReference="43" description="Largest extreme-fibre bending stress of the concrete base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.base_stress_max_x" valueReference="44" description="Where static.track.base_stress_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.mortar_pressure_max" valueReference="45" description="Largest CA mortar pressure in compression, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.mortar_pressure_max_x" valueReference="46" description="Where static.track.mortar_pressure_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.track.mortar_tension_max" valueReference="47" description="Largest CA mortar stress in tension, 0 when none, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="Pa" displayUnit="MPa"/>
+    <Float64 name="static.track.mortar_tension_max_x" valueReference="48" description="Where static.track.mortar_tension_max is, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.zone.void_length" valueReference="49" description="Longest unsupported stretch of the settlement zone, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
     <Float64 name="probe.slab.roll" valueReference="51" description="Roll angle of the slab at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Float64 name="probe.base.roll" valueReference="52" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Enumeration name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact" declaredType="RailTheory" start="1"/>
@@ -310,6 +342,38 @@
     <Output valueReference="16" dependencies=""/>
     <Output valueReference="17" dependencies=""/>
     <Output valueReference="18" dependencies=""/>
+    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="20" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22" dependencies=""/>
+    <Output valueReference="23" dependencies=""/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="25" dependencies=""/>
+    <Output valueReference="26" dependencies=""/>
+    <Output valueReference="27" dependencies=""/>
+    <Output valueReference="28" dependencies=""/>
+    <Output valueReference="29" dependencies=""/>
+    <Output valueReference="30" dependencies=""/>
+    <Output valueReference="31" dependencies=""/>
+    <Output valueReference="32" dependencies=""/>
+    <Output valueReference="33" dependencies=""/>
+    <Output valueReference="34" dependencies=""/>
+    <Output valueReference="35" dependencies=""/>
+    <Output valueReference="36" dependencies=""/>
+    <Output valueReference="37" dependencies=""/>
+    <Output valueReference="38" dependencies=""/>
+    <Output valueReference="39" dependencies=""/>
+    <Output valueReference="40" dependencies=""/>
+    <Output valueReference="41" dependencies=""/>
+    <Output valueReference="42" dependencies=""/>
+    <Output valueReference="43" dependencies=""/>
+    <Output valueReference="44" dependencies=""/>
+    <Output valueReference="45" dependencies=""/>
+    <Output valueReference="46" dependencies=""/>
+    <Output valueReference="47" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="49" dependencies=""/>
+    <Output valueReference="50" dependencies=""/>
     <Output valueReference="51" dependencies=""/>
     <Output valueReference="52" dependencies=""/>
     <Output valueReference="10004" dependencies=""/>
@@ -410,6 +474,38 @@
     <InitialUnknown valueReference="16"/>
     <InitialUnknown valueReference="17"/>
     <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24"/>
+    <InitialUnknown valueReference="25"/>
+    <InitialUnknown valueReference="26"/>
+    <InitialUnknown valueReference="27"/>
+    <InitialUnknown valueReference="28"/>
+    <InitialUnknown valueReference="29"/>
+    <InitialUnknown valueReference="30"/>
+    <InitialUnknown valueReference="31"/>
+    <InitialUnknown valueReference="32"/>
+    <InitialUnknown valueReference="33"/>
+    <InitialUnknown valueReference="34"/>
+    <InitialUnknown valueReference="35"/>
+    <InitialUnknown valueReference="36"/>
+    <InitialUnknown valueReference="37"/>
+    <InitialUnknown valueReference="38"/>
+    <InitialUnknown valueReference="39"/>
+    <InitialUnknown valueReference="40"/>
+    <InitialUnknown valueReference="41"/>
+    <InitialUnknown valueReference="42"/>
+    <InitialUnknown valueReference="43"/>
+    <InitialUnknown valueReference="44"/>
+    <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
+    <InitialUnknown valueReference="48"/>
+    <InitialUnknown valueReference="49"/>
+    <InitialUnknown valueReference="50"/>
     <InitialUnknown valueReference="51"/>
     <InitialUnknown valueReference="52"/>
     <InitialUnknown valueReference="10004"/>

@@ -121,6 +121,8 @@ struct TwoRails {
     base_width: f64,
     /// a, half the rail spacing, m.
     half_spacing: f64,
+    /// The structure's internal forces on both rails.
+    structure: StructureFields,
 }
 
 /// Says that a two-rail track built for the force coupling is driven by forces.
@@ -246,7 +248,9 @@ impl TrackSim {
                 )
             })?;
             let saved = track.state();
+            let structure = StructureFields::two_rails(&track, scenario);
             Some(Box::new(TwoRails {
+                structure,
                 across_y: track.across_y(),
                 track,
                 surface: scenario
@@ -742,11 +746,12 @@ impl TrackSim {
     /// Keeps the envelopes along the track from now on, as [`crate::Coupled`] does: each
     /// [`TrackSim::fold_envelope`] folds the current state in, and the static state under
     /// gravity alone is taken with the first fold after the static equilibrium. Returns whether
-    /// they are kept: the finite-element track on one rail has them, the modal and the two-rail
-    /// tracks do not. Allocates (the envelopes): once, before a run.
+    /// they are kept: the finite-element track on one or two rails has them, the modal track
+    /// does not. Allocates (the envelopes): once, before a run.
     pub fn keep_envelope(&mut self) -> bool {
-        if self.two.is_none() && self.envelope.is_none() {
-            self.envelope = Envelope::new(&self.structure, &self.system).map(Box::new);
+        if self.envelope.is_none() {
+            let fields = self.two.as_ref().map_or(&self.structure, |t| &t.structure);
+            self.envelope = Envelope::new(fields, &self.system).map(Box::new);
         }
         self.envelope.is_some()
     }
@@ -757,6 +762,30 @@ impl TrackSim {
     /// with the deferred structure outputs ([`TrackSim::outputs_deferred`]) when they are due.
     pub fn fold_envelope(&mut self) {
         if self.envelope.is_none() {
+            return;
+        }
+        if self.two.is_some() {
+            // The force coupling's start does not build the structure at rest: the first fold
+            // does (once, before the run).
+            if self.settle_at_rest().is_err() {
+                self.at_rest = None;
+            }
+            if self.structure_pending {
+                self.settle_structure();
+            } else if let Some(t) = self.two.as_deref_mut() {
+                let mut row = [f64::NAN; structure::COLUMNS];
+                t.structure.update_given(&t.track, &self.x, &mut row);
+            }
+            let (Some(t), Some(e)) = (self.two.as_deref(), self.envelope.as_deref_mut()) else {
+                return;
+            };
+            if !self.envelope_static
+                && let Some(rest) = self.rest_fields.as_deref()
+            {
+                e.push_static(rest);
+                self.envelope_static = true;
+            }
+            e.push(&t.structure);
             return;
         }
         if self.structure_pending {
@@ -792,8 +821,16 @@ impl TrackSim {
     /// Zone, probe and structure outputs (the structure's with the wheels where the last
     /// solve put them, and at rest under gravity alone).
     pub fn outputs(&mut self) -> TrackOutputs {
-        if let Some(t) = &self.two {
-            return two_rail_outputs(t, &self.fields);
+        if self.two.is_some() && self.settle_at_rest().is_err() {
+            self.at_rest = None;
+        }
+        if let Some(t) = self.two.as_deref_mut() {
+            let at_rest = self.at_rest.unwrap_or([f64::NAN; structure::COLUMNS]);
+            let mut out = two_rail_outputs(t, &self.fields);
+            t.structure
+                .update_given(&t.track, &self.x, &mut out.structure);
+            out.structure_static = at_rest;
+            return out;
         }
         // A restored state may precede any static equilibrium of this track; a failure is left
         // to the static equilibrium to report (the outputs are then NaN).
@@ -823,14 +860,17 @@ impl TrackSim {
     /// changes the state computes them first, except an advance, which keeps them when it
     /// fails (it rolls the state back) and drops them when it succeeds (call this again).
     pub fn outputs_deferred(&mut self) -> TrackOutputs {
-        if self.two.is_some() {
-            return self.outputs();
-        }
         if self.settle_at_rest().is_err() {
             self.at_rest = None;
         }
-        let mut out = self.fields.outputs(&self.system);
-        self.rolls(&mut out);
+        let mut out = match self.two.as_deref() {
+            Some(t) => two_rail_outputs(t, &self.fields),
+            None => {
+                let mut out = self.fields.outputs(&self.system);
+                self.rolls(&mut out);
+                out
+            }
+        };
         out.structure.fill(f64::NAN);
         out.structure_static = self.at_rest.unwrap_or([f64::NAN; structure::COLUMNS]);
         self.structure_x.copy_from_slice(&self.x);
@@ -850,8 +890,16 @@ impl TrackSim {
     fn settle_structure(&mut self) {
         if self.structure_pending {
             self.structure_pending = false;
-            self.structure
-                .update(&self.system, &self.structure_x, &mut self.structure_row);
+            match self.two.as_deref_mut() {
+                Some(t) => {
+                    t.structure
+                        .update_given(&t.track, &self.structure_x, &mut self.structure_row)
+                }
+                None => {
+                    self.structure
+                        .update(&self.system, &self.structure_x, &mut self.structure_row)
+                }
+            }
         }
     }
 
@@ -1122,6 +1170,7 @@ fn two_rail_outputs(t: &TwoRails, fields: &ZoneFields) -> TrackOutputs {
         rail_z_max: nan_if_empty(rail_max),
         slab_z_max: nan_if_empty(slab_max),
         base_z_max: nan_if_empty(base_max),
+        // The caller recovers the structure.
         structure: [f64::NAN; structure::COLUMNS],
         structure_static: [f64::NAN; structure::COLUMNS],
         slab_roll: tr.slab_roll(x),
@@ -1291,9 +1340,10 @@ mod tests {
     /// output's scale, in the static start and after ten steps of 2e-4 s under forces that
     /// vary, a bogie over the default trough (partial contact: the base lifts off part of it),
     /// both started at rest.
+    /// The structure's outputs too, and those of the static state at rest.
     /// Over a one-sided trough (`settlement.cross_ratio = 1`) the largest gap grows (the left
-    /// edge's surface is twice as deep), the roll angles are not zero, and every output but
-    /// the structure's is finite.
+    /// edge's surface is twice as deep), the roll angles are not zero, and every output is
+    /// finite, the structure's too.
     #[test]
     fn two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs() {
         let x = [61.25, 58.75, 43.75, 41.25];
@@ -1341,6 +1391,19 @@ mod tests {
             }
             assert!(b.slab_roll.abs() < 1e-12 && b.base_roll.abs() < 1e-12);
             assert!(a.max_gap > 0.0 && a.contact_ratio < 1.0, "{when}: {a:?}");
+            // The structure's peaks (the full section's slab and base on two rails, their
+            // stresses the half track's) and the static state's, to the recovery's round-off.
+            for (u, v) in a
+                .structure
+                .iter()
+                .zip(&b.structure)
+                .chain(a.structure_static.iter().zip(&b.structure_static))
+            {
+                assert!(
+                    u.is_finite() && (u - v).abs() <= 1e-9 * u.abs().max(1e-12),
+                    "{when}, structure: one rail {u}, two rails {v}"
+                );
+            }
         };
         compare(one.outputs(), two.outputs(), "static start");
         let (h, v) = (2e-4, 80.0);
@@ -1373,6 +1436,13 @@ mod tests {
         assert!(o.max_gap > level.outputs().max_gap, "{o:?}");
         assert!(o.slab_roll != 0.0 && o.base_roll != 0.0, "{o:?}");
         assert!(fields(&o).iter().all(|v| v.is_finite()), "{o:?}");
+        assert!(
+            o.structure
+                .iter()
+                .chain(&o.structure_static)
+                .all(|v| v.is_finite()),
+            "{o:?}"
+        );
     }
 
     /// The two-rail track's moving start is the steady state of loads moving at the speed:

@@ -380,3 +380,46 @@ fn a_two_rail_passage_does_not_allocate_per_row() {
     assert!(checksum.is_finite());
     assert_eq!(after - at_row_2, 0, "allocations in rows 3 to {rows}");
 }
+
+/// The force-coupled track on two rails (SlabTrackForceTwoRail) over a one-sided trough: 100
+/// advances under given forces, each with the outputs deferred and then read, the structure's
+/// among them, and the envelopes folded: no allocation.
+#[test]
+fn two_rail_force_coupling_outputs_do_not_allocate() {
+    let mut s = Scenario::default();
+    s.track.rails = 2;
+    s.settlement.cross_ratio = 1.0;
+    let n = 8;
+    let mut track = TrackSim::new_forces(&s, n).expect("two rails");
+    let mut x: Vec<f64> = (0..n)
+        .map(|k| s.vehicle.x0 - s.vehicle.wheel_offset(k / 2))
+        .collect();
+    let p = vec![s.vehicle.static_wheel_load(); n];
+    let mut z_eq = vec![0.0; n];
+    track
+        .equilibrate_loads(&x, &p, &mut z_eq)
+        .expect("static start");
+    assert!(track.keep_envelope(), "the two-rail track keeps them");
+    track.fold_envelope();
+    let vx = vec![s.vehicle.speed; n];
+    let dt = s.numerics.dt;
+    track.advance_forces(&x, &vx, &p, dt).expect("warm-up step");
+    let mut checksum = track.outputs().structure[0];
+    let before = allocations();
+    for _ in 0..100 {
+        for (x, v) in x.iter_mut().zip(&vx) {
+            *x += v * dt;
+        }
+        track.advance_forces(&x, &vx, &p, dt).expect("advance");
+        let out = track.outputs_deferred();
+        checksum += out.max_gap + track.deferred_structure()[0];
+        track.fold_envelope();
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 100 two-rail advances with the structure and the envelopes"
+    );
+    assert!(checksum.is_finite(), "{checksum}");
+    assert_eq!(track.envelope().map(|e| e.updates()), Some(101));
+}

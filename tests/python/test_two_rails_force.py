@@ -367,19 +367,20 @@ def test_a_rail_out_of_range_is_an_error_naming_the_variable_and_its_range(
 def test_every_output_the_two_rail_track_declares_is_a_number(fmu_dir, tmp_path, cross_ratio):
     """Every output SlabTrackForceTwoRail declares is finite, in Initialization Mode and after
     steps, over the level and the one-sided trough with the wheels standing over it; the
-    structure's assessment (of the one-rail track) is not declared, the slab's and the base's
-    roll at the probe are, and on the one-sided trough they are not zero. That the zone's and the
-    probe's outputs are the one-rail track's under symmetric loading is checked in
-    src/track_sim.rs (two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs)."""
+    structure's assessment (during the passage and at rest, over both rails) is declared as on
+    SlabTrackForce, and so are the slab's and the base's roll at the probe, which on the
+    one-sided trough are not zero. That the zone's, the probe's and the structure's outputs are
+    the one-rail track's under symmetric loading is checked in src/track_sim.rs
+    (two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs)."""
     path = fmu_dir / f"{TWO_RAIL}-fmi2.fmu"
     md = fmpy.read_model_description(path)
     declared = [v.name for v in md.modelVariables
                 if v.causality == "output" and v.type == "Real"]
-    # The structure's outputs (value references 19 to 34: track.rail_stress_max, ...,
-    # zone.void_gap) on the one-rail track.
+    # The structure's outputs (value references 19 to 50: track.rail_stress_max, ...,
+    # zone.void_gap, and the same at rest) of the one-rail track.
     structure = [v.name for v in fmpy.read_model_description(
-        fmu_dir / "SlabTrackForce-fmi2.fmu").modelVariables if 19 <= v.valueReference <= 34]
-    assert len(structure) == 16 and not set(structure) & set(declared), structure
+        fmu_dir / "SlabTrackForce-fmi2.fmu").modelVariables if 19 <= v.valueReference <= 50]
+    assert len(structure) == 32 and set(structure) <= set(declared), structure
     assert {"probe.slab.roll", "probe.base.roll"} <= set(declared)
     track, vr, log = open_track(path, tmp_path, f"outputs{cross_ratio}")
     track.setReal([vr["settlement.cross_ratio"]], [cross_ratio])

@@ -152,11 +152,12 @@ impl TwoRailTrack {
         self.combine(x, out);
     }
 
-    /// [`TwoRailTrack::internal_forces`] under the wheel loads of the last static or dynamic
-    /// solve under given loads ([`TwoRailTrack::equilibrate_loads`], [`TwoRailTrack::step_loads`]).
+    /// [`TwoRailTrack::internal_forces`] under the wheel loads of the state's last solve under
+    /// given loads ([`TwoRailTrack::equilibrate_loads`], [`TwoRailTrack::step_loads`]: each
+    /// part's state keeps its share, restored with it).
     pub fn internal_forces_given(&self, x: &[f64], out: &mut TwoRailForces) {
-        out.loads_s.copy_from_slice(&self.sym_loads);
-        out.loads_a.copy_from_slice(&self.anti_loads);
+        out.loads_s.copy_from_slice(&self.sym.state.wheel_force);
+        out.loads_a.copy_from_slice(&self.anti.state.wheel_force);
         self.combine(x, out);
     }
 

@@ -186,6 +186,15 @@ const fn one_rail(vr: u32, output: Output) -> ScalarOutput {
     }
 }
 
+/// The output `output` declared by every variant, described alike.
+const fn every(vr: u32, output: Output) -> ScalarOutput {
+    ScalarOutput {
+        vr,
+        output,
+        declared: Variants::ALL,
+    }
+}
+
 /// The output `o` read on the two-rail track, described as `description`.
 const fn two_rail(vr: u32, o: Output, description: &'static str) -> ScalarOutput {
     ScalarOutput {
@@ -196,8 +205,9 @@ const fn two_rail(vr: u32, o: Output, description: &'static str) -> ScalarOutput
 }
 
 /// Every real scalar output, one row per description: the structure's assessment (during the
-/// passage and at rest) is of the one-rail track only, the roll angles of the two-rail one
-/// only, and the rest is read on the two-rail track's whole cross-section.
+/// passage and at rest) on either track (on two rails the largest over both rails or both
+/// edges), the roll angles of the two-rail one only, and the rest is read on the two-rail
+/// track's whole cross-section.
 pub const SCALAR_OUTPUTS: [ScalarOutput; 68] = {
     use outputs::{ASSESSMENT as A, PROBE as P, STRUCTURE as S, STRUCTURE_STATIC as T, ZONE as Z};
     [
@@ -294,38 +304,38 @@ pub const SCALAR_OUTPUTS: [ScalarOutput; 68] = {
             "Largest base displacement over the settlement zone's points along and across the width \
                (the edges included)",
         ),
-        one_rail(19, S[0]),
-        one_rail(20, S[1]),
-        one_rail(21, S[2]),
-        one_rail(22, S[3]),
-        one_rail(23, S[4]),
-        one_rail(24, S[5]),
-        one_rail(25, S[6]),
-        one_rail(26, S[7]),
-        one_rail(27, S[8]),
-        one_rail(28, S[9]),
-        one_rail(29, S[10]),
-        one_rail(30, S[11]),
-        one_rail(31, S[12]),
-        one_rail(32, S[13]),
-        one_rail(33, S[14]),
-        one_rail(34, S[15]),
-        one_rail(35, T[0]),
-        one_rail(36, T[1]),
-        one_rail(37, T[2]),
-        one_rail(38, T[3]),
-        one_rail(39, T[4]),
-        one_rail(40, T[5]),
-        one_rail(41, T[6]),
-        one_rail(42, T[7]),
-        one_rail(43, T[8]),
-        one_rail(44, T[9]),
-        one_rail(45, T[10]),
-        one_rail(46, T[11]),
-        one_rail(47, T[12]),
-        one_rail(48, T[13]),
-        one_rail(49, T[14]),
-        one_rail(50, T[15]),
+        every(19, S[0]),
+        every(20, S[1]),
+        every(21, S[2]),
+        every(22, S[3]),
+        every(23, S[4]),
+        every(24, S[5]),
+        every(25, S[6]),
+        every(26, S[7]),
+        every(27, S[8]),
+        every(28, S[9]),
+        every(29, S[10]),
+        every(30, S[11]),
+        every(31, S[12]),
+        every(32, S[13]),
+        every(33, S[14]),
+        every(34, S[15]),
+        every(35, T[0]),
+        every(36, T[1]),
+        every(37, T[2]),
+        every(38, T[3]),
+        every(39, T[4]),
+        every(40, T[5]),
+        every(41, T[6]),
+        every(42, T[7]),
+        every(43, T[8]),
+        every(44, T[9]),
+        every(45, T[10]),
+        every(46, T[11]),
+        every(47, T[12]),
+        every(48, T[13]),
+        every(49, T[14]),
+        every(50, T[15]),
         ScalarOutput {
             vr: VR_SLAB_ROLL,
             output: Output {
