@@ -424,3 +424,55 @@ fn two_rail_peaks_converge_with_the_mesh() {
         }
     }
 }
+
+/// The torque of the slab and the base, which the structure's columns do not carry: over a
+/// trough level across the width it is zero (round-off, 1e-9 of a wheel load's lever P a), over
+/// the one-sided default trough (`settlement.cross_ratio = 1`, partial contact) the base
+/// twists, at rest under gravity alone and with the car's static wheel loads standing over the
+/// trough (a bogie: two wheelsets at 58.75 and 61.25 m); printed as the largest St Venant shear
+/// stress T / (J / t) of each, for the documentation.
+#[test]
+fn one_sided_trough_twists_the_slab_and_the_base() {
+    use slabtrack::structure::StructureFields;
+    let shear = |s: &Scenario, rails: &[usize], x: &[f64], loads: &[f64]| {
+        let (_, f) = two_rail(s, rails, x, loads);
+        let t = &s.track;
+        [
+            largest(&f.slab_torque) / t.slab_torsion_modulus(),
+            largest(&f.base_torque) / t.base_torsion_modulus(),
+        ]
+    };
+    let mut s = Scenario::default();
+    s.track.rails = 2;
+    let lever = P * 0.5 * s.track.rail_spacing;
+    let x = [58.75, 58.75, 61.25, 61.25];
+    let rails = [LEFT, RIGHT, LEFT, RIGHT];
+    let p = s.vehicle.static_wheel_load();
+    let level = shear(&s, &rails, &x, &[p; 4]);
+    let torsion = s.track.base_torsion_modulus();
+    assert!(
+        level.iter().all(|&tau| tau * torsion < 1e-9 * lever),
+        "level: {level:?}"
+    );
+    s.settlement.cross_ratio = 1.0;
+    let rest = shear(&s, &[], &[], &[]);
+    let loaded = shear(&s, &rails, &x, &[p; 4]);
+    println!(
+        "one-sided trough, torsional shear (slab, base): at rest {:.3} / {:.3} MPa, under the \
+         standing bogie {:.3} / {:.3} MPa",
+        rest[0] / 1e6,
+        rest[1] / 1e6,
+        loaded[0] / 1e6,
+        loaded[1] / 1e6
+    );
+    assert!(rest[1] > 0.0 && loaded[1] > 0.0, "{rest:?} {loaded:?}");
+    // The static state the passage reports is this track's at rest.
+    let (fields, _) = StructureFields::at_rest(&s).expect("at rest");
+    let f = fields.two_rail_forces().expect("two rails");
+    let at_rest = largest(&f.base_torque) / torsion;
+    assert!(
+        (at_rest - rest[1]).abs() <= 1e-9 * rest[1],
+        "{at_rest} vs {}",
+        rest[1]
+    );
+}
