@@ -476,3 +476,66 @@ fn one_sided_trough_twists_the_slab_and_the_base() {
         rest[1]
     );
 }
+
+/// The envelopes along the track on two rails hold the passage's peaks: the largest over the
+/// track of each band (over both rails or both edges; the slab's and the base's moments the
+/// full section's, over twice the half track's section modulus) is the summary's peak, which
+/// is the largest over the rows of the largest over the track — the same maximum taken in the
+/// other order, so equal to round-off (1e-12) — for the slab, the base, the mortar, the
+/// fastener force and the gap, over the one-sided trough.
+#[test]
+fn the_envelopes_hold_the_peaks_on_two_rails() {
+    let mut s = Scenario::default();
+    s.track.rails = 2;
+    s.vehicle.model = VehicleModel::Roll;
+    s.settlement.cross_ratio = 1.0;
+    let mut c = Coupled::new(&s).expect("the one-sided trough on two rails");
+    let peaks = c.run(|_| {}).expect("passage").summary.structure;
+    let e = c.envelope().expect("the envelopes on two rails");
+    let t = &s.track;
+    let band = |b: &slabtrack::structure::Band, w: f64| {
+        b.min
+            .iter()
+            .chain(&b.max)
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            / w
+    };
+    let peak = |name: &str| {
+        let k = slabtrack::outputs::STRUCTURE_PEAKS
+            .iter()
+            .position(|p| p.value == name)
+            .expect(name);
+        peaks.0[k].value
+    };
+    let largest_of = |v: &[f64]| v.iter().fold(f64::MIN, |m, &x| m.max(x));
+    for (what, from_envelope, from_rows) in [
+        (
+            "slab",
+            band(&e.slab, 2.0 * t.slab_section_modulus()),
+            peak("slab_stress_max_Pa"),
+        ),
+        (
+            "base",
+            band(&e.base, 2.0 * t.base_section_modulus()),
+            peak("base_stress_max_Pa"),
+        ),
+        (
+            "mortar",
+            largest_of(&e.mortar.max),
+            peak("mortar_pressure_max_Pa"),
+        ),
+        (
+            "fastener",
+            largest_of(&e.fastener.max),
+            peak("fastener_force_max_N"),
+        ),
+        ("gap", largest_of(&e.gap.max), peak("void_gap_max_m")),
+    ] {
+        assert!(
+            (from_envelope - from_rows).abs() <= 1e-12 * from_rows,
+            "{what}: envelope {from_envelope}, rows {from_rows}"
+        );
+    }
+    assert_eq!(e.updates(), s.passage_steps() as usize + 1);
+}
