@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{07b7c1ba-1e97-96cb-125a-43c014c0dae4}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrack" guid="{5d0117b5-ba43-6b6a-2ce1-c5e5f9a21911}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), exchanging wheel kinematics for wheel-rail forces" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -265,7 +265,7 @@
     <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe); on two rails each band over both rails or both edges, the slab's and the base's moments the full section's" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{50e45dc5-9469-74fb-a3d9-dfab373762d6}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForce" guid="{dd94030d-704e-876c-7e49-0ca21408fbb1}" description="CRTS I slab track on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -268,7 +268,7 @@
     <ScalarVariable name="static.zone.void_gap" valueReference="50" description="Largest gap under the unsupported base, at rest under gravity alone" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
-    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe); on two rails each band over both rails or both edges, the slab's and the base's moments the full section's" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{d274c2c4-d50f-212c-0759-3af98c8cf101}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlabTrackForceTwoRail" guid="{b483f059-9576-a4fd-b644-d46443678d1c}" description="CRTS I slab track with two rails on a Kelvin subgrade with an uneven settlement (contact / gapped / partial), taking the wheel-rail forces of a vehicle that owns the contact (wheel k on the rail wheel[k].rail names, by default the left rail for odd k and the right for even k) and returning the running surface's height, velocity and compliance under each wheel" version="0.1.0" generationTool="slabtrack-fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlabTrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -276,6 +276,9 @@
     </ScalarVariable>
     <ScalarVariable name="probe.base.roll" valueReference="52" description="Roll angle of the concrete base at probe.x (positive with the left side down)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="envelope.file" valueReference="91" description="Where to write envelope.csv, the envelopes along the track over the run (each moment, the mortar pressure, the fastener forces and the gap at every node or zone point, least, largest and static), at terminate: a path, relative to the importer's working directory; empty (default): none. Finite elements only (numerics.discretization = fe); on two rails each band over both rails or both edges, the slab's and the base's moments the full section's" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="rail.theory" valueReference="92" description="The rail's beam theory: euler / timoshenko (numerics.discretization = fe)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RailTheory" start="1"/>
@@ -827,23 +830,22 @@
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="117" dependencies=""/>
       <Unknown index="118" dependencies=""/>
-      <Unknown index="122" dependencies=""/>
+      <Unknown index="119" dependencies=""/>
       <Unknown index="123" dependencies=""/>
-      <Unknown index="127" dependencies=""/>
+      <Unknown index="124" dependencies=""/>
       <Unknown index="128" dependencies=""/>
-      <Unknown index="132" dependencies=""/>
+      <Unknown index="129" dependencies=""/>
       <Unknown index="133" dependencies=""/>
-      <Unknown index="137" dependencies=""/>
+      <Unknown index="134" dependencies=""/>
       <Unknown index="138" dependencies=""/>
-      <Unknown index="142" dependencies=""/>
+      <Unknown index="139" dependencies=""/>
       <Unknown index="143" dependencies=""/>
-      <Unknown index="147" dependencies=""/>
+      <Unknown index="144" dependencies=""/>
       <Unknown index="148" dependencies=""/>
-      <Unknown index="152" dependencies=""/>
+      <Unknown index="149" dependencies=""/>
       <Unknown index="153" dependencies=""/>
-      <Unknown index="155" dependencies=""/>
+      <Unknown index="154" dependencies=""/>
       <Unknown index="156" dependencies=""/>
       <Unknown index="157" dependencies=""/>
       <Unknown index="158" dependencies=""/>
@@ -907,6 +909,7 @@
       <Unknown index="216" dependencies=""/>
       <Unknown index="217" dependencies=""/>
       <Unknown index="218" dependencies=""/>
+      <Unknown index="219" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -961,23 +964,22 @@
       <Unknown index="51"/>
       <Unknown index="52"/>
       <Unknown index="53"/>
-      <Unknown index="117"/>
       <Unknown index="118"/>
-      <Unknown index="122"/>
+      <Unknown index="119"/>
       <Unknown index="123"/>
-      <Unknown index="127"/>
+      <Unknown index="124"/>
       <Unknown index="128"/>
-      <Unknown index="132"/>
+      <Unknown index="129"/>
       <Unknown index="133"/>
-      <Unknown index="137"/>
+      <Unknown index="134"/>
       <Unknown index="138"/>
-      <Unknown index="142"/>
+      <Unknown index="139"/>
       <Unknown index="143"/>
-      <Unknown index="147"/>
+      <Unknown index="144"/>
       <Unknown index="148"/>
-      <Unknown index="152"/>
+      <Unknown index="149"/>
       <Unknown index="153"/>
-      <Unknown index="155"/>
+      <Unknown index="154"/>
       <Unknown index="156"/>
       <Unknown index="157"/>
       <Unknown index="158"/>
@@ -1041,6 +1043,7 @@
       <Unknown index="216"/>
       <Unknown index="217"/>
       <Unknown index="218"/>
+      <Unknown index="219"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

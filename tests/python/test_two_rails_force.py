@@ -151,6 +151,12 @@ def test_the_roll_car_on_two_rails_in_the_bundled_master(slabtrack_bin, fmu_dir,
       some 12 kN over the trough.
     * One-sided trough: the left and right forces differ, max |F_L − F_R| > 1 % of P0
       (measured 1449 N, 1.9 %).
+    * The master asks SlabTrackForceTwoRail for its envelopes along the track: roll.ssd writes
+      envelope.csv and envelope.png; the static columns (the two-rail track at rest under
+      gravity alone) are those of `slabtrack solve` with the roll car on two rails exactly, the
+      slab's and the base's moment bands within 0.5 % of each column's largest magnitude
+      (measured 0.17 % and 0.09 %: the co-simulation steps at h = 1e-4 s, the solver at
+      Δt = 5e-4 s, and the bands are the largest over the steps taken).
     """
     roll = cosim(slabtrack_bin, "roll.ssd", tmp_path / "roll")
     one_sided = cosim(slabtrack_bin, "one_sided.ssd", tmp_path / "one_sided")
@@ -173,6 +179,23 @@ def test_the_roll_car_on_two_rails_in_the_bundled_master(slabtrack_bin, fmu_dir,
     assert against < 1e-4 * STATIC_WHEEL_LOAD
     assert swing > 5e3
     assert asymmetry > 0.01 * STATIC_WHEEL_LOAD
+
+    assert (tmp_path / "roll" / "envelope.png").exists()
+    subprocess.run([slabtrack_bin, "solve", "--set", "track.rails=2", "--set",
+                    "vehicle.model=roll", "--out", tmp_path / "solve"],
+                   check=True, capture_output=True)
+    cosim_envelope = read_timeseries(tmp_path / "roll" / "envelope.csv")
+    solve_envelope = read_timeseries(tmp_path / "solve" / "envelope.csv")
+    assert cosim_envelope.dtype.names == solve_envelope.dtype.names
+    for name in cosim_envelope.dtype.names:
+        a, b = cosim_envelope[name], solve_envelope[name]
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name
+        known = ~np.isnan(b)
+        if "_static_" in name:
+            assert np.array_equal(a[known], b[known]), name
+        elif name.startswith(("slab_moment", "base_moment")):
+            scale = np.abs(b[known]).max()
+            assert np.abs(a[known] - b[known]).max() <= 5e-3 * scale, name
 
 
 def test_a_restored_two_rail_state_repeats_the_steps_bit_for_bit(fmu_dir, tmp_path):

@@ -318,23 +318,28 @@ fn settlement_zone(system: &SystemStructure) -> Vec<(f64, f64)> {
 /// The name of SlabTrack's string parameter that asks it for its envelopes.
 const ENVELOPE_FILE: &str = "envelope.file";
 
-/// Asks every SlabTrack component on one rail (SlabTrack, SlabTrackForce) that the system does
-/// not already ask for its envelopes along the track to write them into `out` at terminate:
+/// Asks every SlabTrack component (SlabTrack, SlabTrackForce, SlabTrackForceTwoRail) that the
+/// system does not already ask for its envelopes along the track to write them into `out` at
+/// terminate:
 /// `envelope.csv` when there is one such component, `envelope-NAME.csv` for each when there
 /// are more. Returns the files with each component's name.
 fn ask_for_envelopes(system: &mut SystemStructure, out: &Path) -> Vec<(String, PathBuf)> {
     use slabtrack_cosim::import::Value;
     use slabtrack_cosim::system_structure::{Parameter, ParameterValue};
-    let one_rail = |c: &slabtrack_cosim::system_structure::Component| {
+    let slab_track = |c: &slabtrack_cosim::system_structure::Component| {
         c.source
             .file_name()
             .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with("SlabTrack-") || n.starts_with("SlabTrackForce-"))
+            .is_some_and(|n| {
+                ["SlabTrack-", "SlabTrackForce-", "SlabTrackForceTwoRail-"]
+                    .iter()
+                    .any(|p| n.starts_with(p))
+            })
             && !c.parameters.iter().any(|p| p.name == ENVELOPE_FILE)
     };
-    let count = system.components.iter().filter(|c| one_rail(c)).count();
+    let count = system.components.iter().filter(|c| slab_track(c)).count();
     let mut files = Vec::new();
-    for c in system.components.iter_mut().filter(|c| one_rail(c)) {
+    for c in system.components.iter_mut().filter(|c| slab_track(c)) {
         let file = out.join(if count == 1 {
             "envelope.csv".to_owned()
         } else {

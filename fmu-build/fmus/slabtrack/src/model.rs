@@ -312,7 +312,7 @@ impl SlabTrackModel {
     /// Static equilibrium for the current wheel inputs (cached).
     /// Keeps the envelopes along the track when `envelope.file` names a file, and folds the
     /// start state in: at exitInitializationMode, the track assembled and in its static
-    /// equilibrium. The modal and the two-rail tracks keep none: a warning says so.
+    /// equilibrium. The modal track keeps none: a warning says so.
     fn keep_envelope(&mut self) -> FmiResult {
         if self.envelope_file.is_empty() {
             return Ok(Outcome::Ok);
@@ -323,8 +323,8 @@ impl SlabTrackModel {
             .ok_or_else(|| Failure::error("the track is not assembled"))?;
         if !b.sim.keep_envelope() {
             return Ok(Outcome::Warning(format!(
-                "envelope.file = {:?}: only the finite-element track on one rail keeps the \
-                 envelopes (numerics.discretization = fe); none is written",
+                "envelope.file = {:?}: only the finite-element track keeps the envelopes \
+                 (numerics.discretization = fe); none is written",
                 self.envelope_file
             )));
         }

@@ -787,7 +787,9 @@ fn envelope_file() -> Variable {
                       (each moment, the mortar pressure, the fastener forces and the gap at \
                       every node or zone point, least, largest and static), at terminate: a \
                       path, relative to the importer's working directory; empty (default): \
-                      none. Finite elements only (numerics.discretization = fe)"
+                      none. Finite elements only (numerics.discretization = fe); on two rails each \
+                      band over both rails or both edges, the slab's and the base's moments the \
+                      full section's"
             .into(),
     }
 }
@@ -983,9 +985,7 @@ pub fn variables(config: &Config) -> VariableTable {
             t.push(v);
         }
     }
-    if Variants::ONE_RAIL.contains(variant) {
-        t.push(envelope_file());
-    }
+    t.push(envelope_file());
     for i in track_params() {
         t.push(registry_param(i, &defaults));
     }
