@@ -77,7 +77,9 @@ def test_the_roll_car_scenario_runs_on_two_rails(slabtrack_bin, tmp_path):
     cross-level irregularity) runs through `slabtrack solve`: eight wheels, each wheelset's slab
     and base roll and the carbody's roll in timeseries.csv, the wheel forces' extremes per rail in
     summary.json equal to the columns' (odd wheels on the left rail, even on the right), the two
-    rails' wheel forces differing and the base rolling."""
+    rails' wheel forces differing and the base rolling; the structure's peaks and their static
+    values in summary.json (over both rails and both edges) finite, each the largest of its
+    column, and envelope.csv written."""
     import json
 
     subprocess.run([slabtrack_bin, "solve", ROOT / "examples" / "roll_solve.toml",
@@ -96,3 +98,12 @@ def test_the_roll_car_scenario_runs_on_two_rails(slabtrack_bin, tmp_path):
         assert f"wheelset[{j}].slab_roll" in ts.dtype.names
         assert np.max(np.abs(ts[f"wheelset[{j}].base_roll"])) > 1e-6
     assert np.max(np.abs(ts["carbody.roll"])) > 0.0
+    for key, column in [("rail_stress_max_Pa", "track.rail_stress_max"),
+                        ("fastener_tension_max_N", "track.fastener_tension_max"),
+                        ("slab_stress_max_Pa", "track.slab_stress_max"),
+                        ("base_stress_max_Pa", "track.base_stress_max"),
+                        ("mortar_pressure_max_Pa", "track.mortar_pressure_max"),
+                        ("void_gap_max_m", "zone.void_gap")]:
+        assert np.isfinite(summary["static_" + key]), key
+        assert summary[key] == float(ts[column].max()), key
+    assert (tmp_path / "envelope.csv").exists()
