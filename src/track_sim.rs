@@ -1254,12 +1254,24 @@ impl ZoneFields {
         };
         let base = probe(Beam::Base);
         let nan_if_empty = |v: f64| if v.is_finite() { v } else { f64::NAN };
-        let stress = s
-            .zone_force
-            .iter()
-            .zip(&self.point_length)
-            .fold(f64::NEG_INFINITY, |m, (&f, &l)| m.max(f / l))
-            / self.width;
+        let stress = match system {
+            // The pressure varies across the width: the largest over the points across (a
+            // point that does not bear carries nothing).
+            System::TwoRail(t) => {
+                let t = t.track();
+                let across = t.points_across();
+                (0..nz)
+                    .flat_map(|j| (0..across).map(move |i| (j, i)))
+                    .fold(f64::NEG_INFINITY, |m, (j, i)| {
+                        m.max(t.zone_force_per_share(j, i) / self.point_length[j])
+                    })
+            }
+            _ => s
+                .zone_force
+                .iter()
+                .zip(&self.point_length)
+                .fold(f64::NEG_INFINITY, |m, (&f, &l)| m.max(f / l)),
+        } / self.width;
         let peak = |block: Beam| {
             self.zone_points
                 .iter()

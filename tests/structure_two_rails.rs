@@ -539,3 +539,33 @@ fn the_envelopes_hold_the_peaks_on_two_rails() {
     }
     assert_eq!(e.updates(), s.passage_steps() as usize + 1);
 }
+
+/// The interface stress of the passage on two rails is the largest over the zone's points
+/// along and across the width: over a trough level across it equals the one-rail passage's
+/// (every point across a zone point bears alike, so each carries its share of the mean), to
+/// 1e-9 of itself (the two passages agree to 1.2e-10 of their peaks, `tests/roll_passage.rs`);
+/// over the one-sided trough it is finite and positive.
+#[test]
+fn the_interface_stress_on_two_rails() {
+    let peak = |s: &Scenario| {
+        let r = Coupled::new(s)
+            .expect("a passage")
+            .run(|_| {})
+            .expect("passage");
+        r.column("zone.subgrade_stress_max")
+            .expect("the interface stress")
+            .iter()
+            .fold(f64::MIN, |m, &v| m.max(v))
+    };
+    let a = peak(&Scenario::default());
+    let mut s = Scenario::default();
+    s.track.rails = 2;
+    s.vehicle.model = VehicleModel::Roll;
+    let b = peak(&s);
+    println!("interface stress: one rail {a} Pa, two rails {b} Pa");
+    assert!(a > 0.0 && (a - b).abs() <= 1e-9 * a, "{a} vs {b}");
+    s.settlement.cross_ratio = 1.0;
+    let sided = peak(&s);
+    println!("one-sided: {sided} Pa");
+    assert!(sided.is_finite() && sided > 0.0, "{sided}");
+}

@@ -260,6 +260,13 @@ impl TwoRailTrack {
         self.edge_force[j * self.beta.len() + i]
     }
 
+    /// The force of zone point `j` along, `i` across per unit of its share ω_i of the width
+    /// (per rail, N): over the length the point stands for and the half width, the pressure
+    /// at the interface there.
+    pub fn zone_force_per_share(&self, j: usize, i: usize) -> f64 {
+        self.edge_force[j * self.beta.len() + i] / self.omega[i]
+    }
+
     /// Gauss–Seidel passes between the two chains in the last solve (all its trial sets).
     pub fn passes(&self) -> usize {
         self.passes
