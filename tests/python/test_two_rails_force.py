@@ -151,6 +151,12 @@ def test_the_roll_car_on_two_rails_in_the_bundled_master(slabtrack_bin, fmu_dir,
       some 12 kN over the trough.
     * One-sided trough: the left and right forces differ, max |F_L − F_R| > 1 % of P0
       (measured 1449 N, 1.9 %).
+    * The master asks SlabTrackForceTwoRail for its envelopes along the track: roll.ssd writes
+      envelope.csv and envelope.png; the static columns (the two-rail track at rest under
+      gravity alone) are those of `slabtrack solve` with the roll car on two rails exactly, the
+      slab's and the base's moment bands within 0.5 % of each column's largest magnitude
+      (measured 0.17 % and 0.09 %: the co-simulation steps at h = 1e-4 s, the solver at
+      Δt = 5e-4 s, and the bands are the largest over the steps taken).
     """
     roll = cosim(slabtrack_bin, "roll.ssd", tmp_path / "roll")
     one_sided = cosim(slabtrack_bin, "one_sided.ssd", tmp_path / "one_sided")
@@ -173,6 +179,23 @@ def test_the_roll_car_on_two_rails_in_the_bundled_master(slabtrack_bin, fmu_dir,
     assert against < 1e-4 * STATIC_WHEEL_LOAD
     assert swing > 5e3
     assert asymmetry > 0.01 * STATIC_WHEEL_LOAD
+
+    assert (tmp_path / "roll" / "envelope.png").exists()
+    subprocess.run([slabtrack_bin, "solve", "--set", "track.rails=2", "--set",
+                    "vehicle.model=roll", "--out", tmp_path / "solve"],
+                   check=True, capture_output=True)
+    cosim_envelope = read_timeseries(tmp_path / "roll" / "envelope.csv")
+    solve_envelope = read_timeseries(tmp_path / "solve" / "envelope.csv")
+    assert cosim_envelope.dtype.names == solve_envelope.dtype.names
+    for name in cosim_envelope.dtype.names:
+        a, b = cosim_envelope[name], solve_envelope[name]
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name
+        known = ~np.isnan(b)
+        if "_static_" in name:
+            assert np.array_equal(a[known], b[known]), name
+        elif name.startswith(("slab_moment", "base_moment")):
+            scale = np.abs(b[known]).max()
+            assert np.abs(a[known] - b[known]).max() <= 5e-3 * scale, name
 
 
 def test_a_restored_two_rail_state_repeats_the_steps_bit_for_bit(fmu_dir, tmp_path):
@@ -367,19 +390,20 @@ def test_a_rail_out_of_range_is_an_error_naming_the_variable_and_its_range(
 def test_every_output_the_two_rail_track_declares_is_a_number(fmu_dir, tmp_path, cross_ratio):
     """Every output SlabTrackForceTwoRail declares is finite, in Initialization Mode and after
     steps, over the level and the one-sided trough with the wheels standing over it; the
-    structure's assessment (of the one-rail track) is not declared, the slab's and the base's
-    roll at the probe are, and on the one-sided trough they are not zero. That the zone's and the
-    probe's outputs are the one-rail track's under symmetric loading is checked in
-    src/track_sim.rs (two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs)."""
+    structure's assessment (during the passage and at rest, over both rails) is declared as on
+    SlabTrackForce, and so are the slab's and the base's roll at the probe, which on the
+    one-sided trough are not zero. That the zone's, the probe's and the structure's outputs are
+    the one-rail track's under symmetric loading is checked in src/track_sim.rs
+    (two_rail_outputs_under_symmetric_loading_are_the_one_rail_outputs)."""
     path = fmu_dir / f"{TWO_RAIL}-fmi2.fmu"
     md = fmpy.read_model_description(path)
     declared = [v.name for v in md.modelVariables
                 if v.causality == "output" and v.type == "Real"]
-    # The structure's outputs (value references 19 to 34: track.rail_stress_max, ...,
-    # zone.void_gap) on the one-rail track.
+    # The structure's outputs (value references 19 to 50: track.rail_stress_max, ...,
+    # zone.void_gap, and the same at rest) of the one-rail track.
     structure = [v.name for v in fmpy.read_model_description(
-        fmu_dir / "SlabTrackForce-fmi2.fmu").modelVariables if 19 <= v.valueReference <= 34]
-    assert len(structure) == 16 and not set(structure) & set(declared), structure
+        fmu_dir / "SlabTrackForce-fmi2.fmu").modelVariables if 19 <= v.valueReference <= 50]
+    assert len(structure) == 32 and set(structure) <= set(declared), structure
     assert {"probe.slab.roll", "probe.base.roll"} <= set(declared)
     track, vr, log = open_track(path, tmp_path, f"outputs{cross_ratio}")
     track.setReal([vr["settlement.cross_ratio"]], [cross_ratio])
