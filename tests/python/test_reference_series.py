@@ -1,6 +1,6 @@
 """Results do not move under a change that should not move them: the default monolithic passage
-and the first 0.05 s of the default co-simulation (`examples/default.ssd`, Gauss–Seidel at
-2.5e-4 s) against series stored in tests/reference/, bit for bit.
+and the first 0.05 s of the default co-simulation (`examples/default.ssd`, Gauss–Seidel with
+the inputs extrapolated at 5e-4 s) against series stored in tests/reference/, bit for bit.
 
 Every column of a stored series must be in the new output with the same values to the last bit
 (the CSV holds each number in its shortest round-trip form, so parsing returns the exact

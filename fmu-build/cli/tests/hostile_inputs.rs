@@ -221,7 +221,7 @@ fn cosim_refuses_a_run_of_unbounded_length() {
     let (code, err, _) = slabtrack(&["cosim", "--stop", "1e300"], &repo());
     assert_eq!(code, 1);
     assert!(
-        err.contains("--stop 1e300 s: must be at most 2500 s with a step of 0.00025 s"),
+        err.contains("--stop 1e300 s: must be at most 5000 s with a step of 0.0005 s"),
         "{err}"
     );
     let (code, err, _) = slabtrack(&["cosim", "--step-timeout", "0"], &repo());
