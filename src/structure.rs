@@ -193,19 +193,7 @@ impl StructureFields {
             );
             let mortar = peak(f.mortar.iter().zip(&f.x).map(|(&v, &xi)| (v, xi)));
             let pull = peak(f.mortar.iter().zip(&f.x).map(|(&v, &xi)| (-v, xi)));
-            let values = [
-                rail,
-                fastener,
-                (tension.0.max(0.0), tension.1),
-                slab,
-                base,
-                mortar,
-                (pull.0.max(0.0), pull.1),
-            ];
-            for (k, (v, at)) in values.into_iter().enumerate() {
-                out[2 * k] = v;
-                out[2 * k + 1] = at;
-            }
+            write_peaks(out, [rail, fastener, tension, slab, base, mortar, pull]);
         }
         system.zone_displacements(&mut self.zone_u);
         let (surface, weight) = (system.zone_surface(), system.zone_weight());
@@ -257,19 +245,7 @@ impl StructureFields {
         );
         let mortar = peak(both(&f.mortar, nodes).map(|(&v, &xi)| (v, xi)));
         let pull = peak(both(&f.mortar, nodes).map(|(&v, &xi)| (-v, xi)));
-        let values = [
-            rail,
-            fastener,
-            (tension.0.max(0.0), tension.1),
-            slab,
-            base,
-            mortar,
-            (pull.0.max(0.0), pull.1),
-        ];
-        for (k, (v, at)) in values.into_iter().enumerate() {
-            out[2 * k] = v;
-            out[2 * k + 1] = at;
-        }
+        write_peaks(out, [rail, fastener, tension, slab, base, mortar, pull]);
         let (mut longest, mut gap) = (0.0f64, 0.0f64);
         for g in &f.zone_gap {
             let (l, h) = void(&f.zone_x, &f.zone_weight, g, self.hangs);
@@ -325,6 +301,26 @@ impl StructureFields {
         let mut row = [f64::NAN; COLUMNS];
         fields.update(&system, &[], &mut row);
         Ok((fields, row))
+    }
+}
+
+/// Writes the peaks (value, where) of the rail, the fasteners' compression and tension, the slab,
+/// the base and the mortar's pressure and tension into the first [`STRUCTURE`] columns; a
+/// tension that never arose is 0.
+fn write_peaks(out: &mut [f64; COLUMNS], peaks: [(f64, f64); 7]) {
+    let [rail, fastener, tension, slab, base, mortar, pull] = peaks;
+    let values = [
+        rail,
+        fastener,
+        (tension.0.max(0.0), tension.1),
+        slab,
+        base,
+        mortar,
+        (pull.0.max(0.0), pull.1),
+    ];
+    for (k, (v, at)) in values.into_iter().enumerate() {
+        out[2 * k] = v;
+        out[2 * k + 1] = at;
     }
 }
 
