@@ -7,15 +7,17 @@
 //! ```
 //!
 //! Defaults: `examples/default.ssd` (package the FMUs first: `slabtrack fmu build`), the system's
-//! stop time, no CSV. With the same system, step and algorithm the rows are those of
-//! `slabtrack cosim`, number for number (tests/python/test_examples.py checks it).
+//! stop time, no CSV. With the same system, step, algorithm and extrapolation the rows are those
+//! of `slabtrack cosim`, number for number (tests/python/test_examples.py checks it).
 
 use std::error::Error;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use slabtrack_cosim::{Algorithm, Master, RecordError, Recorder, Settings, SystemStructure};
+use slabtrack_cosim::{
+    Algorithm, Extrapolation, Master, RecordError, Recorder, Settings, SystemStructure,
+};
 
 /// A recorder of this program's own: the rows to a CSV file (if one was asked for) and the
 /// largest value of the wheel–rail force columns.
@@ -68,7 +70,14 @@ fn main() -> Result<(), Box<dyn Error>> {
     let start = system.start_time.unwrap_or(0.0);
     let step = system.step.unwrap_or(1e-4);
 
-    let mut master = Master::build(&system, Settings::new(start, stop, step, algorithm))?;
+    let mut settings = Settings::new(start, stop, step, algorithm);
+    settings.extrapolation = match system.extrapolation.as_deref() {
+        Some(name) => {
+            Extrapolation::parse(name).ok_or("unknown extrapolation in the annotation")?
+        }
+        None => Extrapolation::None,
+    };
+    let mut master = Master::build(&system, settings)?;
     let mut csv = args
         .next()
         .map(File::create)
