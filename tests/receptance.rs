@@ -5,23 +5,12 @@
 use std::f64::consts::PI;
 
 use faer::c64;
-use slabtrack::Pattern;
 use slabtrack::fe::FeSystem;
-use slabtrack::params::{Scenario, Settlement};
+use slabtrack::params::Scenario;
 
-#[path = "support/harmonic.rs"]
-mod harmonic;
-use harmonic::fit_harmonic;
-
-/// A track without settlement: the zone's subgrade bearing everywhere.
-fn flat(s: &Scenario) -> Settlement {
-    let mut z = s.settlement.clone();
-    z.pattern = Pattern::Contact;
-    z.depth = 0.0;
-    z.troughs.clear();
-    z.measured = None;
-    z
-}
+#[path = "support/receptance.rs"]
+mod support;
+use support::{fit_harmonic, flat};
 
 /// The fastener nearest `x` whose next fastener is on the same slab, and the middle of the
 /// bay between them (a mesh node with an even number of elements per bay), m.

@@ -5,25 +5,14 @@
 use std::f64::consts::PI;
 
 use faer::c64;
-use slabtrack::Pattern;
 use slabtrack::fe::rails::{LEFT, RIGHT};
 use slabtrack::fe::{FeSystem, TwoRailTrack};
 use slabtrack::params::{Scenario, Settlement};
 use slabtrack::state::Beam;
 
-#[path = "support/harmonic.rs"]
-mod harmonic;
-use harmonic::fit_harmonic;
-
-/// A track without settlement: the zone's subgrade bearing everywhere.
-fn flat(s: &Scenario) -> Settlement {
-    let mut z = s.settlement.clone();
-    z.pattern = Pattern::Contact;
-    z.depth = 0.0;
-    z.troughs.clear();
-    z.measured = None;
-    z
-}
+#[path = "support/receptance.rs"]
+mod support;
+use support::{fit_harmonic, flat};
 
 /// The default scenario on two rails.
 fn two_rails() -> Scenario {

@@ -1,4 +1,18 @@
-//! The steady harmonic amplitude of a sampled response, for the receptance tests.
+//! What the receptance tests share: the flat track and the steady harmonic amplitude of a
+//! sampled response.
+
+use slabtrack::Pattern;
+use slabtrack::params::{Scenario, Settlement};
+
+/// A track without settlement: the zone's subgrade bearing everywhere.
+pub fn flat(s: &Scenario) -> Settlement {
+    let mut z = s.settlement.clone();
+    z.pattern = Pattern::Contact;
+    z.depth = 0.0;
+    z.troughs.clear();
+    z.measured = None;
+    z
+}
 
 /// The amplitude (a, b) of a sin ωt + b cos ωt + c fitted by least squares to `y` sampled at
 /// `t` (the normal equations of the three functions, solved by Cramer's rule).
