@@ -66,6 +66,8 @@ pub struct Coupled {
     structure_row: [f64; structure::COLUMNS],
     /// The structure's columns in the static state under gravity alone.
     at_rest: [f64; structure::COLUMNS],
+    /// Whether every zone point bore on the settled surface at rest (`None` before a run).
+    zone_bears_at_rest: Option<bool>,
     envelope: Option<Envelope>,
     central: Vec<usize>,
 }
@@ -103,6 +105,7 @@ impl Coupled {
             structure,
             structure_row: [0.0; structure::COLUMNS],
             at_rest: [f64::NAN; structure::COLUMNS],
+            zone_bears_at_rest: None,
             envelope,
             central,
         })
@@ -254,11 +257,12 @@ impl Coupled {
             ..Summary::default()
         };
         // The settled track at rest before the train arrives, on a system of its own.
-        let (rest, at_rest) = StructureFields::at_rest(&self.scenario)?;
-        self.at_rest = at_rest;
+        let rest = StructureFields::at_rest(&self.scenario)?;
+        self.at_rest = rest.row;
+        self.zone_bears_at_rest = Some(rest.zone_bears);
         figures.set_static(&self.at_rest);
         if let Some(e) = &mut self.envelope {
-            e.push_static(&rest);
+            e.push_static(&rest.fields);
         }
         drop(rest);
         figures.fill(summary);
@@ -323,6 +327,15 @@ impl Coupled {
     /// under gravity alone, before the train arrives (NaN before a run).
     pub fn at_rest(&self) -> &[f64; structure::COLUMNS] {
         &self.at_rest
+    }
+
+    /// Whether every point of the zone bore on the settled surface in the track at rest under
+    /// gravity alone, by that solve's own contact set (`None` before a run). With the summary's
+    /// `zone_contact_ratio_min` = 1 (every point bore in every row) the passage under the
+    /// partial-contact pattern is the contact pattern's too: its solution satisfies the
+    /// bilateral equations, which have one solution.
+    pub fn zone_bears_at_rest(&self) -> Option<bool> {
+        self.zone_bears_at_rest
     }
 
     /// Keeps no envelopes along the track from now on (for a caller that does not write them:

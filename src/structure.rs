@@ -283,13 +283,24 @@ fn void(zx: &[f64], weight: &[f64], gap: &[f64], hangs: bool) -> (f64, f64) {
     (longest, largest)
 }
 
+/// The settled track at rest under gravity alone ([`StructureFields::at_rest`]).
+#[derive(Clone, Debug)]
+pub struct AtRest {
+    /// Its fields (for [`Envelope::push_static`]).
+    pub fields: StructureFields,
+    /// Its [`STRUCTURE`] columns.
+    pub row: [f64; COLUMNS],
+    /// Whether every point of the zone bears on the settled surface, by the solve's own
+    /// contact set (always under the contact pattern, never under the gapped one).
+    pub zone_bears: bool,
+}
+
 impl StructureFields {
     /// The structure of the settled track of `scenario` at rest under gravity alone, before
     /// the train arrives: the static equilibrium of the track built on its own, without the
-    /// vehicle and without wheels, the zone under the pattern's contact rule. Returns its fields
-    /// (for [`Envelope::push_static`]) and its [`STRUCTURE`] columns. Builds a system: once,
-    /// before a run.
-    pub fn at_rest(scenario: &Scenario) -> Result<(Self, [f64; COLUMNS]), SolveError> {
+    /// vehicle and without wheels, the zone under the pattern's contact rule. Builds a system:
+    /// once, before a run.
+    pub fn at_rest(scenario: &Scenario) -> Result<AtRest, SolveError> {
         let mut system = if scenario.track.rails == 2 {
             System::two_rail_pressed(scenario, 0)
                 .map_err(|_| SolveError::Unsupported(POINTS_ACROSS))?
@@ -300,7 +311,12 @@ impl StructureFields {
         let mut fields = Self::new(&system, scenario);
         let mut row = [f64::NAN; COLUMNS];
         fields.update(&system, &[], &mut row);
-        Ok((fields, row))
+        let zone_bears = system.state().zone_active.iter().all(|&a| a);
+        Ok(AtRest {
+            fields,
+            row,
+            zone_bears,
+        })
     }
 }
 

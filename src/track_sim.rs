@@ -740,9 +740,9 @@ impl TrackSim {
     /// of its own, the system is left as it is).
     fn settle_at_rest(&mut self) -> Result<(), SolveError> {
         if let Some(scenario) = self.rest_scenario.take() {
-            let (fields, row) = StructureFields::at_rest(&scenario)?;
-            self.at_rest = Some(row);
-            self.rest_fields = Some(Box::new(fields));
+            let rest = StructureFields::at_rest(&scenario)?;
+            self.at_rest = Some(rest.row);
+            self.rest_fields = Some(Box::new(rest.fields));
         }
         Ok(())
     }

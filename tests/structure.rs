@@ -350,8 +350,9 @@ fn the_static_state_is_gravity_alone() {
     drop(system);
 
     let s = Scenario::default();
-    let (rest, row) = slabtrack::structure::StructureFields::at_rest(&s).expect("at rest");
-    let r = rest.forces().expect("finite elements");
+    let rest = slabtrack::structure::StructureFields::at_rest(&s).expect("at rest");
+    let row = rest.row;
+    let r = rest.fields.forces().expect("finite elements");
     let weight = GRAVITY
         * (t.rail_mass * t.length()
             + t.slab_mass() * t.slab_length * t.slabs as f64

@@ -467,8 +467,8 @@ fn one_sided_trough_twists_the_slab_and_the_base() {
     );
     assert!(rest[1] > 0.0 && loaded[1] > 0.0, "{rest:?} {loaded:?}");
     // The static state the passage reports is this track's at rest.
-    let (fields, _) = StructureFields::at_rest(&s).expect("at rest");
-    let f = fields.two_rail_forces().expect("two rails");
+    let settled = StructureFields::at_rest(&s).expect("at rest");
+    let f = settled.fields.two_rail_forces().expect("two rails");
     let at_rest = largest(&f.base_torque) / torsion;
     assert!(
         (at_rest - rest[1]).abs() <= 1e-9 * rest[1],

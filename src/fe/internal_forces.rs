@@ -113,6 +113,13 @@ struct Element {
     base_k: ElementMatrix,
     base_m: ElementMatrix,
     base_f: [f64; 4],
+    /// Rows 1 and 3 of two of the matrices above side by side, for an element away from the
+    /// beams' ends and the wheels ([`packed_odd`]): the rail's stiffness and mass, the mortar's
+    /// ∫NNᵀ twice (displacements, velocities), the slab's and the base's stiffness and mass.
+    rail_odd: ElementMatrix,
+    nn_odd: ElementMatrix,
+    slab_odd: ElementMatrix,
+    base_odd: ElementMatrix,
 }
 
 fn transpose(m: ElementMatrix) -> ElementMatrix {
@@ -139,21 +146,38 @@ fn beam_stiffness(ei: f64, gj: f64, l: f64) -> ElementMatrix {
     k
 }
 
+/// The columns of rows 1 and 3 of the matrices whose transposes are `a` and `b`, side by side:
+/// column j is (A₁ⱼ, A₃ⱼ, B₁ⱼ, B₃ⱼ).
+fn odd_rows(a: &ElementMatrix, b: &ElementMatrix) -> ElementMatrix {
+    std::array::from_fn(|j| [a[j][1], a[j][3], b[j][1], b[j][3]])
+}
+
 impl Element {
     fn new(lay: &Layers, l: f64) -> Self {
         let rail = lay.rail();
         let g = if lay.gravity { GRAVITY } else { 0.0 };
+        let rail_k = transpose(rail.stiffness(l));
+        let rail_m = transpose(rail.mass(l));
+        let nn = transpose(hermite::mass(1.0, l));
+        let slab_k = transpose(beam_stiffness(lay.slab_ei, lay.slab_gj, l));
+        let slab_m = transpose(hermite::mass(lay.slab_mass, l));
+        let base_k = transpose(beam_stiffness(lay.base_ei, lay.base_gj, l));
+        let base_m = transpose(hermite::mass(lay.base_mass, l));
         Self {
             l,
-            rail_k: transpose(rail.stiffness(l)),
-            rail_m: transpose(rail.mass(l)),
+            rail_odd: odd_rows(&rail_k, &rail_m),
+            nn_odd: odd_rows(&nn, &nn),
+            slab_odd: odd_rows(&slab_k, &slab_m),
+            base_odd: odd_rows(&base_k, &base_m),
+            rail_k,
+            rail_m,
             rail_f: hermite::load(lay.rail_mass * g, l),
-            nn: transpose(hermite::mass(1.0, l)),
-            slab_k: transpose(beam_stiffness(lay.slab_ei, lay.slab_gj, l)),
-            slab_m: transpose(hermite::mass(lay.slab_mass, l)),
+            nn,
+            slab_k,
+            slab_m,
             slab_f: hermite::load(lay.slab_mass * g, l),
-            base_k: transpose(beam_stiffness(lay.base_ei, lay.base_gj, l)),
-            base_m: transpose(hermite::mass(lay.base_mass, l)),
+            base_k,
+            base_m,
             base_f: hermite::load(lay.base_mass * g, l),
         }
     }
@@ -280,6 +304,21 @@ fn mat_vec_odd(t: &ElementMatrix, u: &[f64; 4]) -> [f64; 4] {
     [0.0, o1, 0.0, o3]
 }
 
+/// Rows 1 and 3 of A a and of B b at once from [`odd_rows`]`(Aᵀ, Bᵀ)`: (Σⱼ A₁ⱼ aⱼ, Σⱼ A₃ⱼ aⱼ,
+/// Σⱼ B₁ⱼ bⱼ, Σⱼ B₃ⱼ bⱼ), each summed in j's order as [`mat_vec`] sums it, four lanes at a time.
+#[inline(always)]
+fn packed_odd(cols: &ElementMatrix, a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    let lanes = |j: usize| [a[j], a[j], b[j], b[j]];
+    let (u0, u1, u2, u3) = (lanes(0), lanes(1), lanes(2), lanes(3));
+    std::array::from_fn(|i| {
+        let mut o = cols[0][i] * u0[i];
+        o += cols[1][i] * u1[i];
+        o += cols[2][i] * u2[i];
+        o += cols[3][i] * u3[i];
+        o
+    })
+}
+
 /// The simply supported moment at ξ of a unit load at ξ_p on an element of length `l`, m.
 fn simply_supported(l: f64, xi: f64, xi_p: f64) -> f64 {
     if xi <= xi_p {
@@ -369,7 +408,10 @@ impl FeSystem {
     ) {
         assert_eq!(x.len(), forces.len(), "one force per wheel");
         out.rec.refresh(&self.layers);
-        vectorized(|| self.recover(x, forces, out));
+        vectorized(
+            #[inline(always)]
+            || self.recover(x, forces, out),
+        );
     }
 
     #[inline(always)]
@@ -432,6 +474,78 @@ impl FeSystem {
             // elsewhere the moments need rows 1 and 3 alone, computed as the full product
             // computes them.
             let full = wheeled || e == 0 || e + 2 == n_nodes || twists;
+            if !full && on_slab {
+                // The same operations as below on rows 1 and 3 alone, two products at a time.
+                let rail_end = packed_odd(&c.rail_odd, &ur, &ar);
+                let f = [c.rail_f[1] - rail_end[2], c.rail_f[3] - rail_end[3]];
+                record(
+                    &mut out.rail,
+                    e,
+                    rail_end[0] - f[0],
+                    -(rail_end[1] - f[1]),
+                    false,
+                );
+                let d = packed_odd(&c.nn_odd, &sub(us, uh), &sub(vs, vh));
+                let mortar = [
+                    lay.mortar_k * d[0] + lay.mortar_c * d[2],
+                    lay.mortar_k * d[1] + lay.mortar_c * d[3],
+                ];
+                let slab_end = packed_odd(&c.slab_odd, &us, &as_);
+                let f = [
+                    c.slab_f[1] - (slab_end[2] + mortar[0]),
+                    c.slab_f[3] - (slab_end[3] + mortar[1]),
+                ];
+                if slab_bends {
+                    record(
+                        &mut out.slab,
+                        e,
+                        slab_end[0] - f[0],
+                        -(slab_end[1] - f[1]),
+                        false,
+                    );
+                }
+                for (i, k) in [(e, 0), (e + 1, 2)] {
+                    out.mortar[i] = (lay.mortar_k * (us[k] - uh[k])
+                        + lay.mortar_c * (vs[k] - vh[k]))
+                        / p.slab_width;
+                }
+                let base_end = packed_odd(&c.base_odd, &uh, &ah);
+                let wu = mat_vec(&out.rec.winkler[e], &uh);
+                let wv = mat_vec(&out.rec.winkler[e], &vh);
+                let mut f = [
+                    c.base_f[1]
+                        + (mortar[0]
+                            - base_end[2]
+                            - lay.subgrade_k * wu[1]
+                            - lay.subgrade_c * wv[1]),
+                    c.base_f[3]
+                        + (mortar[1]
+                            - base_end[3]
+                            - lay.subgrade_k * wu[3]
+                            - lay.subgrade_c * wv[3]),
+                ];
+                subgrade += lay.subgrade_k * (wu[0] + wu[2]) + lay.subgrade_c * (wv[0] + wv[2]);
+                let (j0, j1) = out.rec.zone_range[e];
+                for j in j0..j1 {
+                    subgrade += s.zone_force[j];
+                    let n = &self.zone.shape[j];
+                    f[0] -= s.zone_force[j] * n[1];
+                    f[1] -= s.zone_force[j] * n[3];
+                }
+                if base_bends {
+                    record(
+                        &mut out.base,
+                        e,
+                        base_end[0] - f[0],
+                        -(base_end[1] - f[1]),
+                        false,
+                    );
+                } else {
+                    out.base[e] = f64::NAN;
+                    out.base[e + 1] = f64::NAN;
+                }
+                continue;
+            }
             let mv = |t: &ElementMatrix, u: &[f64; 4]| {
                 if full {
                     mat_vec(t, u)

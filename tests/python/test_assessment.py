@@ -254,25 +254,26 @@ def test_sperling_allowable_depth_converges_with_the_run_out(slabtrack_bin, tmp_
     assert spectrum[200][0] / spectrum[10][0] - 1 > 0.2, spectrum
 
 
-def test_a_shortened_lead_in_moves_no_entry_of_the_small_map(slabtrack_bin, small_map, tmp_path):
-    """`--lead-in 15` starts each case 15 m before the trough instead of at the scenario's
-    vehicle.x0 (22 m: 33 m before it here). On the small map every entry is then the same to the
-    last digit, every case run in both has the same verdict, and every assessed index of a
-    passing case moves by less than 5e-3 of its limit: the moving start's transient, which the
-    longer approach lets ring down, measured here at 2e-3 of the fastener tension's limit and
-    7e-4 of ΔP/P's (2e-4 or less for the others); the bound is 2.5 times that. On the full
-    vehicle map the same transient moves one impact-governed entry by a bracket step
-    (docs/assessment.md), which is why the default keeps the scenario's start."""
+def test_the_shortened_lead_in_moves_no_entry_of_the_small_map(slabtrack_bin, small_map, tmp_path):
+    """By default (`--lead-in 10`) each case starts 10 m before the trough instead of at the
+    scenario's vehicle.x0 (22 m: 33 m before it here). Against `--lead-in scenario` every entry
+    of the small map is the same to the last digit, every case run in both has the same verdict,
+    and every assessed index of a passing case moves by less than 5e-3 of its limit: the moving
+    start's transient, which the longer approach lets ring down, measured here at 9.0e-4 of the
+    fastener tension's limit and 4.3e-4 of ΔP/P's (2e-4 or less for the others); on the
+    whole map and the vehicle map it reaches 2.6e-3 (docs/assessment.md), so the bound is about
+    twice the largest. The default takes 65 % of the steps (68 096 against 104 993)."""
     doc, out = small_map
-    short_dir = tmp_path / "short"
+    short_dir = tmp_path / "scenario"
     proc = subprocess.run([slabtrack_bin, "allowable", "--wavelength", "10", "--speed", "350",
-                           "--lead-in", "15", "--out", short_dir],
+                           "--lead-in", "scenario", "--out", short_dir],
                           cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    short_doc = json.loads((short_dir / "allowable.json").read_text())
+    scenario_doc = json.loads((short_dir / "allowable.json").read_text())
+    assert doc["lead_in_m"] == 10 and scenario_doc["lead_in_m"] is None
     keys = ("pattern", "status", "depth_mm", "bracket_mm", "governing", "grid_monotone",
             "passes_again_from_mm")
-    for e, f in zip(doc["entries"], short_doc["entries"], strict=True):
+    for e, f in zip(doc["entries"], scenario_doc["entries"], strict=True):
         assert {k: e[k] for k in keys} == {k: f[k] for k in keys}, (e, f)
 
     def cases(folder):
@@ -281,7 +282,7 @@ def test_a_shortened_lead_in_moves_no_entry_of_the_small_map(slabtrack_bin, smal
         rows = (dict(zip(head, line.split(","))) for line in lines[1:])
         return {(r["pattern"], r["depth_m"]): r for r in rows}
 
-    full, short = cases(out), cases(short_dir)
+    short, full = cases(out), cases(short_dir)
     assert short.keys() == full.keys()
     limits = {k: v for k, v in doc["limits"].items() if v}
     steps = {"short": 0, "full": 0}
@@ -294,7 +295,7 @@ def test_a_shortened_lead_in_moves_no_entry_of_the_small_map(slabtrack_bin, smal
             for k, limit in limits.items():
                 assert abs(float(a[k]) - float(b[k])) < 5e-3 * limit, (key, k, a[k], b[k])
     print(steps)
-    assert steps["short"] < 0.8 * steps["full"], steps
+    assert steps["short"] < 0.75 * steps["full"], steps
 
 
 def test_allowable_files(small_map):

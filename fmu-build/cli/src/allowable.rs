@@ -74,9 +74,9 @@ pub struct AllowableArgs {
     pub whole_passages: bool,
     /// On a smooth rail, where each case starts: its leading wheel this many metres before the
     /// settlement zone (never further back than the scenario's vehicle.x0), or `scenario` for
-    /// the scenario's vehicle.x0, as `slabtrack solve` starts; a shorter flat approach saves
-    /// time steps but moves the indices by the start's transient (docs/assessment.md)
-    #[arg(long, default_value = "scenario")]
+    /// the scenario's vehicle.x0, as `slabtrack solve` starts; the flat approach before it
+    /// changes an index only by the moving start's transient (docs/assessment.md)
+    #[arg(long, default_value = "10")]
     pub lead_in: String,
     /// Print the columns of cases.csv (one line, comma-separated) and exit: the layout the dask
     /// sweep writes too.
@@ -147,7 +147,7 @@ fn case_row(map: &Map, c: &Case) -> String {
     match &c.run {
         Err(e) => {
             cells.push(field(e));
-            cells.extend(std::iter::repeat_n(String::new(), CASE_COLUMNS.len() - 6));
+            cells.extend(std::iter::repeat_n(String::new(), CASE_COLUMNS.len() - 7));
         }
         Ok(o) => {
             let v = &o.values;
@@ -166,6 +166,7 @@ fn case_row(map: &Map, c: &Case) -> String {
             cells.push(num(Some(o.wall_s)));
         }
     }
+    cells.push(map.series[c.from.unwrap_or(c.series)].pattern.to_string());
     cells.join(",")
 }
 
@@ -280,6 +281,7 @@ pub fn write(map: &Map, dir: &Path) -> Result<(), ReportError> {
         "sections_per_round": map.sections,
         "threads": map.threads,
         "grid_depths_m": map.depths,
+        "lead_in_m": map.lead_in,
         "cases": map.cases.len(),
         "failed_cases": failed,
         "wall_s": map.wall_s,

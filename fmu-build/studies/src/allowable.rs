@@ -60,6 +60,10 @@ pub struct Outcome {
     /// The passage ended at the row where an index broke its limit (one seed): the verdict
     /// is a failure as the whole passage's, the indices are those of the rows up to there.
     pub cut_short: bool,
+    /// Every point of the zone bore on the settled surface at rest and in every row of every
+    /// passage ([`case::Assessed::zone_bore`]): under the partial-contact pattern the outcome
+    /// is then the contact pattern's too.
+    pub zone_bore: bool,
 }
 
 /// One case: a depth on a series.
@@ -73,9 +77,23 @@ pub struct Case {
     pub grid: bool,
     /// The passage, or why it could not run.
     pub run: Result<Outcome, String>,
+    /// The series whose passage gave this outcome, when not its own: a contact-pattern grid
+    /// case whose partial-contact twin's zone bore throughout ([`Task::twin`]).
+    pub from: Option<usize>,
 }
 
 impl Case {
+    /// The case of task `t` with the outcome of its own passage.
+    fn own(t: &Task, run: Result<Outcome, String>) -> Case {
+        Case {
+            series: t.series,
+            depth: t.depth,
+            grid: t.grid,
+            run,
+            from: None,
+        }
+    }
+
     /// Whether some index is beyond its limit; `None` when the run failed.
     pub fn fails(&self) -> Option<bool> {
         self.run.as_ref().ok().map(|o| !o.verdict.pass)
@@ -167,6 +185,8 @@ pub struct Map {
     pub seeds: Vec<usize>,
     /// The percentile of the indices over the seeds.
     pub percentile: f64,
+    /// Where a case on a smooth rail started ([`Plan::lead_in`]), m.
+    pub lead_in: Option<f64>,
     /// Wall time, s.
     pub wall_s: f64,
 }
@@ -443,11 +463,13 @@ impl Runner<'_> {
         let mut runs = Vec::with_capacity(self.plan.seeds.len());
         let mut steps = 0;
         let mut cut_short = false;
+        let mut zone_bore = true;
         for &seed in &self.plan.seeds {
-            let (values, n, broke) = self.passage(series, depth, seed, cut)?;
-            runs.push(values);
-            steps += n;
-            cut_short |= broke;
+            let p = self.passage(series, depth, seed, cut)?;
+            runs.push(p.values);
+            steps += p.summary.steps;
+            cut_short |= p.broke;
+            zone_bore &= p.zone_bore;
         }
         let values = if runs.len() == 1 {
             runs.pop().expect("one run")
@@ -461,19 +483,20 @@ impl Runner<'_> {
             steps,
             wall_s: start.elapsed().as_secs_f64(),
             cut_short,
+            zone_bore,
         })
     }
 
     /// One passage on the rail of `seed`, its indices from its rows exactly as `slabtrack
-    /// solve` computes them, and its steps; with `cut` it ends where an index has broken its
-    /// limit there (the third value).
+    /// solve` computes them; with `cut` it ends where an index has broken its limit there
+    /// ([`case::Assessed::broke`]).
     pub fn passage(
         &self,
         series: &Series,
         depth: f64,
         seed: usize,
         cut: Option<&Limits>,
-    ) -> Result<(Values, usize, bool), String> {
+    ) -> Result<case::Assessed, String> {
         if let Some(reason) = (self.stop)() {
             return Err(reason);
         }
@@ -489,8 +512,7 @@ impl Runner<'_> {
         if let Some(lead_in) = self.plan.lead_in {
             case::shorten_lead_in(&mut s, lead_in);
         }
-        let (m, values, broke) = case::assessed_passage(&s, self.stop, cut)?;
-        Ok((values, m.steps, broke))
+        case::assessed_passage(&s, self.stop, cut)
     }
 }
 
@@ -527,6 +549,11 @@ pub struct Task {
     /// Every passage to its end: the failing end of a bracket run again for its governing
     /// index ([`Runner::run_whole`]).
     pub whole: bool,
+    /// The contact-pattern series of the same wavelength and speed, for a partial-contact grid
+    /// case: where its zone bore on the settled surface throughout ([`Outcome::zone_bore`]) the
+    /// passage is the contact pattern's too, whose case then takes this outcome instead of
+    /// running ([`Study`]). Runs the same passage either way.
+    pub twin: Option<usize>,
 }
 
 impl Runner<'_> {
@@ -552,8 +579,12 @@ struct Chain {
 /// Where a map stands.
 #[derive(Clone, Debug)]
 enum Stage {
-    /// The grid cases are pending.
+    /// The grid cases are pending (a contact-pattern series with a partial-contact twin waits
+    /// for its twin's cases: [`Task::twin`]).
     Grid,
+    /// The contact-pattern grid cases whose partial-contact twin's zone did not bear
+    /// throughout.
+    GridTwins,
     /// The rounds of the searches; `owners[i]` is the chain of the batch's task `i`.
     Search { owners: Vec<usize> },
     /// The failing ends of the brackets cut short, run again whole (indices into `cases`).
@@ -581,16 +612,40 @@ pub struct Study {
     start: Instant,
 }
 
+/// The contact-pattern series of the same wavelength and speed as each partial-contact series
+/// (`None` for every other series and where there is none).
+fn twins(series: &[Series]) -> Vec<Option<usize>> {
+    series
+        .iter()
+        .map(|a| {
+            (a.pattern == Pattern::Partial)
+                .then(|| {
+                    series.iter().position(|b| {
+                        b.pattern == Pattern::Contact
+                            && b.wavelength == a.wavelength
+                            && b.speed_kmh == a.speed_kmh
+                    })
+                })
+                .flatten()
+        })
+        .collect()
+}
+
 impl Study {
-    /// The map of `plan`: its grid cases pending.
+    /// The map of `plan`: its grid cases pending, those of a contact-pattern series with a
+    /// partial-contact twin left to the twin's outcomes ([`Task::twin`]).
     pub fn new(plan: &Plan) -> Study {
+        let twins = twins(&plan.series);
         let batch = (0..plan.series.len())
+            .filter(|&s| !twins.contains(&Some(s)))
             .flat_map(|s| {
+                let twin = twins[s];
                 plan.depths.iter().map(move |&depth| Task {
                     series: s,
                     depth,
                     grid: true,
                     whole: false,
+                    twin,
                 })
             })
             .collect();
@@ -614,7 +669,7 @@ impl Study {
 
     /// Whether the grid is still pending.
     pub fn in_grid(&self) -> bool {
-        matches!(self.stage, Stage::Grid)
+        matches!(self.stage, Stage::Grid | Stage::GridTwins)
     }
 
     /// The share of the searches' cases run so far.
@@ -632,55 +687,47 @@ impl Study {
         match std::mem::replace(&mut self.stage, Stage::Done) {
             Stage::Done => panic!("Study::feed: the map is complete"),
             Stage::Grid => {
-                self.cases = self
-                    .batch
-                    .iter()
-                    .zip(outcomes)
-                    .map(|(t, run)| Case {
-                        series: t.series,
-                        depth: t.depth,
-                        grid: true,
-                        run,
-                    })
-                    .collect();
-                self.entries = entries(plan, &self.cases);
-                let bracketed: Vec<usize> = (0..self.entries.len())
-                    .filter(|&i| self.entries[i].status == Status::Found)
-                    .collect();
-                self.sections = scope::sections(plan.threads, bracketed.len());
-                let k = self.sections;
-                self.chains = bracketed
-                    .into_iter()
-                    .filter_map(|entry| match self.entries[entry].grid_bracket {
-                        (Some(lo), Some(hi)) => Some(Chain {
-                            entry,
-                            section: Section::new(lo, hi, plan.resolution, k),
-                            found: Vec::new(),
-                        }),
-                        _ => None,
-                    })
-                    .collect();
-                self.search_total = self
-                    .chains
-                    .iter()
-                    .map(|c| {
-                        let l = c.section.located();
-                        search::rounds_needed(l.lo, l.hi, plan.resolution, k)
-                    })
-                    .sum::<usize>()
-                    * k;
-                self.next_round();
+                let mut twins = Vec::new();
+                for (t, run) in self.batch.iter().zip(outcomes) {
+                    if let Some(twin) = t.twin {
+                        match &run {
+                            Ok(o) if o.zone_bore => self.cases.push(Case {
+                                series: twin,
+                                depth: t.depth,
+                                grid: true,
+                                run: Ok(Outcome {
+                                    wall_s: 0.0,
+                                    ..o.clone()
+                                }),
+                                from: Some(t.series),
+                            }),
+                            _ => twins.push(Task {
+                                series: twin,
+                                twin: None,
+                                ..*t
+                            }),
+                        }
+                    }
+                    self.cases.push(Case::own(t, run));
+                }
+                if twins.is_empty() {
+                    self.after_grid(plan);
+                } else {
+                    self.batch = twins;
+                    self.stage = Stage::GridTwins;
+                }
+            }
+            Stage::GridTwins => {
+                for (t, run) in self.batch.iter().zip(outcomes) {
+                    self.cases.push(Case::own(t, run));
+                }
+                self.after_grid(plan);
             }
             Stage::Search { owners } => {
                 self.search_done += outcomes.len();
                 let mut answers: Vec<Vec<Option<bool>>> = vec![Vec::new(); self.chains.len()];
                 for ((t, run), &c) in self.batch.iter().zip(outcomes).zip(&owners) {
-                    let case = Case {
-                        series: t.series,
-                        depth: t.depth,
-                        grid: false,
-                        run,
-                    };
+                    let case = Case::own(t, run);
                     answers[c].push(case.fails());
                     self.chains[c].found.push(case);
                 }
@@ -694,10 +741,38 @@ impl Study {
             Stage::Whole(at) => {
                 for (k, run) in at.into_iter().zip(outcomes) {
                     self.cases[k].run = run;
+                    self.cases[k].from = None;
                 }
                 self.batch.clear();
             }
         }
+    }
+
+    /// Every grid case in: the grid's cases in the order of the series and the depths, the
+    /// entries bracketed and the searches' first round pending.
+    fn after_grid(&mut self, plan: &Plan) {
+        let at = |d: f64| plan.depths.iter().position(|&g| g == d);
+        self.cases.sort_by_key(|c| (c.series, at(c.depth)));
+        self.entries = entries(plan, &self.cases);
+        let bracketed: Vec<usize> = (0..self.entries.len())
+            .filter(|&i| self.entries[i].status == Status::Found)
+            .collect();
+        self.sections = scope::sections(plan.threads, bracketed.len());
+        let k = self.sections;
+        self.chains = bracketed
+            .into_iter()
+            .filter_map(|entry| match self.entries[entry].grid_bracket {
+                (Some(lo), Some(hi)) => Some(Chain {
+                    entry,
+                    section: Section::new(lo, hi, plan.resolution, k),
+                    found: Vec::new(),
+                }),
+                _ => None,
+            })
+            .collect();
+        self.search_total =
+            search::cases_needed(self.chains.iter().map(|c| &c.section), plan.resolution, k);
+        self.next_round();
     }
 
     /// The next round of every search still running, or, once all have ended, the cases to
@@ -713,6 +788,7 @@ impl Study {
                     depth,
                     grid: false,
                     whole: false,
+                    twin: None,
                 });
                 owners.push(c);
             }
@@ -752,6 +828,7 @@ impl Study {
                 depth: cases[k].depth,
                 grid: cases[k].grid,
                 whole: true,
+                twin: None,
             })
             .collect();
         self.stage = if whole.is_empty() {
@@ -778,6 +855,7 @@ impl Study {
             threads: plan.threads,
             seeds: plan.seeds.clone(),
             percentile: plan.percentile,
+            lead_in: plan.lead_in,
             wall_s: self.start.elapsed().as_secs_f64(),
         }
     }
@@ -821,16 +899,19 @@ pub fn grid(
     progress: &(dyn Fn(f64) + Sync),
 ) -> Grid {
     let mut study = Study::new(runner.plan);
-    let jobs = study.pending().unwrap_or(&[]).to_vec();
     let done = AtomicUsize::new(0);
-    let total = jobs.len().max(1);
-    let outcomes = scheduler.map(&jobs, &|t| {
-        let run = runner.task(t);
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress(n as f64 / total as f64);
-        run
-    });
-    study.feed(runner.plan, outcomes);
+    let mut total = 0;
+    while study.in_grid() {
+        let jobs = study.pending().unwrap_or(&[]).to_vec();
+        total += jobs.len();
+        let outcomes = scheduler.map(&jobs, &|t| {
+            let run = runner.task(t);
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n as f64 / total.max(1) as f64);
+            run
+        });
+        study.feed(runner.plan, outcomes);
+    }
     Grid { study }
 }
 
@@ -854,7 +935,7 @@ pub fn search(
 }
 
 /// The columns of the allowable map's `cases.csv` (`slabtrack allowable --columns`).
-pub const CASE_COLUMNS: [&str; 25] = [
+pub const CASE_COLUMNS: [&str; 26] = [
     "wavelength_m",
     "speed_kmh",
     "pattern",
@@ -880,6 +961,7 @@ pub const CASE_COLUMNS: [&str; 25] = [
     "base_displacement_max_m",
     "steps",
     "wall_s",
+    "passage_pattern",
 ];
 
 /// The columns of `allowable.csv`.

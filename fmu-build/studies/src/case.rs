@@ -309,16 +309,31 @@ pub fn shorten_lead_in(s: &mut Scenario, lead_in: f64) -> bool {
     }
 }
 
+/// What [`assessed_passage`] keeps of a passage.
+#[derive(Clone, Debug)]
+pub struct Assessed {
+    /// The summary of the rows run.
+    pub summary: Summary,
+    /// The engineering indices of the rows run.
+    pub values: Values,
+    /// The passage ended at the row after which an index that can only grow broke its limit.
+    pub broke: bool,
+    /// Every point of the zone bore on the settled surface at rest and in every row run, by
+    /// the solves' own contact sets: under the partial-contact pattern the passage is then the
+    /// contact pattern's as well ([`slabtrack::Coupled::zone_bears_at_rest`]).
+    pub zone_bore: bool,
+}
+
 /// One passage of `s` of which only the summary and the engineering indices are kept (they
 /// cover the static start and every step); a reason from `stop` ends it with the reason as its
 /// error. With `limits` the passage also ends at the first row after which an index that can
 /// only grow breaks its limit ([`Indices::breaks`]): its verdict is then known to be a failure,
-/// its indices are those of the rows so far, and the third value says so.
+/// its indices are those of the rows so far, and [`Assessed::broke`] says so.
 pub fn assessed_passage(
     s: &Scenario,
     stop: &Stop<'_>,
     limits: Option<&Limits>,
-) -> Result<(Summary, Values, bool), String> {
+) -> Result<Assessed, String> {
     let mut model = Coupled::new(s).map_err(|e| e.to_string())?;
     model.without_envelope();
     let mut m = Summary::default();
@@ -345,7 +360,13 @@ pub fn assessed_passage(
     if let Some(reason) = stopped.or_else(stop) {
         return Err(reason);
     }
-    Ok((m, indices.values(), broke))
+    let zone_bore = model.zone_bears_at_rest() == Some(true) && m.zone_contact_ratio_min == 1.0;
+    Ok(Assessed {
+        values: indices.values(),
+        summary: m,
+        broke,
+        zone_bore,
+    })
 }
 
 #[cfg(test)]
@@ -379,5 +400,47 @@ mod tests {
         s.irregularity.spectrum = slabtrack::Spectrum::ChineseHsr;
         assert!(!shorten_lead_in(&mut s, 15.0));
         assert_eq!(s.vehicle.x0, Scenario::default().vehicle.x0);
+    }
+
+    fn passage(wavelength: f64, depth: f64, pattern: Pattern) -> Assessed {
+        // The leading wheel 5 m before the zone (centred at 60 m), 2 m of run-out: short
+        // passages, the trough and the whole car over it.
+        let set = [
+            format!("vehicle.x0={}", 55.0 - wavelength / 2.0),
+            "run.run_out=2".to_string(),
+        ];
+        let flags = Flags {
+            wavelength: Some(wavelength),
+            depth: Some(depth),
+            speed_kmh: Some(300.0),
+            set: &set,
+            ..Default::default()
+        };
+        let s = scenario(None, Some(pattern), &flags).expect("a valid case");
+        assessed_passage(&s, &|| None, None).expect("a passage")
+    }
+
+    /// Where the zone bears on the settled surface at rest and in every row, the partial-contact
+    /// passage is the contact pattern's: the same indices, to the last bit (L = 20 m, 5 mm: the
+    /// track follows the trough). Where the track bridges part of the trough (L = 5 m, 3 mm),
+    /// the passage says so and the patterns differ.
+    #[test]
+    fn a_partial_passage_whose_zone_bore_is_the_contact_passage() {
+        let partial = passage(20.0, 5e-3, Pattern::Partial);
+        let contact = passage(20.0, 5e-3, Pattern::Contact);
+        assert!(partial.zone_bore && contact.zone_bore);
+        assert_eq!(partial.summary.steps, contact.summary.steps);
+        assert_eq!(
+            format!("{:?}", partial.values),
+            format!("{:?}", contact.values)
+        );
+        let partial = passage(5.0, 3e-3, Pattern::Partial);
+        let contact = passage(5.0, 3e-3, Pattern::Contact);
+        assert!(!partial.zone_bore && contact.zone_bore);
+        let (a, b) = (
+            partial.values.get("base_stress_max_Pa").expect("assessed"),
+            contact.values.get("base_stress_max_Pa").expect("assessed"),
+        );
+        assert!((a - b).abs() > 1e-3 * b, "{a} {b}");
     }
 }

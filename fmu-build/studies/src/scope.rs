@@ -355,7 +355,11 @@ impl Runner<'_> {
             return Err(reason);
         }
         let s = self.scenario(series, Some(depth), Some(pattern))?;
-        let (m, indices, _) = case::assessed_passage(&s, self.stop, None)?;
+        let case::Assessed {
+            summary: m,
+            values: indices,
+            ..
+        } = case::assessed_passage(&s, self.stop, None)?;
         Ok(PatternRun {
             wheel_force_max: m.wheel_force_max_n,
             carbody_acc_max: m.carbody_acc_max_ms2,
@@ -766,14 +770,8 @@ impl Study {
                     _ => None,
                 })
                 .collect();
-            self.search_total = self
-                .chains
-                .iter()
-                .map(|c| {
-                    let l = c.section.located();
-                    search::rounds_needed(l.lo, l.hi, plan.resolution, k) * k
-                })
-                .sum();
+            self.search_total =
+                search::cases_needed(self.chains.iter().map(|c| &c.section), plan.resolution, k);
             self.searching = true;
         } else {
             self.search_done += cases.len();

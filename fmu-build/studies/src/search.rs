@@ -37,6 +37,21 @@ pub fn rounds_needed(lo: f64, hi: f64, resolution: f64, k: usize) -> usize {
     n
 }
 
+/// The cases the searches of `sections` need at most, `k` per round each ([`rounds_needed`]
+/// from where each stands).
+pub fn cases_needed<'a>(
+    sections: impl Iterator<Item = &'a Section>,
+    resolution: f64,
+    k: usize,
+) -> usize {
+    sections
+        .map(|s| {
+            let l = s.located();
+            rounds_needed(l.lo, l.hi, resolution, k) * k
+        })
+        .sum()
+}
+
 /// How a search ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SearchStatus {

@@ -502,6 +502,7 @@ fn outcome_json(r: &Result<allowable::Outcome, String>) -> Value {
             "steps": o.steps,
             "wall_s": o.wall_s,
             "cut_short": o.cut_short,
+            "zone_bore": o.zone_bore,
         }),
     }
 }
@@ -523,6 +524,7 @@ fn outcome_of(plan: &allowable::Plan, v: &Value) -> Result<allowable::Outcome, S
             .ok_or_else(|| bad("steps"))? as usize,
         wall_s: v.get("wall_s").and_then(Value::as_f64).unwrap_or(0.0),
         cut_short: v.get("cut_short").and_then(Value::as_bool).unwrap_or(false),
+        zone_bore: v.get("zone_bore").and_then(Value::as_bool).unwrap_or(false),
     })
 }
 
@@ -577,6 +579,7 @@ fn allowable_task(request: &Value, t: &allowable::Task) -> Value {
         "depth": t.depth,
         "grid": t.grid,
         "whole": t.whole,
+        "twin": t.twin,
     })
 }
 
@@ -618,6 +621,7 @@ fn run_task(case: &Value) -> Result<Value, String> {
                 depth: depth_of(case)?,
                 grid: field(case, "grid")?.as_bool().unwrap_or(true),
                 whole: field(case, "whole")?.as_bool().unwrap_or(false),
+                twin: case.get("twin").and_then(Value::as_u64).map(|s| s as usize),
             };
             if t.series >= plan.series.len() {
                 return Err(format!(
