@@ -312,14 +312,11 @@ fn two_rail_steps_do_not_allocate() {
     );
 }
 
-/// A whole passage streamed through `Coupled::run_into` (what `slabtrack solve` runs, its sink
-/// writing each row to disk) allocates nothing from the third row on: the memory of a run does
-/// not grow with its length (rows used to be kept in memory until the end).
-#[test]
-fn a_streamed_passage_does_not_allocate_per_row() {
-    let s = Scenario::default();
+/// Streams the passage of `s` through `Coupled::run_into`, reading `column` of every row, and
+/// asserts that nothing allocates from the third row on; returns its summary.
+fn stream_without_allocating(s: &Scenario, column: usize) -> slabtrack::Summary {
     let steps = s.passage_steps() as usize;
-    let mut coupled = Coupled::new(&s).expect("default scenario");
+    let mut coupled = Coupled::new(s).expect("a valid scenario");
     let mut summary = slabtrack::Summary::default();
     let mut rows = 0usize;
     let mut at_row_2 = 0usize;
@@ -328,7 +325,7 @@ fn a_streamed_passage_does_not_allocate_per_row() {
         .run_into(
             &mut summary,
             |row| {
-                checksum += row[1];
+                checksum += row[column];
                 rows += 1;
                 if rows == 3 {
                     at_row_2 = allocations();
@@ -340,9 +337,19 @@ fn a_streamed_passage_does_not_allocate_per_row() {
         .expect("passage");
     let after = allocations();
     assert_eq!(rows, steps + 1, "the static row and every step");
-    assert_eq!(summary.steps, steps);
     assert!(checksum.is_finite());
     assert_eq!(after - at_row_2, 0, "allocations in rows 3 to {rows}");
+    summary
+}
+
+/// A whole passage streamed through `Coupled::run_into` (what `slabtrack solve` runs, its sink
+/// writing each row to disk) allocates nothing from the third row on: the memory of a run does
+/// not grow with its length (rows used to be kept in memory until the end).
+#[test]
+fn a_streamed_passage_does_not_allocate_per_row() {
+    let s = Scenario::default();
+    let summary = stream_without_allocating(&s, 1);
+    assert_eq!(summary.steps, s.passage_steps() as usize);
 }
 
 /// The roll car's passage on two rails over a one-sided trough (partial contact, the left edge
@@ -355,30 +362,7 @@ fn a_two_rail_passage_does_not_allocate_per_row() {
     s.track.rails = 2;
     s.vehicle.model = slabtrack::params::VehicleModel::Roll;
     s.settlement.cross_ratio = 1.0;
-    let steps = s.passage_steps() as usize;
-    let mut coupled = Coupled::new(&s).expect("the roll car on two rails");
-    let mut summary = slabtrack::Summary::default();
-    let mut rows = 0usize;
-    let mut at_row_2 = 0usize;
-    let mut checksum = 0.0;
-    coupled
-        .run_into(
-            &mut summary,
-            |row| {
-                checksum += row[4];
-                rows += 1;
-                if rows == 3 {
-                    at_row_2 = allocations();
-                }
-                std::ops::ControlFlow::Continue(())
-            },
-            |_| {},
-        )
-        .expect("passage");
-    let after = allocations();
-    assert_eq!(rows, steps + 1, "the static row and every step");
-    assert!(checksum.is_finite());
-    assert_eq!(after - at_row_2, 0, "allocations in rows 3 to {rows}");
+    stream_without_allocating(&s, 4);
 }
 
 /// The force-coupled track on two rails (SlabTrackForceTwoRail) over a one-sided trough: 100
