@@ -2,6 +2,10 @@
 //! closed forms, through the public API: static equilibria of the finite-element track with
 //! given wheel loads, no vehicle.
 
+#[path = "support/peaks.rs"]
+mod peaks;
+
+use peaks::assert_peaks_within;
 use slabtrack::fe::InternalForces;
 use slabtrack::params::{GRAVITY, Scenario};
 use slabtrack::system::System;
@@ -227,33 +231,11 @@ fn peaks_converge_with_the_mesh_and_the_step() {
         c.run(|_| {}).expect("passage").summary.structure
     };
     let fine = run(8, 5e-4);
-    let coarse = [run(2, 5e-4), run(4, 5e-4)];
-    let half = run(2, 2.5e-4);
-    let default = &coarse[0];
+    let default = run(2, 5e-4);
+    assert_peaks_within(&default, &fine, 0.02, "2 elements per bay");
+    assert_peaks_within(&run(4, 5e-4), &fine, 0.02, "4 elements per bay");
+    assert_peaks_within(&run(2, 2.5e-4), &default, 0.02, "half the step");
     for (i, k) in slabtrack::outputs::STRUCTURE_PEAKS.iter().enumerate() {
-        let close = |a: f64, b: f64| (a - b).abs() <= 0.02 * b.abs().max(1e-12);
-        for c in &coarse {
-            assert!(
-                close(c.0[i].value, fine.0[i].value),
-                "{}: {:?} vs {:?}",
-                k.value,
-                c.0[i],
-                fine.0[i]
-            );
-            assert!(
-                close(c.0[i].static_value, fine.0[i].static_value),
-                "{}: {:?} vs {:?}",
-                k.static_value,
-                c.0[i],
-                fine.0[i]
-            );
-        }
-        assert!(
-            close(half.0[i].value, default.0[i].value),
-            "{} dt: {:?}",
-            k.value,
-            half.0[i]
-        );
         assert!(
             fine.0[i].value.is_finite() && fine.0[i].value >= 0.0,
             "{}",

@@ -2,11 +2,18 @@
 //! track, statics, the layers' law across the width and the torsion beam's closed form, and
 //! the two-rail passage's structural peaks under mesh refinement.
 
+#[path = "support/peaks.rs"]
+mod peaks;
+#[path = "support/torsion.rs"]
+mod torsion;
+
+use peaks::assert_peaks_within;
 use slabtrack::fe::rails::{LEFT, RIGHT};
 use slabtrack::fe::{FeSystem, InternalForces, TwoRailForces, TwoRailTrack};
 use slabtrack::params::{GRAVITY, Scenario, VehicleModel};
 use slabtrack::state::Beam;
 use slabtrack::{Coupled, Pattern};
+use torsion::{roll_stiffness, torsion_beam};
 
 /// The default wheel load, N.
 const P: f64 = 70e3;
@@ -313,19 +320,7 @@ fn one_sided_load_tilts_the_mortar() {
 /// torque at their free ends is zero: the recovery's equilibrium, to 1e-9 of T₀.
 #[test]
 fn base_torque_against_the_torsion_beam() {
-    let mut s = Scenario::default();
-    let t = &mut s.track;
-    t.slab_length = 10.0;
-    t.slabs = 12;
-    t.fasteners_per_slab = 15;
-    t.slab_thickness = 0.05;
-    t.slab_e = 1e9;
-    t.mortar_stiffness = 1e11;
-    t.fastener_stiffness = 1e10;
-    t.rail_ei = 1e5;
-    s.settlement.pattern = Pattern::Contact;
-    s.settlement.depth = 0.0;
-    s.numerics.elements_per_bay = 8;
+    let s = torsion_beam();
     let t = s.track.clone();
     let x0 = t.fastener_x(2, 7);
     let p = 5e4;
@@ -333,8 +328,7 @@ fn base_torque_against_the_torsion_beam() {
     let a = 0.5 * t.rail_spacing;
     let applied = 2.0 * p * a;
     let gj = t.base_gj();
-    let b = 2.0 * t.base_width;
-    let k_theta = 2.0 * t.subgrade_stiffness / b * b.powi(3) / 12.0;
+    let k_theta = roll_stiffness(&t);
     let lambda = (k_theta / gj).sqrt();
     let mut worst = 0.0f64;
     let nodes = f.x();
@@ -390,7 +384,6 @@ fn two_rail_peaks_converge_with_the_mesh() {
     let fine = run(8);
     let coarse = [run(2), run(4)];
     for (i, k) in slabtrack::outputs::STRUCTURE_PEAKS.iter().enumerate() {
-        let close = |a: f64, b: f64| (a - b).abs() <= 0.02 * b.abs().max(1e-12);
         println!(
             "{}: {:?} / static {:?}",
             k.value,
@@ -406,23 +399,9 @@ fn two_rail_peaks_converge_with_the_mesh() {
             "{}",
             k.value
         );
-        for c in &coarse {
-            assert!(
-                close(c.0[i].value, fine.0[i].value),
-                "{}: {:?} vs {:?}",
-                k.value,
-                c.0[i],
-                fine.0[i]
-            );
-            assert!(
-                close(c.0[i].static_value, fine.0[i].static_value),
-                "{}: {:?} vs {:?}",
-                k.static_value,
-                c.0[i],
-                fine.0[i]
-            );
-        }
     }
+    assert_peaks_within(&coarse[0], &fine, 0.02, "2 elements per bay");
+    assert_peaks_within(&coarse[1], &fine, 0.02, "4 elements per bay");
 }
 
 /// The torque of the slab and the base, which the structure's columns do not carry: over a

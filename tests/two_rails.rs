@@ -1,11 +1,15 @@
 //! The two-rail finite-element track (`slabtrack::fe::TwoRailTrack`) against the one-rail track
 //! and against the closed form of a torsion beam on an elastic rotational foundation.
 
+#[path = "support/torsion.rs"]
+mod torsion;
+
 use slabtrack::Pattern;
 use slabtrack::fe::rails::{LEFT, RIGHT};
 use slabtrack::fe::{FeSystem, TwoRailTrack};
 use slabtrack::params::Scenario;
 use slabtrack::state::Beam;
+use torsion::{roll_stiffness, torsion_beam};
 
 /// The one-rail track and the two-rail track with a wheel on each rail at every one-rail
 /// wheel's position (wheel 2k left, 2k + 1 right).
@@ -138,20 +142,7 @@ fn symmetric_loading_is_the_one_rail_track() {
 /// (4.3 % with two elements per bay), below 0.3 % from 0.5 m on, on ±3 m; bound 2 %.
 #[test]
 fn antisymmetric_load_against_the_torsion_beam() {
-    let mut s = Scenario::default();
-    let t = &mut s.track;
-    t.rails = 2;
-    t.slab_length = 10.0;
-    t.slabs = 12;
-    t.fasteners_per_slab = 15;
-    t.slab_thickness = 0.05;
-    t.slab_e = 1e9;
-    t.mortar_stiffness = 1e11;
-    t.fastener_stiffness = 1e10;
-    t.rail_ei = 1e5;
-    s.settlement.pattern = Pattern::Contact;
-    s.settlement.depth = 0.0;
-    s.numerics.elements_per_bay = 8;
+    let s = torsion_beam();
     let t = s.track.clone();
     let numerics = s.numerics.resolved(&t);
     let x0 = t.fastener_x(2, 7);
@@ -162,8 +153,7 @@ fn antisymmetric_load_against_the_torsion_beam() {
     let a = 0.5 * t.rail_spacing;
     let torque = 2.0 * p * a;
     let gj = t.base_gj();
-    let b = 2.0 * t.base_width;
-    let k_theta = 2.0 * t.subgrade_stiffness / b * b.powi(3) / 12.0;
+    let k_theta = roll_stiffness(&t);
     let lambda = (k_theta / gj).sqrt();
     let peak = torque / (2.0 * (gj * k_theta).sqrt());
     assert!(
